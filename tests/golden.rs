@@ -1,0 +1,843 @@
+//! Golden outputs: what every CLI subcommand writes for the fixtures and for
+//! seeded simulated recordings at 100 Hz and 1 kHz, and what the service
+//! answers to the README's HTTP tour on a fresh database, compared byte for
+//! byte with the files committed under `tests/golden/`.
+//!
+//! These files are the proof that a refactoring changed nothing. They are
+//! regenerated only on purpose, with the reason in the commit:
+//!
+//! ```sh
+//! SWAYID_BLESS=1 cargo test --test golden
+//! ```
+//!
+//! Outputs larger than [`INLINE_LIMIT`] are kept as their SHA-256 digest and
+//! length (a changed byte still fails the comparison) so that the repository
+//! does not carry megabytes of samples.
+
+mod common;
+
+use common::cli::{package_root, run_ok, scratch_dir};
+use sha2::{Digest, Sha256};
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+const INLINE_LIMIT: usize = 64 * 1024;
+
+fn golden_dir() -> PathBuf {
+    package_root().join("tests/golden")
+}
+
+fn blessing() -> bool {
+    std::env::var_os("SWAYID_BLESS").is_some_and(|v| v == "1")
+}
+
+/// The stored form of an output: itself, or its digest when large.
+fn stored_form(bytes: &[u8]) -> Vec<u8> {
+    if bytes.len() <= INLINE_LIMIT {
+        return bytes.to_vec();
+    }
+    let digest = Sha256::digest(bytes);
+    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    format!("sha256 {hex}\nbytes {}\n", bytes.len()).into_bytes()
+}
+
+/// Compares `bytes` with the golden file `name` (or writes it when blessing)
+/// and returns a description of the mismatch, if any.
+fn compare(name: &str, bytes: &[u8]) -> Option<String> {
+    let path = golden_dir().join(name);
+    let actual = stored_form(bytes);
+    if blessing() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, &actual).unwrap();
+        return None;
+    }
+    match std::fs::read(&path) {
+        Ok(expected) if expected == actual => None,
+        Ok(expected) => Some(format!(
+            "{name}: differs from the golden file ({} bytes stored, {} now){}",
+            expected.len(),
+            actual.len(),
+            first_difference(&expected, &actual)
+        )),
+        Err(e) => Some(format!(
+            "{name}: no golden file ({e}); bless with SWAYID_BLESS=1"
+        )),
+    }
+}
+
+fn first_difference(expected: &[u8], actual: &[u8]) -> String {
+    let expected = String::from_utf8_lossy(expected);
+    let actual = String::from_utf8_lossy(actual);
+    for (k, (e, a)) in expected.lines().zip(actual.lines()).enumerate() {
+        if e != a {
+            let cut = |s: &str| s.chars().take(300).collect::<String>();
+            return format!(
+                "; first at line {}:\n  was: {}\n  now: {}",
+                k + 1,
+                cut(e),
+                cut(a)
+            );
+        }
+    }
+    String::new()
+}
+
+fn assert_all_match(mismatches: Vec<String>) {
+    assert!(
+        mismatches.is_empty(),
+        "{} golden outputs differ (regenerate on purpose with SWAYID_BLESS=1):\n{}",
+        mismatches.len(),
+        mismatches.join("\n")
+    );
+}
+
+/// One CLI invocation and the golden file its stdout is compared with;
+/// `files` are further files it writes (plots, batch results).
+struct CliCase {
+    golden: &'static str,
+    args: &'static [&'static str],
+    files: &'static [&'static str],
+}
+
+const SIMULATE_100: &[&str] = &[
+    "simulate",
+    "--preset",
+    "prts-80",
+    "--cycles",
+    "6",
+    "--sample-rate",
+    "100",
+    "--amplitude-pp",
+    "1",
+    "--mass",
+    "75",
+    "--height",
+    "1.8",
+    "--param",
+    "Kp=950",
+    "--noise-torque",
+    "2",
+    "--seed",
+    "1",
+];
+
+const SIMULATE_1K: &[&str] = &[
+    "simulate",
+    "--preset",
+    "prts-80",
+    "--cycles",
+    "3",
+    "--sample-rate",
+    "1000",
+    "--amplitude-pp",
+    "1",
+    "--mass",
+    "70",
+    "--height",
+    "1.75",
+    "--noise-torque",
+    "2",
+    "--noise-sensor",
+    "0.01",
+    "--seed",
+    "7",
+];
+
+fn cli_cases() -> Vec<CliCase> {
+    vec![
+        CliCase {
+            golden: "cli/prts_80_100hz.csv",
+            args: &[
+                "prts",
+                "--preset",
+                "prts-80",
+                "--sample-rate",
+                "100",
+                "--amplitude-pp",
+                "1",
+                "--cycles",
+                "2",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/prts_order4_1khz.json",
+            args: &[
+                "prts",
+                "--order",
+                "4",
+                "--state-duration",
+                "0.25",
+                "--feedback",
+                "0,0,-1,1",
+                "--seed",
+                "0,0,0,1",
+                "--sample-rate",
+                "1000",
+                "--amplitude-pp",
+                "0.5",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/prts_242_20hz.json",
+            args: &[
+                "prts",
+                "--preset",
+                "prts-242",
+                "--sample-rate",
+                "20",
+                "--amplitude-pp",
+                "2",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/frf_fixture_prts80_20hz.csv",
+            args: &[
+                "frf",
+                "FIXTURES/prts80_20hz_3cycles.csv",
+                "--stimulus-column",
+                "position",
+                "--response-column",
+                "velocity",
+                "--cycle-samples",
+                "400",
+                "--format",
+                "csv",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/frf_fixture_hand_example.json",
+            args: &["frf", "FIXTURES/hand_example.json", "--format", "json"],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/frf_100hz.csv",
+            args: &[
+                "frf",
+                "trial100.csv",
+                "--cycle-samples",
+                "2000",
+                "--format",
+                "csv",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/frf_100hz_peterka.csv",
+            args: &[
+                "frf",
+                "trial100.csv",
+                "--cycle-samples",
+                "2000",
+                "--binning",
+                "peterka",
+                "--format",
+                "csv",
+                "--plot",
+                "frf_100hz_peterka.svg",
+            ],
+            files: &["frf_100hz_peterka.svg"],
+        },
+        CliCase {
+            golden: "cli/frf_100hz_log.json",
+            args: &[
+                "frf",
+                "trial100.json",
+                "--binning",
+                "log",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/fit_100hz.json",
+            args: &[
+                "fit",
+                "trial100.csv",
+                "--cycle-samples",
+                "2000",
+                "--mass",
+                "75",
+                "--height",
+                "1.8",
+                "--format",
+                "json",
+                "--plot",
+                "fit_100hz_bode.svg",
+                "--timeseries-plot",
+                "fit_100hz_timeseries.svg",
+            ],
+            files: &["fit_100hz_bode.svg", "fit_100hz_timeseries.svg"],
+        },
+        CliCase {
+            golden: "cli/fit_100hz.table",
+            args: &[
+                "fit",
+                "trial100.csv",
+                "--cycle-samples",
+                "2000",
+                "--mass",
+                "75",
+                "--height",
+                "1.8",
+                "--format",
+                "table",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/fit_100hz_fixed_kf.json",
+            args: &[
+                "fit",
+                "trial100.json",
+                "--fix",
+                "Kf=0",
+                "--band",
+                "0.05,1.5",
+                "--starts",
+                "4",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/fit_100hz_passive.json",
+            args: &[
+                "fit",
+                "trial100.json",
+                "--model",
+                "ic-passive",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/frf_1khz.json",
+            args: &[
+                "frf",
+                "trial1k.csv",
+                "--sample-rate",
+                "1000",
+                "--cycle-samples",
+                "20000",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/fit_1khz.json",
+            args: &[
+                "fit",
+                "trial1k.csv",
+                "--sample-rate",
+                "1000",
+                "--cycle-samples",
+                "20000",
+                "--mass",
+                "70",
+                "--height",
+                "1.75",
+                "--format",
+                "json",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/group.json",
+            args: &[
+                "group",
+                "s01.csv",
+                "s02.csv",
+                "s03.csv",
+                "--cycle-samples",
+                "2000",
+                "--label",
+                "eo",
+                "--fit",
+                "--mass",
+                "75",
+                "--height",
+                "1.8",
+            ],
+            files: &[],
+        },
+    ]
+}
+
+/// The simulated recordings the CLI cases read: written by `swayid simulate`
+/// with fixed seeds, and themselves golden.
+fn write_inputs(dir: &Path) -> Vec<String> {
+    let mut mismatches = Vec::new();
+    let mut simulate = |golden: &str, file: &str, args: &[&str]| {
+        let out = run_ok(dir, args, &[]);
+        std::fs::write(dir.join(file), &out.stdout).unwrap();
+        mismatches.extend(compare(golden, &out.stdout));
+    };
+    simulate("cli/simulate_100hz.csv", "trial100.csv", SIMULATE_100);
+    let json: Vec<&str> = SIMULATE_100
+        .iter()
+        .copied()
+        .chain(["--format", "json"])
+        .collect();
+    simulate("cli/simulate_100hz.json", "trial100.json", &json);
+    simulate("cli/simulate_1khz.csv", "trial1k.csv", SIMULATE_1K);
+    let passive = [
+        "simulate",
+        "--model",
+        "ic-passive",
+        "--cycles",
+        "3",
+        "--mass",
+        "60",
+        "--height",
+        "1.6",
+        "--seed",
+        "3",
+        "--noise-torque",
+        "1",
+        "--format",
+        "json",
+    ];
+    simulate("cli/simulate_passive.json", "passive.json", &passive);
+    for seed in ["1", "2", "3"] {
+        let args = [
+            "simulate",
+            "--cycles",
+            "4",
+            "--mass",
+            "75",
+            "--height",
+            "1.8",
+            "--noise-torque",
+            "2",
+            "--seed",
+            seed,
+        ];
+        let file = format!("s0{seed}.csv");
+        let out = run_ok(dir, &args, &[]);
+        std::fs::write(dir.join(&file), &out.stdout).unwrap();
+    }
+    mismatches
+}
+
+#[test]
+fn cli_outputs_match_the_golden_files() {
+    let dir = scratch_dir("golden-cli");
+    let mut mismatches = write_inputs(&dir);
+    let fixtures = package_root().join("fixtures");
+    for case in cli_cases() {
+        let args: Vec<String> = case
+            .args
+            .iter()
+            .map(|a| a.replace("FIXTURES", &fixtures.to_string_lossy()))
+            .collect();
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = run_ok(&dir, &args, &[]);
+        mismatches.extend(compare(case.golden, &out.stdout));
+        for file in case.files {
+            let bytes = std::fs::read(dir.join(file)).unwrap();
+            mismatches.extend(compare(&format!("cli/{file}"), &bytes));
+        }
+    }
+    assert_all_match(mismatches);
+}
+
+#[test]
+fn batch_outputs_match_the_golden_files() {
+    let dir = scratch_dir("golden-batch");
+    let study = dir.join("study");
+    std::fs::create_dir_all(&study).unwrap();
+    for seed in ["1", "2", "3", "4"] {
+        let args = [
+            "simulate",
+            "--cycles",
+            "4",
+            "--mass",
+            "75",
+            "--height",
+            "1.8",
+            "--noise-torque",
+            "2",
+            "--seed",
+            seed,
+        ];
+        let out = run_ok(&dir, &args, &[]);
+        std::fs::write(study.join(format!("s0{seed}.csv")), &out.stdout).unwrap();
+    }
+    std::fs::write(
+        study.join("subjects.csv"),
+        "file,mass_kg,height_m,condition\ns01.csv,75,1.8,eo\ns02.csv,72,1.78,eo\ns03.csv,75,1.8,ec\ns04.csv,80,1.85,ec\n",
+    )
+    .unwrap();
+    std::fs::write(
+        study.join("study.toml"),
+        "subjects_csv = \"subjects.csv\"\ngroup_by = \"condition\"\nplots = true\n[defaults]\nf_max_hz = 2.5\n\
+         [defaults.recording]\nprts = \"prts-80\"\n[defaults.fit]\nstarts = 6\n[files.\"s03.csv\"]\nmodel = \"ic\"\n",
+    )
+    .unwrap();
+    run_ok(
+        &dir,
+        &["batch", "study", "--jobs", "2", "--out", "results"],
+        &[],
+    );
+    let mut mismatches = Vec::new();
+    let mut names: Vec<_> = std::fs::read_dir(dir.join("results"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    mismatches.extend(compare("batch/files.txt", names.join("\n").as_bytes()));
+    for name in &names {
+        let bytes = std::fs::read(dir.join("results").join(name)).unwrap();
+        mismatches.extend(compare(&format!("batch/{name}"), &bytes));
+    }
+    assert_all_match(mismatches);
+}
+
+/// `swayid serve` on a free port with a fresh database.
+struct Serve {
+    child: Child,
+    addr: String,
+}
+
+impl Serve {
+    fn start(db: &Path) -> Serve {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_swayid"))
+            .args(["serve", "--addr", "127.0.0.1:0", "--db"])
+            .arg(db)
+            .env("RUST_LOG", "warn")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let addr = line
+            .trim()
+            .strip_prefix("listening on ")
+            .unwrap()
+            .to_string();
+        Serve { child, addr }
+    }
+}
+
+impl Drop for Serve {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Replaces what differs between runs (ids, timestamps) by stable tokens:
+/// the k-th distinct UUID becomes `<id-k>`, an RFC 3339 time `<time>`.
+struct Normaliser {
+    ids: Vec<String>,
+}
+
+impl Normaliser {
+    fn apply(&mut self, text: &str) -> String {
+        let chars: Vec<char> = text.chars().collect();
+        let mut out = String::with_capacity(text.len());
+        let mut k = 0;
+        while k < chars.len() {
+            if let Some(len) = uuid_at(&chars[k..]) {
+                let id: String = chars[k..k + len].iter().collect();
+                let n = match self.ids.iter().position(|s| *s == id) {
+                    Some(n) => n,
+                    None => {
+                        self.ids.push(id);
+                        self.ids.len() - 1
+                    }
+                };
+                out.push_str(&format!("<id-{}>", n + 1));
+                k += len;
+            } else if let Some(len) = timestamp_at(&chars[k..]) {
+                out.push_str("<time>");
+                k += len;
+            } else {
+                out.push(chars[k]);
+                k += 1;
+            }
+        }
+        out
+    }
+}
+
+fn uuid_at(s: &[char]) -> Option<usize> {
+    const GROUPS: [usize; 5] = [8, 4, 4, 4, 12];
+    let mut k = 0;
+    for (g, len) in GROUPS.iter().enumerate() {
+        for _ in 0..*len {
+            if !s.get(k)?.is_ascii_hexdigit() {
+                return None;
+            }
+            k += 1;
+        }
+        if g < 4 {
+            if *s.get(k)? != '-' {
+                return None;
+            }
+            k += 1;
+        }
+    }
+    Some(k)
+}
+
+/// `YYYY-MM-DDTHH:MM:SS` followed by any fraction and zone up to the quote.
+fn timestamp_at(s: &[char]) -> Option<usize> {
+    let shape = "dddd-dd-ddTdd:dd:dd";
+    for (k, c) in shape.chars().enumerate() {
+        let x = *s.get(k)?;
+        let ok = if c == 'd' { x.is_ascii_digit() } else { x == c };
+        if !ok {
+            return None;
+        }
+    }
+    let mut k = shape.len();
+    while let Some(x) = s.get(k) {
+        if x.is_ascii_digit() || matches!(x, '.' | 'Z' | '+' | ':' | '-') {
+            k += 1;
+        } else {
+            break;
+        }
+    }
+    Some(k)
+}
+
+/// The README's HTTP tour, in order. `{name}` in a path is replaced by the id
+/// an earlier step stored under that name (read from its `id` field).
+struct HttpStep {
+    golden: &'static str,
+    method: &'static str,
+    path: &'static str,
+    content_type: Option<&'static str>,
+    body: Body,
+    saves_id_as: Option<&'static str>,
+}
+
+enum Body {
+    Empty,
+    Text(&'static str),
+    File(&'static str),
+}
+
+fn tour() -> Vec<HttpStep> {
+    use Body::*;
+    let json = Some("application/json");
+    let step = |golden, method, path, content_type, body, saves_id_as| HttpStep {
+        golden,
+        method,
+        path,
+        content_type,
+        body,
+        saves_id_as,
+    };
+    vec![
+        step(
+            "http/01_simulation.json",
+            "POST",
+            "/v1/simulations",
+            json,
+            Text(
+                r#"{"subject": {"mass_kg": 75, "height_m": 1.8}, "noise_torque_rms_nm": 2, "store": true}"#,
+            ),
+            Some("sim"),
+        ),
+        step(
+            "http/02_csv_recording.json",
+            "POST",
+            "/v1/recordings?sample_rate_hz=100&preset=prts-80&label=s01&mass_kg=75&height_m=1.8",
+            Some("text/csv"),
+            File("trial100.csv"),
+            Some("rec"),
+        ),
+        step(
+            "http/03_recording.json",
+            "GET",
+            "/v1/recordings/{rec}",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/04_frf_peterka.json",
+            "GET",
+            "/v1/recordings/{rec}/frf?binning=peterka",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/05_fit.json",
+            "POST",
+            "/v1/recordings/{rec}/fits",
+            json,
+            Text(r#"{"model": "ic", "fixed": {"Kf": 0}, "starts": 12}"#),
+            Some("fit"),
+        ),
+        step(
+            "http/06_fit_get.json",
+            "GET",
+            "/v1/fits/{fit}",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/07_frf.svg",
+            "GET",
+            "/v1/recordings/{rec}/frf.svg?binning=peterka",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/08_bode.svg",
+            "GET",
+            "/v1/fits/{fit}/bode.svg",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/09_timeseries.svg",
+            "GET",
+            "/v1/fits/{fit}/timeseries.svg",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/10_simulation_2.json",
+            "POST",
+            "/v1/simulations",
+            json,
+            Text(
+                r#"{"subject": {"mass_kg": 70, "height_m": 1.7}, "noise_torque_rms_nm": 2, "seed": 2, "store": true}"#,
+            ),
+            Some("sim2"),
+        ),
+        step(
+            "http/11_group.json",
+            "POST",
+            "/v1/groups",
+            json,
+            Text(
+                r#"{"recording_ids": ["{sim}", "{rec}", "{sim2}"], "label": "eyes-closed", "f_max_hz": 2.1}"#,
+            ),
+            Some("group"),
+        ),
+        step(
+            "http/12_group_fit.json",
+            "POST",
+            "/v1/groups/{group}/fits",
+            json,
+            Text(r#"{"starts": 12}"#),
+            Some("gfit"),
+        ),
+        step(
+            "http/13_group.json",
+            "GET",
+            "/v1/groups/{group}",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/14_group_frf.svg",
+            "GET",
+            "/v1/groups/{group}/frf.svg",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/15_recordings.json",
+            "GET",
+            "/v1/recordings",
+            None,
+            Empty,
+            None,
+        ),
+        step(
+            "http/16_prts.json",
+            "GET",
+            "/v1/prts?preset=prts-80&sample_rate_hz=20&amplitude_pp=1&cycles=1",
+            None,
+            Empty,
+            None,
+        ),
+    ]
+}
+
+fn substitute(text: &str, saved: &[(String, String)]) -> String {
+    let mut text = text.to_string();
+    for (name, id) in saved {
+        text = text.replace(&format!("{{{name}}}"), id);
+    }
+    text
+}
+
+#[tokio::test]
+async fn http_tour_matches_the_golden_files() {
+    let dir = scratch_dir("golden-http");
+    let out = run_ok(&dir, SIMULATE_100, &[]);
+    std::fs::write(dir.join("trial100.csv"), &out.stdout).unwrap();
+    let server = Serve::start(&dir.join("tour.db"));
+    let client = reqwest::Client::new();
+    let mut saved: Vec<(String, String)> = Vec::new();
+    let mut normaliser = Normaliser { ids: Vec::new() };
+    let mut mismatches = Vec::new();
+    for step in tour() {
+        let url = format!("http://{}{}", server.addr, substitute(step.path, &saved));
+        let mut request = match step.method {
+            "POST" => client.post(&url),
+            _ => client.get(&url),
+        };
+        if let Some(content_type) = step.content_type {
+            request = request.header("content-type", content_type);
+        }
+        request = match &step.body {
+            Body::Empty => request,
+            Body::Text(text) => request.body(substitute(text, &saved)),
+            Body::File(file) => request.body(std::fs::read(dir.join(file)).unwrap()),
+        };
+        let response = request.send().await.unwrap();
+        let status = response.status().as_u16();
+        let content_type = response
+            .headers()
+            .get("content-type")
+            .map(|v| v.to_str().unwrap().to_string())
+            .unwrap_or_default();
+        let body = response.text().await.unwrap();
+        assert!(
+            status < 300,
+            "{} {}: {status} {body}",
+            step.method,
+            step.path
+        );
+        if let Some(name) = step.saves_id_as {
+            let value: serde_json::Value = serde_json::from_str(&body).unwrap();
+            let id = value["id"].as_str().unwrap().to_string();
+            saved.push((name.to_string(), id));
+        }
+        let text = format!("{status} {content_type}\n{}", normaliser.apply(&body));
+        mismatches.extend(compare(step.golden, text.as_bytes()));
+    }
+    drop(server);
+    assert_all_match(mismatches);
+}
