@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 iterations="${1:-50}"
 
-cargo build --release --quiet --bin swayid --example http_latency
+cargo build --release --quiet -p swayid --bin swayid -p swayid-bench --bin http_latency
 target_dir="${CARGO_TARGET_DIR:-target}"
 workdir="$(mktemp -d)"
 server_pid=""
@@ -32,4 +32,4 @@ done
 addr="$(sed -n 's/^listening on //p' "$workdir/serve.out")"
 [[ -n "$addr" ]] || { echo "server did not start:" >&2; cat "$workdir/serve.err" >&2; exit 1; }
 
-"$target_dir/release/examples/http_latency" --addr "$addr" --iterations "$iterations"
+"$target_dir/release/http_latency" --addr "$addr" --iterations "$iterations"

@@ -1,9 +1,9 @@
 //! `swayid batch` and `swayid group` end to end on a study folder made by
 //! `swayid simulate` with fixed seeds.
 
-mod common;
-
-use common::cli::{assert_success, scratch_dir, simulate_noisy_subject, swayid_in as swayid};
+use crate::common::cli::{
+    assert_success, scratch_dir, simulate_noisy_subject, swayid_in as swayid,
+};
 use std::path::{Path, PathBuf};
 
 fn study(name: &str) -> PathBuf {

@@ -1,9 +1,7 @@
 //! `swayid fit` flags end to end: the band, fixed parameters, bounds and
 //! start count reach the fit, and a reader that stops early is no error.
 
-mod common;
-
-use common::cli::{run, run_ok, scratch_dir, simulate_noisy_subject};
+use crate::common::cli::{run, run_ok, scratch_dir, simulate_noisy_subject};
 
 #[test]
 fn band_fix_bound_and_starts_flags_reach_the_fit() {

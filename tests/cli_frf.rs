@@ -1,8 +1,6 @@
 //! The `swayid frf` command end to end, on the fixtures in `fixtures/`.
 
-mod common;
-
-use common::cli::{assert_success, csv_table, swayid};
+use crate::common::cli::{assert_success, csv_table, swayid};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 

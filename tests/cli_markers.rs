@@ -1,9 +1,7 @@
 //! `swayid frf` on a CSV of hip and shoulder markers instead of a response.
 
-mod common;
-
-use common::cli::{assert_success, csv_table, swayid};
-use common::fixtures::rigid_sway_markers_csv;
+use crate::common::cli::{assert_success, csv_table, swayid};
+use crate::common::fixtures::rigid_sway_markers_csv;
 
 #[test]
 fn frf_from_hip_and_shoulder_columns_of_a_rigid_sway() {

@@ -1,10 +1,8 @@
 //! `--plot` and `--timeseries-plot` on `swayid frf` and `fit`: the SVG files
 //! parse as XML and hold the axes, labels and series a reader expects.
 
-mod common;
-
-use common::cli::{run_ok, scratch_dir, simulate_noisy_subject};
-use common::svg::Svg;
+use crate::common::cli::{run_ok, scratch_dir, simulate_noisy_subject};
+use crate::common::svg::Svg;
 use std::path::Path;
 
 fn swayid(dir: &Path, args: &[&str]) -> std::process::Output {

@@ -1,8 +1,6 @@
 //! `swayid prts` end to end: the real binary, its stdout and its errors.
 
-mod common;
-
-use common::cli::{assert_success, csv_table, swayid};
+use crate::common::cli::{assert_success, csv_table, swayid};
 
 #[test]
 fn csv_has_one_row_per_sample_and_the_seed_papers_signal() {

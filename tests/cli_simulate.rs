@@ -1,8 +1,6 @@
 //! `swayid simulate` end to end: flags → recording on stdout.
 
-mod common;
-
-use common::cli::{assert_success, csv_table, swayid};
+use crate::common::cli::{assert_success, csv_table, swayid};
 
 #[test]
 fn csv_recording_has_every_sample_in_degrees() {

@@ -7,16 +7,14 @@
 //! regenerated only on purpose, with the reason in the commit:
 //!
 //! ```sh
-//! SWAYID_BLESS=1 cargo test --test golden
+//! SWAYID_BLESS=1 cargo test -p swayid --test tests golden
 //! ```
 //!
 //! Outputs larger than [`INLINE_LIMIT`] are kept as their SHA-256 digest and
 //! length (a changed byte still fails the comparison) so that the repository
 //! does not carry megabytes of samples.
 
-mod common;
-
-use common::cli::{package_root, run_ok, scratch_dir};
+use crate::common::cli::{package_root, run_ok, scratch_dir};
 use sha2::{Digest, Sha256};
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};

@@ -21,17 +21,15 @@
 //! 1e-2 for τF and KF where τF ≤ 20 s (largest measured 2.4e-3), and for
 //! τF = 40 s only KF/τF within 5 % (measured 2.6 %).
 
-mod common;
-
-use common::cli::{package_root, run_ok};
-use common::fixtures::{simulated_recording, IC_IDS as IDS, PASMA};
-use swayid::analysis::fit_recording;
-use swayid::fit::{FitOptions, FitReport};
-use swayid::model::ic::Ic;
-use swayid::recording::Recording;
-use swayid::simulate::NoiseOptions;
-use swayid::spectral::FrfOptions;
-use swayid::units::AngleUnit;
+use crate::common::cli::{package_root, run_ok};
+use crate::common::fixtures::{simulated_recording, IC_IDS as IDS, PASMA};
+use swayid_core::app::analysis::fit_recording;
+use swayid_core::fit::{FitOptions, FitReport};
+use swayid_core::model::ic::Ic;
+use swayid_core::recording::Recording;
+use swayid_core::simulate::NoiseOptions;
+use swayid_core::spectral::FrfOptions;
+use swayid_core::units::AngleUnit;
 
 /// Other stable sets across the bounds (the last with a slow force feedback).
 const OTHERS: [[f64; 6]; 3] = [

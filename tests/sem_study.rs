@@ -7,16 +7,14 @@
 //! recordings). The 100-recording study behind docs/sem-calibration.md:
 //! `cargo test --test sem_study -- --ignored --nocapture`.
 
-mod common;
-
-use common::fixtures::{simulated_recording, PASMA};
-use swayid::analysis::fit_recording;
-use swayid::fit::{starts, FitOptions, FitReport, DEFAULT_STARTS};
-use swayid::model::ic::Ic;
-use swayid::model::{Model, REFERENCE_BODY};
-use swayid::recording::Recording;
-use swayid::simulate::NoiseOptions;
-use swayid::spectral::FrfOptions;
+use crate::common::fixtures::{simulated_recording, PASMA};
+use swayid_core::app::analysis::fit_recording;
+use swayid_core::fit::{starts, FitOptions, FitReport, DEFAULT_STARTS};
+use swayid_core::model::ic::Ic;
+use swayid_core::model::{Model, REFERENCE_BODY};
+use swayid_core::recording::Recording;
+use swayid_core::simulate::NoiseOptions;
+use swayid_core::spectral::FrfOptions;
 
 /// Pink noise on the ankle torque (N·m RMS) and on the sensed angle (rad RMS):
 /// with a 1° peak-to-peak prts-80 this gives human-like coherence (see the table).
@@ -124,7 +122,7 @@ fn summarise(trials: &[Trial]) -> Vec<Row> {
             let spread =
                 (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
             let sems =
-                |pick: fn(&swayid::fit::ParameterEstimate) -> Option<f64>| -> Vec<(f64, f64)> {
+                |pick: fn(&swayid_core::fit::ParameterEstimate) -> Option<f64>| -> Vec<(f64, f64)> {
                     trials
                         .iter()
                         .filter_map(|t| {

@@ -1,10 +1,8 @@
 //! `swayid serve` as a process: it creates its database, prints where it
 //! listens, and on SIGTERM finishes the requests in flight before exiting.
 
-mod common;
-
-use common::fixtures::delayed_recording;
-use common::http::recording_pages;
+use crate::common::fixtures::delayed_recording;
+use crate::common::http::recording_pages;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};

@@ -1,11 +1,9 @@
 //! The HTTP API end to end: the real server on an ephemeral port with a
 //! SQLite file, a real HTTP client, responses validated against openapi.yaml.
 
-mod common;
-
-use common::cli::csv_table;
-use common::http::{client, delete, get, json_response, TestServer};
-use common::spec::Spec;
+use crate::common::cli::csv_table;
+use crate::common::http::{client, delete, get, json_response, TestServer};
+use crate::common::spec::Spec;
 use serde_json::Value;
 
 #[test]

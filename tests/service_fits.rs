@@ -1,11 +1,9 @@
 //! The lab workflow over HTTP: simulate → store → FRF → fit → read back, also
 //! after a restart; the model listing; bad fit and simulation requests.
 
-mod common;
-
-use common::fixtures::{delayed_recording, pasma_parameters as truth};
-use common::http::{client, get, post, TestServer};
-use common::spec::Spec;
+use crate::common::fixtures::{delayed_recording, pasma_parameters as truth};
+use crate::common::http::{client, get, post, TestServer};
+use crate::common::spec::Spec;
 use serde_json::{json, Value};
 
 #[tokio::test]

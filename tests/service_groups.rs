@@ -4,12 +4,10 @@
 //! the 409 on deleting a member, SVG plots that parse with their axes, and
 //! everything read back identically after a restart.
 
-mod common;
-
-use common::fixtures::{delayed_recording, pasma_parameters as truth};
-use common::http::{delete, get, get_text, post, TestServer};
-use common::spec::Spec;
-use common::svg::Svg;
+use crate::common::fixtures::{delayed_recording, pasma_parameters as truth};
+use crate::common::http::{delete, get, get_text, post, TestServer};
+use crate::common::spec::Spec;
+use crate::common::svg::Svg;
 use serde_json::{json, Value};
 
 fn assert_has(texts: &[String], wanted: &[&str]) {

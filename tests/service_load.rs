@@ -3,9 +3,7 @@
 //! the fits run. The normal run is short; the 30 s version is ignored (run it
 //! with `cargo test --test service_load -- --ignored`).
 
-mod common;
-
-use common::http::{client, recording_pages, TestServer};
+use crate::common::http::{client, recording_pages, TestServer};
 use serde_json::{json, Value};
 use std::collections::{HashMap, HashSet};
 use std::sync::atomic::{AtomicBool, Ordering};

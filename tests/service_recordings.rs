@@ -2,11 +2,9 @@
 //! also after a restart), deleting, the FRF, and a problem+json response for
 //! each kind of bad input — none of which stores anything.
 
-mod common;
-
-use common::fixtures::{delayed_recording, rigid_sway_markers_csv};
-use common::http::{client, get, json_response, post, TestServer};
-use common::spec::Spec;
+use crate::common::fixtures::{delayed_recording, rigid_sway_markers_csv};
+use crate::common::http::{client, get, json_response, post, TestServer};
+use crate::common::spec::Spec;
 use serde_json::{json, Value};
 use swayid::service::ServiceConfig;
 

@@ -3,7 +3,7 @@ on the same simulated recordings, then the scale study, peak memory and the
 HTTP load test. Run through bench/compare, which sets up the venv.
 
 swayid's numbers come from its own release binaries (the CLI to simulate the
-recordings, examples/bench_stages.rs to time its stages in process); the
+recordings, bench/src/bin/bench_stages.rs to time its stages in process); the
 reference's numbers come from swayid_ref.py alone. Everything printed is also
 written to bench/results/compare.md and bench/results/compare.json.
 """
@@ -69,20 +69,20 @@ def build(root, debug):
     profile = "debug" if debug else "release"
     say(f"## Build ({profile}, once)")
     target = Path(os.environ.get("CARGO_TARGET_DIR", root / "target"))
-    has_http = (root / "examples" / "bench_http.rs").exists()
-    run(["cargo", "build", *([] if debug else ["--release"]), "--bin", "swayid", "--example",
-         "bench_stages", *(["--example", "bench_http"] if has_http else []),
-         "--features", "bench-tools"], cwd=root)
+    has_http = (root / "bench" / "src" / "bin" / "bench_http.rs").exists()
+    run(["cargo", "build", *([] if debug else ["--release"]), "-p", "swayid", "--bin", "swayid",
+         "-p", "swayid-bench", "--bin", "bench_stages", *(["--bin", "bench_http"] if has_http else [])],
+        cwd=root)
     # Copied out at once: a shared target directory may be rebuilt by others.
     bin_dir = Path(tempfile.mkdtemp(prefix="swayid-bench-bin-"))
     swayid = bin_dir / "swayid"
     stages = bin_dir / "bench_stages"
     shutil.copy2(target / profile / "swayid", swayid)
-    shutil.copy2(target / profile / "examples" / "bench_stages", stages)
+    shutil.copy2(target / profile / "bench_stages", stages)
     http_bin = None
     if has_http:
         http_bin = bin_dir / "bench_http"
-        shutil.copy2(target / profile / "examples" / "bench_http", http_bin)
+        shutil.copy2(target / profile / "bench_http", http_bin)
     version = run([str(swayid), "--version"], capture_output=True).stdout.strip()
     commit = run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True).stdout.strip()
     say(f"{version} at commit {commit}")

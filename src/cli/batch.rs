@@ -16,15 +16,15 @@ use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use swayid::analysis::RecordingFit;
-use swayid::batch::{
+use swayid_core::app::analysis::RecordingFit;
+use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
     SubjectTable,
 };
-use swayid::fit::FitReport;
-use swayid::group::{fit_group, group_average, mean_body, GroupFrf};
-use swayid::model::{model_by_name, MODELS};
-use swayid::plot::{bode_svg, timeseries_svg};
+use swayid_core::fit::FitReport;
+use swayid_core::group::{fit_group, group_average, mean_body, GroupFrf};
+use swayid_core::model::{model_by_name, MODELS};
+use swayid_core::plot::{bode_svg, timeseries_svg};
 
 #[derive(Debug, Args)]
 pub struct BatchArgs {
@@ -66,7 +66,7 @@ struct FileDocument<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     error: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    frf: Option<&'a swayid::spectral::Frf>,
+    frf: Option<&'a swayid_core::spectral::Frf>,
     #[serde(skip_serializing_if = "Option::is_none")]
     fit: Option<&'a FitReport>,
 }
@@ -399,7 +399,7 @@ fn write_groups(
     let mut results: Vec<(String, usize, String, Result<FitReport, String>)> = Vec::new();
     for (condition, members) in &groups {
         let outcome = (|| -> anyhow::Result<(GroupFrf, FitReport)> {
-            let frfs: Vec<(&str, &swayid::spectral::Frf)> = members
+            let frfs: Vec<(&str, &swayid_core::spectral::Frf)> = members
                 .iter()
                 .map(|(name, a)| (*name, &a.result.frf))
                 .collect();

@@ -8,9 +8,9 @@ use clap::{Args, ValueEnum};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swayid::analysis::fit_recording;
-use swayid::fit::FitReport;
-use swayid::plot::{bode_svg, timeseries_svg};
+use swayid_core::app::analysis::fit_recording;
+use swayid_core::fit::FitReport;
+use swayid_core::plot::{bode_svg, timeseries_svg};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FitFormat {

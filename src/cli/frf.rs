@@ -8,8 +8,8 @@ use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swayid::plot::bode_svg;
-use swayid::spectral::frequency_response;
+use swayid_core::plot::bode_svg;
+use swayid_core::spectral::frequency_response;
 
 #[derive(Debug, Args)]
 pub struct FrfArgs {
@@ -49,7 +49,7 @@ pub fn run(args: FrfArgs) -> anyhow::Result<ExitCode> {
     match args.format {
         Format::Json => write_json(&frf)?,
         Format::Csv => {
-            let column = |f: &dyn Fn(&swayid::spectral::FrfPoint) -> f64| -> Vec<f64> {
+            let column = |f: &dyn Fn(&swayid_core::spectral::FrfPoint) -> f64| -> Vec<f64> {
                 frf.frequencies.iter().map(f).collect()
             };
             let band = |b: Option<[f64; 2]>, i: usize| b.map_or(f64::NAN, |b| b[i]);

@@ -8,10 +8,10 @@ use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swayid::analysis::group_body;
-use swayid::group::{fit_group, group_average};
-use swayid::plot::{bode_svg, timeseries_svg};
-use swayid::spectral::frequency_response;
+use swayid_core::app::analysis::group_body;
+use swayid_core::group::{fit_group, group_average};
+use swayid_core::plot::{bode_svg, timeseries_svg};
+use swayid_core::spectral::frequency_response;
 
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
@@ -55,13 +55,13 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
         recordings.push((file_label(path), recording));
     }
     let names: Vec<&str> = recordings.iter().map(|(name, _)| name.as_str()).collect();
-    let members: Vec<(&str, &swayid::spectral::Frf)> =
+    let members: Vec<(&str, &swayid_core::spectral::Frf)> =
         names.iter().copied().zip(frfs.iter()).collect();
     let group = group_average(&args.label, &members)?;
     let fit = match args.fit {
         true => {
             let model = args.fit_options.model()?;
-            let with_recordings: Vec<(&str, &swayid::recording::Recording)> = recordings
+            let with_recordings: Vec<(&str, &swayid_core::recording::Recording)> = recordings
                 .iter()
                 .map(|(name, recording)| (name.as_str(), recording))
                 .collect();

@@ -5,13 +5,13 @@
 use anyhow::{bail, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
-use swayid::anthropometrics::{Body, BodySize, Subject};
-use swayid::fit::{FitOptions, DEFAULT_STARTS};
-use swayid::markers::{MarkerGeometry, SwayAngle};
-use swayid::model::{model_by_name, Model};
-use swayid::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};
-use swayid::spectral::{Binning, FrfOptions};
-use swayid::units::AngleUnit;
+use swayid_core::anthropometrics::{Body, BodySize, Subject};
+use swayid_core::fit::{FitOptions, DEFAULT_STARTS};
+use swayid_core::model::{model_by_name, Model};
+use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
+use swayid_core::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};
+use swayid_core::spectral::{Binning, FrfOptions};
+use swayid_core::units::AngleUnit;
 
 /// A recording file and the fields the command line may override.
 #[derive(Debug, Args)]

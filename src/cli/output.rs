@@ -10,7 +10,7 @@ use std::io::{BufWriter, Write};
 /// Writes equally long columns under a header row as CSV to stdout.
 pub fn write_csv_columns(headers: &[&str], columns: &[&[f64]]) -> anyhow::Result<()> {
     let stdout = std::io::stdout();
-    swayid::csv_columns::write_csv_columns(BufWriter::new(stdout.lock()), headers, columns)
+    swayid_core::export::write_csv_columns(BufWriter::new(stdout.lock()), headers, columns)
         .context("writing CSV to stdout")
 }
 

@@ -5,7 +5,7 @@ use super::Format;
 use clap::Args;
 use prts::{PrtsSpec, SignalOptions};
 use std::process::ExitCode;
-use swayid::signal_document::{choose_spec, SignalDocument, SIGNAL_CSV_HEADERS};
+use swayid_core::app::signal_document::{choose_spec, SignalDocument, SIGNAL_CSV_HEADERS};
 
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
@@ -42,7 +42,7 @@ pub struct PrtsArgs {
     /// Angle unit of the amplitude and of the output (deg or rad); velocity is
     /// in that unit per second.
     #[arg(long, default_value = "deg")]
-    pub unit: swayid::units::AngleUnit,
+    pub unit: swayid_core::units::AngleUnit,
     /// Number of complete periods.
     #[arg(long, default_value_t = 1)]
     pub cycles: usize,

@@ -6,9 +6,9 @@ use super::output::{write_csv_columns, write_json};
 use super::Format;
 use clap::Args;
 use std::process::ExitCode;
-use swayid::model::model_by_name;
-use swayid::simulation_request::{SimulatedRecording, SimulationRequest};
-use swayid::units::AngleUnit;
+use swayid_core::app::simulation::{SimulatedRecording, SimulationRequest};
+use swayid_core::model::model_by_name;
+use swayid_core::units::AngleUnit;
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {

@@ -3,9 +3,9 @@
 //! document back from the store. Recordings never change once stored (they
 //! are only deleted), so a cached copy is never stale; deletion evicts it.
 
-use crate::recording::Recording;
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
+use swayid_core::recording::Recording;
 
 /// How many parsed recordings are kept (a 2-minute 1 kHz recording is about
 /// 2 MB of samples).

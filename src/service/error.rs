@@ -4,13 +4,13 @@
 //! rejections all convert into it, so no response leaves the service in any
 //! other error format.
 
-use crate::analysis::AnalysisError;
-use crate::recording::{ErrorKind, RecordingError};
 use crate::store::StoreError;
 use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
+use swayid_core::app::analysis::AnalysisError;
+use swayid_core::recording::{ErrorKind, RecordingError};
 
 /// Media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";

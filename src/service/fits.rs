@@ -8,16 +8,16 @@ use super::error::ApiError;
 use super::extract::{content_type, IdPath, QueryParams, RawBody, JSON};
 use super::recordings::{created_response, json_response, subject_from_parts, to_json, FrfQuery};
 use super::{run_blocking, AppState};
-use crate::analysis::{fit_recording, RecordingFit};
-use crate::anthropometrics::{AnthropometricsError, Subject};
-use crate::fit::{FitOptions, FitReport};
-use crate::model::{describe_all, model_by_name, Model, UnknownModel, REFERENCE_BODY};
 use crate::store::{FitTarget, NewFit, StoredFit};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
+use swayid_core::anthropometrics::{AnthropometricsError, Subject};
+use swayid_core::app::analysis::{fit_recording, RecordingFit};
+use swayid_core::fit::{FitOptions, FitReport};
+use swayid_core::model::{describe_all, model_by_name, Model, UnknownModel, REFERENCE_BODY};
 
 /// The model fitted when a request names none.
 pub const DEFAULT_MODEL: &str = "ic";
@@ -113,7 +113,7 @@ impl FitRequest {
 }
 
 /// A stored fit's report, read back (for plotting it).
-pub(super) fn stored_report(fit: &StoredFit) -> Result<crate::fit::FitReport, ApiError> {
+pub(super) fn stored_report(fit: &StoredFit) -> Result<swayid_core::fit::FitReport, ApiError> {
     serde_json::from_str(&fit.report).map_err(|e| ApiError::corrupt("fit", &fit.id, e))
 }
 

@@ -16,10 +16,6 @@ use super::extract::{content_type, parse_json, IdPath, RawBody, JSON};
 use super::fits::{created_fit, fit_list, new_fit, with_stored_fields, FitRequest};
 use super::recordings::{created_response, json_response, to_json, FrfQuery};
 use super::{run_blocking, AppState};
-use crate::analysis::{average_recordings, group_body};
-use crate::group::{fit_group, GroupFrf};
-use crate::model::model_by_name;
-use crate::recording::Recording;
 use crate::store::{FitTarget, NewGroup, StoreError, StoredGroup};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
@@ -27,6 +23,10 @@ use axum::response::Response;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::sync::Arc;
+use swayid_core::app::analysis::{average_recordings, group_body};
+use swayid_core::group::{fit_group, GroupFrf};
+use swayid_core::model::model_by_name;
+use swayid_core::recording::Recording;
 
 /// `POST /v1/groups`: the members and how their FRFs are computed; stored
 /// as given (absent options stay absent).
@@ -261,7 +261,7 @@ pub async fn post_group_fit(
             request.subject.as_ref(),
         )?;
         let report = fit_group(&group.frf, model, &body, &request.options)
-            .map_err(crate::analysis::AnalysisError::from)?;
+            .map_err(swayid_core::app::analysis::AnalysisError::from)?;
         new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
     })
     .await?;

@@ -6,7 +6,6 @@
 //! ([`routes`]), which the OpenAPI contract test reads too; [`serve`] runs it
 //! until a shutdown signal, letting in-flight requests finish.
 
-use crate::recording::Recording;
 use crate::store::Store;
 use axum::extract::{DefaultBodyLimit, State};
 use axum::http::{header, HeaderValue, Method, Request};
@@ -15,6 +14,7 @@ use axum::routing::{on, MethodFilter, MethodRouter};
 use axum::{Json, Router};
 use std::future::Future;
 use std::sync::Arc;
+use swayid_core::recording::Recording;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use tower_http::LatencyUnit;

@@ -12,13 +12,13 @@ use super::fits::{stored_report, FitRequest};
 use super::groups::load_group;
 use super::recordings::FrfQuery;
 use super::{run_blocking, AppState};
-use crate::fit::FitReport;
-use crate::plot::{bode_svg, timeseries_svg, PlotError};
-use crate::spectral::{frequency_response, CycleAverage, FrfPoint};
 use crate::store::{FitTarget, StoredFit};
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
+use swayid_core::fit::FitReport;
+use swayid_core::plot::{bode_svg, timeseries_svg, PlotError};
+use swayid_core::spectral::{frequency_response, CycleAverage, FrfPoint};
 
 pub const SVG: &str = "image/svg+xml";
 

@@ -4,13 +4,13 @@
 use super::error::ApiError;
 use super::extract::{wants_csv, QueryParams, CSV, JSON};
 use super::run_blocking;
-use crate::csv_columns::write_csv_columns;
-use crate::signal_document::{choose_spec, SignalDocument, SIGNAL_CSV_HEADERS};
-use crate::units::AngleUnit;
 use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use prts::SignalOptions;
 use serde::Deserialize;
+use swayid_core::app::signal_document::{choose_spec, SignalDocument, SIGNAL_CSV_HEADERS};
+use swayid_core::export::write_csv_columns;
+use swayid_core::units::AngleUnit;
 
 /// Most samples one request may generate; beyond this the response would be
 /// hundreds of megabytes.

@@ -5,17 +5,17 @@
 use super::error::ApiError;
 use super::extract::{content_type, parse_query, IdPath, QueryParams, RawBody, CSV, JSON};
 use super::{run_blocking, AppState};
-use crate::anthropometrics::{Body, BodySize, Subject};
-use crate::markers::{MarkerGeometry, SwayAngle};
-use crate::recording::{CsvColumns, CsvOptions, Recording};
-use crate::spectral::{frequency_response, Binning, Frf, FrfOptions};
 use crate::store::{NewRecording, RecordingMeta, RecordingQuery, MAX_PAGE_LIMIT};
-use crate::units::AngleUnit;
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
+use swayid_core::anthropometrics::{Body, BodySize, Subject};
+use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
+use swayid_core::recording::{CsvColumns, CsvOptions, Recording};
+use swayid_core::spectral::{frequency_response, Binning, Frf, FrfOptions};
+use swayid_core::units::AngleUnit;
 
 fn utf8(bytes: &[u8]) -> Result<&str, ApiError> {
     std::str::from_utf8(bytes)
@@ -220,7 +220,7 @@ impl CsvQuery {
         if let Some(lag) = self.stimulus_lag_samples {
             recording.stimulus_lag_samples = lag;
         }
-        recording.prts = crate::signal_document::choose_spec(
+        recording.prts = swayid_core::app::signal_document::choose_spec(
             self.preset.as_deref(),
             self.order,
             self.state_duration_s,

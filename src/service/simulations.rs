@@ -7,12 +7,12 @@ use super::recordings::{
     created_response, json_response, new_recording, to_json, StoredResource, SummaryResource,
 };
 use super::{run_blocking, AppState};
-use crate::simulation_request::{SimulationRequest, SimulationRequestError};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
 use serde_json::value::RawValue;
 use serde_json::Value;
+use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
 
 impl From<SimulationRequestError> for ApiError {
     fn from(error: SimulationRequestError) -> Self {

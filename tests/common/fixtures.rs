@@ -2,12 +2,12 @@
 //! CSVs, and noise-free or noisy simulations of the IC loop.
 
 use serde_json::Value;
-use swayid::anthropometrics::Subject;
-use swayid::model::ic::Ic;
-use swayid::model::REFERENCE_BODY;
-use swayid::recording::Recording;
-use swayid::simulate::{simulate, LoopParameters, NoiseOptions, Stimulus};
-use swayid::units::AngleUnit;
+use swayid_core::anthropometrics::Subject;
+use swayid_core::model::ic::Ic;
+use swayid_core::model::REFERENCE_BODY;
+use swayid_core::recording::Recording;
+use swayid_core::simulate::{simulate, LoopParameters, NoiseOptions, Stimulus};
+use swayid_core::units::AngleUnit;
 
 /// The IC model's parameter ids, in the order of its parameter slices.
 pub const IC_IDS: [&str; 6] = ["Wp", "Kp", "Kd", "tau_d", "tau_f", "Kf"];

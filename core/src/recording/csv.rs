@@ -4,7 +4,7 @@
 //! header row; with semicolons, a decimal comma is accepted too.
 
 use super::{positive, Recording, RecordingError};
-use crate::markers::{MarkerGeometry, MarkerSway};
+use crate::recording::markers::{MarkerGeometry, MarkerSway};
 use crate::units::AngleUnit;
 
 /// Which header names hold which series (matched ignoring case and
@@ -46,7 +46,7 @@ pub struct CsvOptions {
     /// Angle unit of the stimulus and response columns.
     pub unit: AngleUnit,
     /// When given, the response is computed from the hip and shoulder
-    /// columns with this geometry ([`crate::markers`]); a response column is
+    /// columns with this geometry ([`crate::recording::markers`]); a response column is
     /// then not read.
     pub markers: Option<MarkerGeometry>,
 }

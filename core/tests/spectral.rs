@@ -9,8 +9,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use std::f64::consts::PI;
-use swayid::recording::{Recording, RecordingError, NOT_ODD_HARMONIC_MESSAGE};
-use swayid::spectral::{frequency_response, Binning, Frf, FrfOptions};
+use swayid_core::recording::{Recording, RecordingError, NOT_ODD_HARMONIC_MESSAGE};
+use swayid_core::spectral::{frequency_response, Binning, Frf, FrfOptions};
 
 /// A biquad b(z⁻¹)/a(z⁻¹) followed by a delay of `delay` samples: the
 /// Tustin discretisation at `fs` of
@@ -215,7 +215,7 @@ fn coherence_falls_monotonically_as_noise_rises() {
 }
 
 /// Whether the gain and phase bands of `p` contain `truth`.
-fn covers(p: &swayid::spectral::FrfPoint, truth: Complex64) -> bool {
+fn covers(p: &swayid_core::spectral::FrfPoint, truth: Complex64) -> bool {
     let (Some(gain), Some(phase)) = (p.gain_ci95, p.phase_ci95_deg) else {
         return false;
     };

@@ -3,7 +3,7 @@
 //! `swayid frf`, `fit`, `group` and `batch` treat a file the same way.
 
 use super::{CsvColumns, CsvOptions, Recording, RecordingError};
-use crate::markers::MarkerGeometry;
+use crate::recording::markers::MarkerGeometry;
 use crate::units::AngleUnit;
 use serde::Deserialize;
 

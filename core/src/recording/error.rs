@@ -84,7 +84,7 @@ pub enum RecordingError {
     #[error("response_from_markers: given together with response; give one of them (the markers are converted into the response)")]
     ResponseTwice,
     #[error("response_from_markers.{0}")]
-    Markers(#[from] crate::markers::MarkerError),
+    Markers(#[from] crate::recording::markers::MarkerError),
     #[error("prts: {0}")]
     Prts(#[from] prts::PrtsError),
     #[error("subject.{0}")]

@@ -1,7 +1,7 @@
 //! Timing harness behind `bench/compare` (issue 6): times swayid's stages in
 //! process, without process start-up, and prints JSON for the comparison
 //! with the NumPy/SciPy reference. Not part of the library; built only with
-//! `--features bench-tools` so that `cargo test` does not build it.
+//! the `swayid-bench` crate, outside the default members, so that `cargo test` does not build it.
 //!
 //! Modes:
 //! - `stages FILE…`: for each simulated recording (canonical JSON), the
@@ -15,7 +15,7 @@
 //! - `peak-rss FILE`: reads, parses and fits one recording and prints the
 //!   process's peak resident set (VmHWM) before and after.
 
-#[path = "../benches/support/synthetic.rs"]
+#[path = "../../../core/benches/support/synthetic.rs"]
 mod synthetic;
 
 use anyhow::{bail, Context};
@@ -25,12 +25,12 @@ use serde_json::{json, Value};
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
-use swayid::analysis::fit_recording;
-use swayid::fit::{fit, starts::halton, FitOptions, FrfData};
-use swayid::model::ic::Ic;
-use swayid::model::{describe, REFERENCE_BODY};
-use swayid::recording::Recording;
-use swayid::spectral::{frequency_response, FrfOptions, Spectra};
+use swayid_core::app::analysis::fit_recording;
+use swayid_core::fit::{fit, starts::halton, FitOptions, FrfData};
+use swayid_core::model::ic::Ic;
+use swayid_core::model::{describe, REFERENCE_BODY};
+use swayid_core::recording::Recording;
+use swayid_core::spectral::{frequency_response, FrfOptions, Spectra};
 use synthetic::{damped_response_recording, noisy_ic_frf};
 
 /// Amplitude `swayid simulate` uses by default, in degrees peak to peak.
@@ -166,7 +166,7 @@ fn scale_recording(fs: f64, cycles: usize) -> anyhow::Result<Recording> {
 /// `n` frequencies spread evenly over the default band, coherence falling
 /// linearly from 0.9 to 0.5.
 fn synthetic_frf(n: usize) -> FrfData {
-    let (lo, hi) = swayid::fit::DEFAULT_BAND_HZ;
+    let (lo, hi) = swayid_core::fit::DEFAULT_BAND_HZ;
     noisy_ic_frf((0..n).map(|k| {
         let f = lo + (hi - lo) * k as f64 / (n - 1) as f64;
         (f, 0.9 - 0.4 * (f - lo) / (hi - lo))

@@ -437,11 +437,11 @@ fn csv_hip_and_shoulder_columns_give_the_response() {
         1.45 * t.sin()
     );
     let options = CsvOptions {
-        markers: Some(crate::markers::MarkerGeometry {
+        markers: Some(crate::recording::markers::MarkerGeometry {
             hip_height_m: 0.9,
             shoulder_height_m: 1.45,
             height_m: Some(1.8),
-            angle: crate::markers::SwayAngle::Com,
+            angle: crate::recording::markers::SwayAngle::Com,
         }),
         unit: AngleUnit::Rad,
         ..CsvOptions::default()

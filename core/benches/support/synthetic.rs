@@ -5,10 +5,10 @@ use num_complex::Complex64;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use swayid::fit::{FrfData, FrfSample};
-use swayid::model::ic::Ic;
-use swayid::model::{Model, REFERENCE_BODY};
-use swayid::recording::Recording;
+use swayid_core::fit::{FrfData, FrfSample};
+use swayid_core::model::ic::Ic;
+use swayid_core::model::{Model, REFERENCE_BODY};
+use swayid_core::recording::Recording;
 
 /// Pasma et al. (2017): Wp, Kp, Kd, τD, τF, KF at the reference subject.
 pub const PASMA: [f64; 6] = [0.8, 944.0, 314.0, 0.097, 17.4, 0.0018];

@@ -49,7 +49,10 @@ pub fn periodic_response(
             reason: format!("sample {i} is not a finite number"),
         });
     }
-    let (forward, inverse) = (crate::fft_plans::forward(n), crate::fft_plans::inverse(n));
+    let (forward, inverse) = (
+        crate::spectral::fft_plans::forward(n),
+        crate::spectral::fft_plans::inverse(n),
+    );
     let mut input = stimulus.to_vec();
     let mut spectrum = forward.make_output_vec();
     forward

@@ -19,6 +19,7 @@
 //! for a periodic stimulus H is the same either way (Peterka 2002).
 
 pub mod binning;
+pub mod fft_plans;
 
 pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
 
@@ -175,7 +176,7 @@ impl Spectra {
         mut sums: Option<&mut WindowSums>,
     ) -> Spectra {
         let n = cycles.cycle_samples;
-        let fft = crate::fft_plans::forward(n);
+        let fft = crate::spectral::fft_plans::forward(n);
         let mut input = fft.make_input_vec();
         let mut scratch = fft.make_scratch_vec();
         let mut x = fft.make_output_vec();

@@ -8,8 +8,8 @@
 
 use serde_json::Value;
 use std::time::{Duration, Instant};
-use swayid::anthropometrics::{BodySize, Subject};
-use swayid::simulation_request::SimulationRequest;
+use swayid_core::anthropometrics::{BodySize, Subject};
+use swayid_core::app::simulation::SimulationRequest;
 
 fn percentile(sorted: &[Duration], p: f64) -> Duration {
     let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;

@@ -8,7 +8,7 @@ use num_complex::Complex64;
 mod synthetic;
 
 use std::hint::black_box;
-use swayid::spectral::{frequency_response, Binning, FrfOptions};
+use swayid_core::spectral::{frequency_response, Binning, FrfOptions};
 use synthetic::{damped_response_recording, noisy_ic_frf, PASMA};
 
 fn spectral(c: &mut Criterion) {
@@ -27,11 +27,11 @@ fn spectral(c: &mut Criterion) {
     group.finish();
 }
 
-use swayid::fit::{fit, CycleAverage, FitOptions, FrfData};
-use swayid::model::ic::Ic;
-use swayid::model::{Model, REFERENCE_BODY};
-use swayid::recording::Recording;
-use swayid::simulate::{simulate, LoopParameters, NoiseOptions, Stimulus};
+use swayid_core::fit::{fit, CycleAverage, FitOptions, FrfData};
+use swayid_core::model::ic::Ic;
+use swayid_core::model::{Model, REFERENCE_BODY};
+use swayid_core::recording::Recording;
+use swayid_core::simulate::{simulate, LoopParameters, NoiseOptions, Stimulus};
 
 fn fit_ic(c: &mut Criterion) {
     // 40 frequencies 0.05–2.0 Hz, coherence falling from 0.89 to 0.5.

@@ -3,7 +3,7 @@
 //! `swayid serve`: POST the recording (`POST /v1/recordings`), then fit it
 //! (`POST /v1/recordings/{id}/fits` with `{}`, the default IC fit). Prints
 //! JSON: operations per second and latency percentiles of the operation and
-//! of each request. Built only with `--features bench-tools`.
+//! of each request. Part of the `swayid-bench` crate (not a default member).
 //!
 //! Usage: `bench_http BASE_URL RECORDING.json SECONDS CLIENTS…`
 //! (e.g. `bench_http http://127.0.0.1:8089 rec.json 8 1 4 16`).

@@ -20,6 +20,7 @@
 
 mod csv;
 mod error;
+pub mod markers;
 mod overrides;
 
 pub use self::csv::{CsvColumns, CsvOptions};
@@ -27,7 +28,7 @@ pub use error::{ErrorKind, RecordingError, NOT_ODD_HARMONIC_MESSAGE};
 pub use overrides::{RecordingFormat, RecordingOverrides};
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
-use crate::markers::MarkerSway;
+use crate::recording::markers::MarkerSway;
 use crate::units::AngleUnit;
 use prts::{PrtsSpec, SignalOptions};
 use serde::{Deserialize, Serialize};
@@ -53,7 +54,7 @@ pub struct Recording {
     #[serde(default)]
     pub response: Vec<f64>,
     /// Hip and shoulder marker series from which the response is computed
-    /// (see [`crate::markers`]); read instead of `response`, converted to it
+    /// (see [`crate::recording::markers`]); read instead of `response`, converted to it
     /// when the recording is parsed ([`Recording::apply_markers`]) and not
     /// written back out.
     #[serde(default, skip_serializing)]

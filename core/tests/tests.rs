@@ -1,0 +1,3 @@
+//! swayid-core's integration tests, as one binary.
+
+mod spectral;

@@ -1,0 +1,23 @@
+//! The `swayid` package's integration tests, as one binary so that the
+//! service, the store and the CLI link once. Each module tests one surface;
+//! `common` holds the helpers they share.
+
+mod common;
+
+mod cli_batch;
+mod cli_fit;
+mod cli_frf;
+mod cli_markers;
+mod cli_plot;
+mod cli_prts;
+mod cli_simulate;
+mod golden;
+mod round_trip;
+mod sem_study;
+mod serve_binary;
+mod service_api;
+mod service_fits;
+mod service_groups;
+mod service_load;
+mod service_recordings;
+mod store_sqlite;
