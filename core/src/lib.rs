@@ -14,6 +14,7 @@
 
 pub mod anthropometrics;
 pub mod app;
+pub mod cancel;
 pub mod export;
 pub mod fit;
 pub mod group;
