@@ -175,3 +175,36 @@ fn group_command_averages_and_refuses_a_different_grid() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn batch_fits_a_group_with_the_study_defaults_not_its_first_member_settings() {
+    let dir = study("batch-group-rule");
+    // The defaults fix Kf = 0; the first member of group "eo" (s01) has a
+    // fit table of its own that frees it. The group follows the defaults,
+    // as `POST /v1/groups/{id}/fits` and `swayid group` follow the fit
+    // options given for the group.
+    std::fs::write(
+        dir.join("study/study.toml"),
+        "subjects_csv = \"subjects.csv\"\ngroup_by = \"condition\"\n[defaults.recording]\nprts = \"prts-80\"\n\
+         [defaults.fit]\nfixed = { Kf = 0 }\n[files.\"s01.csv\".fit]\nstarts = 2\n",
+    )
+    .unwrap();
+    swayid(&dir, &["batch", "study", "--jobs", "1", "--out", "r"]);
+    let read_json = |name: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(dir.join("r").join(name)).unwrap()).unwrap()
+    };
+    let member = read_json("s01.csv.json");
+    let kf = |doc: &serde_json::Value| doc["parameters"]["Kf"]["fixed"].as_bool().unwrap();
+    assert!(
+        !kf(&member["fit"]),
+        "s01's own fit frees Kf: {}",
+        member["fit"]["parameters"]["Kf"]
+    );
+    let group = read_json("group-eo.json");
+    assert!(kf(&group["fit"]), "the group fit follows the defaults");
+    assert_eq!(
+        group["fit"]["parameters"]["Kf"]["value"].as_f64(),
+        Some(0.0)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

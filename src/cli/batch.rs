@@ -16,13 +16,14 @@ use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use swayid_core::app::analysis::RecordingFit;
+use swayid_core::anthropometrics::Subject;
+use swayid_core::app::analysis::{fit_group_frf, RecordingFit};
 use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
     SubjectTable,
 };
 use swayid_core::fit::FitReport;
-use swayid_core::group::{fit_group, group_average, mean_body, GroupFrf};
+use swayid_core::group::{group_average, GroupFrf};
 use swayid_core::model::{model_by_name, MODELS};
 use swayid_core::plot::{bode_svg, timeseries_svg};
 
@@ -404,15 +405,12 @@ fn write_groups(
                 .map(|(name, a)| (*name, &a.result.frf))
                 .collect();
             let group = group_average(condition, &frfs)?;
-            let bodies: Vec<_> = members.iter().map(|(_, a)| a.result.fit.subject).collect();
-            let body = mean_body(&bodies).context("a group without members")?;
-            let settings = config.settings_for(members[0].0, &SubjectTable::default())?;
-            let model = model_by_name(&settings.model)?;
-            let models: Vec<&str> = members.iter().map(|(_, a)| a.result.fit.model).collect();
-            if models.iter().any(|m| *m != model.name()) {
-                anyhow::bail!("model: the members were fitted with different models ({models:?}); a group is fitted with one");
-            }
-            let fit = fit_group(&group, model, &body, &settings.fit)?;
+            let subjects: Vec<(&str, Option<&Subject>)> = members
+                .iter()
+                .map(|(name, a)| (*name, a.subject.as_ref()))
+                .collect();
+            let (model, options) = config.group_fit_settings()?;
+            let fit = fit_group_frf(&group, &subjects, None, model_by_name(&model)?, &options)?;
             Ok((group, fit))
         })();
         let names: Vec<&str> = members.iter().map(|(n, _)| *n).collect();

@@ -8,8 +8,9 @@ use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swayid_core::app::analysis::group_body;
-use swayid_core::group::{fit_group, group_average};
+use swayid_core::anthropometrics::Subject;
+use swayid_core::app::analysis::fit_group_frf;
+use swayid_core::group::group_average;
 use swayid_core::plot::{bode_svg, timeseries_svg};
 use swayid_core::spectral::frequency_response;
 
@@ -61,15 +62,15 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
     let fit = match args.fit {
         true => {
             let model = args.fit_options.model()?;
-            let with_recordings: Vec<(&str, &swayid_core::recording::Recording)> = recordings
+            let member_subjects: Vec<(&str, Option<&Subject>)> = recordings
                 .iter()
-                .map(|(name, recording)| (name.as_str(), recording))
+                .map(|(name, recording)| (name.as_str(), recording.subject.as_ref()))
                 .collect();
-            let body = group_body(&with_recordings, args.subject.subject().as_ref())?;
-            Some(fit_group(
+            Some(fit_group_frf(
                 &group,
+                &member_subjects,
+                args.subject.subject().as_ref(),
                 model,
-                &body,
                 &args.fit_options.options(model)?,
             )?)
         }

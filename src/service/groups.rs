@@ -23,8 +23,9 @@ use axum::response::Response;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::sync::Arc;
-use swayid_core::app::analysis::{average_recordings, group_body};
-use swayid_core::group::{fit_group, GroupFrf};
+use swayid_core::anthropometrics::Subject;
+use swayid_core::app::analysis::{average_recordings, fit_group_frf};
+use swayid_core::group::GroupFrf;
 use swayid_core::model::model_by_name;
 use swayid_core::recording::Recording;
 
@@ -256,12 +257,18 @@ pub async fn post_group_fit(
     let model = model_by_name(&request.model)?;
     let group = load_group(&state, group_id).await?;
     let new = run_blocking(move || {
-        let body = group_body(
-            &named(&group.stored.recording_ids, &group.members),
+        let members: Vec<(&str, Option<&Subject>)> =
+            named(&group.stored.recording_ids, &group.members)
+                .into_iter()
+                .map(|(name, recording)| (name, recording.subject.as_ref()))
+                .collect();
+        let report = fit_group_frf(
+            &group.frf,
+            &members,
             request.subject.as_ref(),
+            model,
+            &request.options,
         )?;
-        let report = fit_group(&group.frf, model, &body, &request.options)
-            .map_err(swayid_core::app::analysis::AnalysisError::from)?;
         new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
     })
     .await?;

@@ -6,7 +6,7 @@
 
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
 use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
-use crate::group::{group_average, mean_body, GroupError, GroupFrf};
+use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
 use crate::recording::{ErrorKind, Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions};
@@ -98,8 +98,9 @@ pub fn average_recordings(
 
 /// The pendulum a group is fitted with: `subject` when given, else the mean
 /// of the members' bodies ([`mean_body`]), each member needing a subject.
+/// `members` pairs each member's name with its subject, if it has one.
 pub fn group_body(
-    members: &[(&str, &Recording)],
+    members: &[(&str, Option<&Subject>)],
     subject: Option<&Subject>,
 ) -> Result<Body, AnalysisError> {
     if let Some(subject) = subject {
@@ -107,10 +108,8 @@ pub fn group_body(
     }
     let bodies = members
         .iter()
-        .map(|(name, recording)| {
-            recording
-                .subject
-                .as_ref()
+        .map(|(name, member_subject)| {
+            member_subject
                 .ok_or_else(|| AnalysisError::MemberWithoutSubject {
                     member: name.to_string(),
                 })?
@@ -119,4 +118,19 @@ pub fn group_body(
         })
         .collect::<Result<Vec<Body>, _>>()?;
     mean_body(&bodies).ok_or(AnalysisError::Group(GroupError::Empty))
+}
+
+/// The one group-fit rule, shared by `POST /v1/groups/{id}/fits`,
+/// `swayid group --fit` and `swayid batch`: `model` fitted to the group's
+/// averaged FRF with the pendulum of [`group_body`] and the fit options
+/// given for the group (never one member's).
+pub fn fit_group_frf(
+    group: &GroupFrf,
+    members: &[(&str, Option<&Subject>)],
+    subject: Option<&Subject>,
+    model: &dyn Model,
+    options: &FitOptions,
+) -> Result<FitReport, AnalysisError> {
+    let body = group_body(members, subject)?;
+    Ok(fit_group(group, model, &body, options)?)
 }

@@ -167,6 +167,16 @@ impl StudyConfig {
         })
     }
 
+    /// The model and fit options a group of the study is fitted with: the
+    /// defaults', never one member's (see [`fit_group_frf`]).
+    ///
+    /// [`fit_group_frf`]: crate::app::analysis::fit_group_frf
+    pub fn group_fit_settings(&self) -> Result<(String, FitOptions), ConfigError> {
+        let model = self.defaults.model.clone().unwrap_or_else(|| "ic".into());
+        model_by_name(&model).map_err(|e| config_error("defaults.model", e.to_string()))?;
+        Ok((model, self.defaults.fit.clone().unwrap_or_default()))
+    }
+
     /// File entries of the config that name none of `files`: likely typos.
     pub fn unmatched_entries<'a>(&'a self, files: &[String]) -> Vec<&'a str> {
         self.files
@@ -284,6 +294,8 @@ pub struct Settings {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FileAnalysis {
     pub condition: Option<String>,
+    /// The subject the file was fitted with (its settings', else its own).
+    pub subject: Option<Subject>,
     pub result: RecordingFit,
 }
 
@@ -329,7 +341,11 @@ pub fn analyse_file(
         .clone()
         .or_else(|| recording.condition.clone())
         .or_else(|| settings.default_condition.clone());
-    Ok(FileAnalysis { condition, result })
+    Ok(FileAnalysis {
+        condition,
+        subject: settings.subject.or(recording.subject),
+        result,
+    })
 }
 
 /// Mean and minimum coherence over the FRF points inside `band_hz`.
