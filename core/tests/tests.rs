@@ -1,3 +1,4 @@
 //! swayid-core's integration tests, as one binary.
 
+mod dependencies;
 mod spectral;
