@@ -1,6 +1,6 @@
-//! Lossless CSV for columns of numbers, shared by the command line (stdout)
+//! Lossless CSV, shared by the command line (stdout, batch result tables)
 //! and the HTTP service (response bodies) so that numbers are written one way
-//! everywhere.
+//! everywhere: columns of numbers, and rows of cells built with [`number`].
 //!
 //! Floats are written with the shortest representation that reads back to the
 //! same f64 (ryu), so nothing is lost in a round trip.
@@ -29,6 +29,31 @@ pub fn write_csv_columns<W: Write>(
     Ok(())
 }
 
+/// A float as the shortest text that reads back to it.
+pub fn number(value: f64) -> String {
+    ryu::Buffer::new().format(value).to_owned()
+}
+
+/// An optional float; empty when absent.
+pub fn optional_number(value: Option<f64>) -> String {
+    value.map_or_else(String::new, number)
+}
+
+/// Writes rows of cells under a header row as CSV.
+pub fn write_csv_records<W: Write>(
+    writer: W,
+    headers: &[&str],
+    records: impl Iterator<Item = Vec<String>>,
+) -> csv::Result<()> {
+    let mut writer = csv::Writer::from_writer(writer);
+    writer.write_record(headers)?;
+    for record in records {
+        writer.write_record(&record)?;
+    }
+    writer.flush()?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,5 +72,23 @@ mod tests {
             assert_eq!(x.parse::<f64>().unwrap().to_bits(), a[i].to_bits());
             assert_eq!(y.parse::<f64>().unwrap().to_bits(), b[i].to_bits());
         }
+    }
+
+    #[test]
+    fn records_quote_cells_and_keep_numbers_exact() {
+        let rows = vec![
+            vec!["a,b".to_string(), number(0.1), optional_number(None)],
+            vec![
+                "c".to_string(),
+                number(-1.0 / 3.0),
+                optional_number(Some(2.5)),
+            ],
+        ];
+        let mut out = Vec::new();
+        write_csv_records(&mut out, &["name", "x", "y"], rows.into_iter()).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "name,x,y\n\"a,b\",0.1,\nc,-0.3333333333333333,2.5\n"
+        );
     }
 }

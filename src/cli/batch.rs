@@ -6,7 +6,7 @@
 //! Outputs hold no timestamps and are written in file-name order, so a rerun
 //! gives the same bytes.
 
-use super::output::{json_line, optional_number, write_csv_records, write_file};
+use super::output::{json_line, write_file};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,6 +22,7 @@ use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
     SubjectTable,
 };
+use swayid_core::export::{optional_number, write_csv_records};
 use swayid_core::fit::FitReport;
 use swayid_core::group::{group_average, GroupFrf};
 use swayid_core::model::{model_by_name, MODELS};

@@ -14,31 +14,6 @@ pub fn write_csv_columns(headers: &[&str], columns: &[&[f64]]) -> anyhow::Result
         .context("writing CSV to stdout")
 }
 
-/// A float as the shortest text that reads back to it.
-pub fn number(value: f64) -> String {
-    ryu::Buffer::new().format(value).to_owned()
-}
-
-/// An optional float; empty when absent.
-pub fn optional_number(value: Option<f64>) -> String {
-    value.map_or_else(String::new, number)
-}
-
-/// Writes rows of cells under a header row as CSV.
-pub fn write_csv_records<W: Write>(
-    out: W,
-    headers: &[&str],
-    records: impl Iterator<Item = Vec<String>>,
-) -> anyhow::Result<()> {
-    let mut writer = csv::Writer::from_writer(out);
-    writer.write_record(headers)?;
-    for record in records {
-        writer.write_record(&record)?;
-    }
-    writer.flush()?;
-    Ok(())
-}
-
 /// Writes `contents` to the file at `path` (a plot, a result document).
 pub fn write_file(path: &std::path::Path, contents: &[u8]) -> anyhow::Result<()> {
     std::fs::write(path, contents).with_context(|| format!("writing {}", path.display()))
