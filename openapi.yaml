@@ -632,7 +632,7 @@ components:
     Recording:
       type: object
       description: |
-        The canonical recording (issue 3). Only sample_rate_hz, response, a
+        The canonical recording. Only sample_rate_hz, response, a
         stimulus (or a prts spec with stimulus_amplitude_pp) and a cycle
         length (cycle_samples or prts) are required. Cycle definition by
         precedence: cycle_starts; or start_sample + cycle_samples (or the PRTS
@@ -819,7 +819,7 @@ components:
 
     FitReport:
       type: object
-      description: "The canonical fit (issue 4). VAF = (1 − Σ(BS_exp − BS_est)² / Σ BS_est²) · 100 % over the cycle-averaged sway (eq. 6)."
+      description: "The canonical fit. VAF = (1 − Σ(BS_exp − BS_est)² / Σ BS_est²) · 100 % over the cycle-averaged sway (eq. 6)."
       required: [model, parameters, correlation, cost, vaf_pct, starts, iterations, evaluations, termination, frf_model]
       properties:
         model: { type: string }

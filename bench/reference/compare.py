@@ -1,4 +1,4 @@
-"""Driver of bench/compare (issue 6): swayid against the NumPy/SciPy reference
+"""Driver of bench/compare: swayid against the NumPy/SciPy reference
 on the same simulated recordings, then the scale study, peak memory and the
 HTTP load test. Run through bench/compare, which sets up the venv.
 

@@ -1,7 +1,7 @@
 //! Spectral identification against independent routes: a digital
 //! second-order system simulated in the time domain over a PRTS and compared
 //! with its closed-form frequency response; seeded noise studies for the
-//! coherence and the confidence bands; the error cases of issue 3.
+//! coherence and the confidence bands; the refused inputs.
 
 use num_complex::Complex64;
 use prts::{PrtsSpec, SignalOptions};

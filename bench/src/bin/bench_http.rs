@@ -1,4 +1,4 @@
-//! HTTP load generator behind `bench/compare` (issue 6): `clients` concurrent
+//! HTTP load generator behind `bench/compare`: `clients` concurrent
 //! clients, each repeating one operation for a fixed time against a running
 //! `swayid serve`: POST the recording (`POST /v1/recordings`), then fit it
 //! (`POST /v1/recordings/{id}/fits` with `{}`, the default IC fit). Prints

@@ -1,4 +1,4 @@
-//! Timing harness behind `bench/compare` (issue 6): times swayid's stages in
+//! Timing harness behind `bench/compare`: times swayid's stages in
 //! process, without process start-up, and prints JSON for the comparison
 //! with the NumPy/SciPy reference. Not part of the library; built only with
 //! the `swayid-bench` crate, outside the default members, so that `cargo test` does not build it.

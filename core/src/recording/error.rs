@@ -13,8 +13,7 @@ pub enum ErrorKind {
     Invalid,
 }
 
-/// The message the seed method's odd-harmonic check gives, word for word
-/// (issue 3).
+/// The message the seed method's odd-harmonic check gives, word for word.
 pub const NOT_ODD_HARMONIC_MESSAGE: &str = "stimulus is not an odd-harmonic periodic signal with this cycle length; check cycle_samples/start_sample";
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

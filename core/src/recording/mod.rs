@@ -2,7 +2,7 @@
 //! (body-sway angle, BS) of one trial, with the cycle definition that says
 //! which windows the spectral analysis uses.
 //!
-//! A [`Recording`] is the canonical JSON shape of issue 3 (also read from CSV
+//! A [`Recording`] is the canonical JSON shape of a recording (also read from CSV
 //! by [`Recording::from_csv_str`]). It keeps the values exactly as given, in
 //! the unit given; conversion to radians happens in the analysis through
 //! [`AngleUnit`]. [`Recording::cycles`] validates everything and resolves the

@@ -7,7 +7,7 @@
 //! * `peterka`: Peterka's partially overlapping frequency averaging. For the
 //!   80-state, 20 s PRTS (odd harmonics 0.05, 0.15, … Hz) the groups, as
 //!   1-based positions in the list of odd harmonics, are 1; 2; 3–4; 4–5;
-//!   5–7; 6–9; 8–11; 10–13; 12–16; 16–20; 20–25 (issue 3, after Peterka's lab
+//!   5–7; 6–9; 8–11; 10–13; 12–16; 16–20; 20–25 (after Peterka's lab
 //!   code as used in the seed paper; Pasma et al. 2018). Position p of that
 //!   list is the frequency (2p − 1)·0.05 Hz, so group a–b is exactly the set
 //!   of odd harmonics in the frequency band [(a − 1)·0.1, b·0.1) Hz. Those
@@ -38,7 +38,7 @@
 use crate::recording::RecordingError;
 
 /// Peterka's 80-state groups as inclusive 1-based positions in the list of
-/// odd harmonics (issue 3).
+/// odd harmonics.
 pub const PETERKA_GROUPS_80: [(usize, usize); 11] = [
     (1, 1),
     (2, 2),

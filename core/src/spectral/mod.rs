@@ -52,7 +52,7 @@ pub struct FrfOptions {
 }
 
 /// The nonparametric frequency response of one recording. Serialises to the
-/// canonical FRF JSON of issue 3 plus extras; [`Frf::cycle_average`] is not
+/// canonical FRF JSON (openapi.yaml's `Frf`) plus extras; [`Frf::cycle_average`] is not
 /// serialised (it is long) but is public for the fit's VAF.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Frf {
