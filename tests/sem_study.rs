@@ -5,7 +5,7 @@
 //!
 //! `short_study_recovers_the_parameters` runs in the normal test run (8
 //! recordings). The 100-recording study behind docs/sem-calibration.md:
-//! `cargo test --test sem_study -- --ignored --nocapture`.
+//! `cargo test -p swayid --test tests sem_study -- --ignored --nocapture`.
 
 use crate::common::fixtures::{simulated_recording, PASMA};
 use swayid_core::app::analysis::fit_recording;

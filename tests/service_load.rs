@@ -1,7 +1,7 @@
 //! 32 concurrent clients posting recordings and fitting them: no request
 //! fails, none is lost or duplicated, and `/healthz` keeps answering while
 //! the fits run. The normal run is short; the 30 s version is ignored (run it
-//! with `cargo test --test service_load -- --ignored`).
+//! with `cargo test -p swayid --test tests service_load -- --ignored`).
 
 use crate::common::http::{client, recording_pages, TestServer};
 use serde_json::{json, Value};
