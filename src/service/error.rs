@@ -213,19 +213,7 @@ impl From<PathRejection> for ApiError {
 
 impl From<prts::PrtsError> for ApiError {
     fn from(error: prts::PrtsError) -> Self {
-        use prts::PrtsError as E;
-        let field = match &error {
-            E::OrderOutOfRange(_) => "order",
-            E::WrongLength { name, .. }
-            | E::NotTernary { name, .. }
-            | E::NotPositive { name, .. }
-            | E::NotWholeSamples { name, .. } => name,
-            E::ZeroSeed => "seed",
-            E::NotMaximal { .. } => "feedback",
-            E::StartStateOutOfRange { .. } => "start_state",
-            E::NoCycles | E::TooLong { .. } => "cycles",
-            E::UnknownPreset { .. } => "preset",
-        };
+        let field = swayid_core::app::signal_document::prts_error_field(&error);
         ApiError::invalid(error.to_string()).with_field(field)
     }
 }

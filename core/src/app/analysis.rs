@@ -69,16 +69,30 @@ pub fn fit_recording(
     let subject = subject
         .or(recording.subject.as_ref())
         .ok_or(AnalysisError::NoSubject)?;
-    let body = subject.body()?;
+    // The subject is checked before the spectra are computed.
+    subject.body()?;
     let frf = frequency_response(recording, frf_options)?;
-    let fit = fit(
+    let fit = fit_frf(&frf, model, subject, options)?;
+    Ok(RecordingFit { frf, fit })
+}
+
+/// `model` fitted to an FRF already computed from a recording, for the
+/// body of `subject`, with the VAF against the FRF's cycle-averaged series:
+/// the second half of [`fit_recording`], for a caller that keeps the FRF.
+pub fn fit_frf(
+    frf: &Frf,
+    model: &dyn Model,
+    subject: &Subject,
+    options: &FitOptions,
+) -> Result<FitReport, AnalysisError> {
+    let body = subject.body()?;
+    Ok(fit(
         model,
         &body,
-        &FrfData::from_frf(&frf),
+        &FrfData::from_frf(frf),
         Some(&frf.cycle_average),
         options,
-    )?;
-    Ok(RecordingFit { frf, fit })
+    )?)
 }
 
 /// The averaged FRF of `members` (name, recording), each analysed with

@@ -1,0 +1,869 @@
+//! `swayid._swayid`: the compiled half of the Python package, a thin shell
+//! over swayid-core's use cases (the same calls the `swayid` CLI and HTTP
+//! service make), with NumPy arrays in and out.
+//!
+//! The public API, its docstrings and argument defaults live in the Python
+//! package (`swayid/__init__.py`); these functions take every argument
+//! explicitly. Small structured arguments (subject, fit options, recording
+//! fields, simulation requests) arrive as JSON text and are read with the
+//! core's own serde types, so errors name the field exactly as the HTTP API
+//! names it. Sample series arrive as NumPy arrays (float64 or float32) or
+//! sequences and are copied once, into the recording the core reads.
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::PathBuf;
+use std::time::Instant;
+use swayid_core::anthropometrics::{AnthropometricsError, Subject};
+use swayid_core::app::analysis::{fit_frf, fit_recording, AnalysisError};
+use swayid_core::app::signal_document::{choose_spec, prts_error_field, SignalDocument};
+use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
+use swayid_core::fit::{FitError, FitOptions};
+use swayid_core::model::{model_by_name, UnknownModel};
+use swayid_core::recording::{
+    CsvColumns, ErrorKind, Recording, RecordingError, RecordingFormat, RecordingOverrides,
+};
+use swayid_core::spectral::{frequency_response, Binning, FrfOptions};
+use swayid_core::units::AngleUnit;
+
+/// Why a call failed: bad input (raised as `swayid.InputError` with the
+/// field), or an error Python already raised (type, I/O).
+enum Failure {
+    Input {
+        field: String,
+        kind: ErrorKind,
+        message: String,
+    },
+    Python(PyErr),
+}
+
+fn input_error(field: impl Into<String>, kind: ErrorKind, message: impl Into<String>) -> Failure {
+    Failure::Input {
+        field: field.into(),
+        kind,
+        message: message.into(),
+    }
+}
+
+impl From<PyErr> for Failure {
+    fn from(error: PyErr) -> Self {
+        Failure::Python(error)
+    }
+}
+
+impl From<Failure> for PyErr {
+    fn from(failure: Failure) -> Self {
+        match failure {
+            Failure::Python(error) => error,
+            Failure::Input {
+                field,
+                kind,
+                message,
+            } => Python::attach(|py| {
+                let kind = match kind {
+                    ErrorKind::Malformed => "malformed",
+                    ErrorKind::Invalid => "invalid",
+                };
+                match py
+                    .import("swayid._errors")
+                    .and_then(|module| module.getattr("InputError"))
+                    .and_then(|class| class.call1((message, field, kind)))
+                {
+                    Ok(exception) => PyErr::from_value(exception),
+                    Err(error) => error,
+                }
+            }),
+        }
+    }
+}
+
+impl From<RecordingError> for Failure {
+    fn from(error: RecordingError) -> Self {
+        input_error(error.field(), error.kind(), error.to_string())
+    }
+}
+
+impl From<AnalysisError> for Failure {
+    fn from(error: AnalysisError) -> Self {
+        input_error(error.field(), error.kind(), error.to_string())
+    }
+}
+
+impl From<FitError> for Failure {
+    fn from(error: FitError) -> Self {
+        input_error(error.field(), ErrorKind::Invalid, error.to_string())
+    }
+}
+
+impl From<UnknownModel> for Failure {
+    fn from(error: UnknownModel) -> Self {
+        input_error("model", ErrorKind::Invalid, error.to_string())
+    }
+}
+
+impl From<AnthropometricsError> for Failure {
+    fn from(error: AnthropometricsError) -> Self {
+        input_error(
+            format!("subject.{}", error.field()),
+            ErrorKind::Invalid,
+            error.to_string(),
+        )
+    }
+}
+
+impl From<prts::PrtsError> for Failure {
+    fn from(error: prts::PrtsError) -> Self {
+        input_error(
+            prts_error_field(&error),
+            ErrorKind::Invalid,
+            error.to_string(),
+        )
+    }
+}
+
+impl From<SimulationRequestError> for Failure {
+    fn from(error: SimulationRequestError) -> Self {
+        input_error(error.field(), ErrorKind::Invalid, error.to_string())
+    }
+}
+
+/// Reads `text` (JSON the Python side wrote) as a `T`; a value that does not
+/// fit names its path below `prefix` (`subject.mass_kg`, `bounds.Kp`).
+fn from_json<T: serde::de::DeserializeOwned>(prefix: &str, text: &str) -> Result<T, Failure> {
+    let mut deserializer = serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
+        let path = e.path().to_string();
+        let field = match (prefix, path.as_str()) {
+            (_, ".") => prefix.to_string(),
+            ("", path) => path.to_string(),
+            (prefix, path) => format!("{prefix}.{path}"),
+        };
+        let shown = if field.is_empty() { "request" } else { &field };
+        input_error(
+            field.clone(),
+            ErrorKind::Malformed,
+            format!("{shown}: {}", e.inner()),
+        )
+    })
+}
+
+/// A sample series as the core reads it: one copy of a float64 array (or a
+/// widening copy of a float32 one); any other sequence of numbers is
+/// converted element by element.
+fn samples(field: &str, series: &Bound<'_, PyAny>) -> Result<Vec<f64>, Failure> {
+    if let Ok(array) = series.extract::<PyReadonlyArray1<'_, f64>>() {
+        return Ok(match array.as_slice() {
+            Ok(slice) => slice.to_vec(),
+            Err(_) => array.as_array().to_vec(),
+        });
+    }
+    if let Ok(array) = series.extract::<PyReadonlyArray1<'_, f32>>() {
+        return Ok(array.as_array().iter().map(|&v| f64::from(v)).collect());
+    }
+    series.extract::<Vec<f64>>().map_err(|_| {
+        input_error(
+            field,
+            ErrorKind::Malformed,
+            format!(
+                "{field}: expected a one-dimensional NumPy array (float64 or float32) or a sequence of numbers"
+            ),
+        )
+    })
+}
+
+fn frf_options(
+    binning: &str,
+    points_per_decade: Option<f64>,
+    f_max_hz: Option<f64>,
+) -> Result<FrfOptions, Failure> {
+    Ok(FrfOptions {
+        binning: Binning::parse(binning, points_per_decade)?,
+        f_max_hz,
+    })
+}
+
+fn angle_unit(text: &str) -> Result<AngleUnit, Failure> {
+    from_json("unit", &serde_json::Value::String(text.to_string()).to_string())
+}
+
+fn array<'py>(py: Python<'py>, values: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    values.into_pyarray(py)
+}
+
+/// One recording: stimulus and response series, sample rate, cycle
+/// definition and subject, in the canonical JSON shape of the CLI and API.
+#[pyclass(frozen, name = "Recording", module = "swayid")]
+struct PyRecording {
+    recording: Recording,
+    /// Sample times of a simulated recording, in s.
+    time_s: Option<Vec<f64>>,
+}
+
+#[pymethods]
+impl PyRecording {
+    /// Samples per second, in Hz.
+    #[getter]
+    fn sample_rate_hz(&self) -> f64 {
+        self.recording.sample_rate_hz
+    }
+
+    /// Support-surface angle per sample, in `unit`; None when the recording
+    /// relies on its PRTS for an ideal stimulus.
+    #[getter]
+    fn stimulus<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.recording
+            .stimulus
+            .as_deref()
+            .map(|s| PyArray1::from_slice(py, s))
+    }
+
+    /// Body-sway angle per sample, in `unit`.
+    #[getter]
+    fn response<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.recording.response)
+    }
+
+    /// Sample times, in s (from the simulation, else sample index / rate).
+    #[getter]
+    fn time_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match &self.time_s {
+            Some(t) => PyArray1::from_slice(py, t),
+            None => {
+                let fs = self.recording.sample_rate_hz;
+                array(
+                    py,
+                    (0..self.recording.response.len())
+                        .map(|i| i as f64 / fs)
+                        .collect(),
+                )
+            }
+        }
+    }
+
+    /// Angle unit of the series: "deg" or "rad".
+    #[getter]
+    fn unit(&self) -> &'static str {
+        self.recording.unit.symbol()
+    }
+
+    /// Samples per stimulus cycle, if set.
+    #[getter]
+    fn cycle_samples(&self) -> Option<usize> {
+        self.recording.cycle_samples
+    }
+
+    /// Leading cycles discarded as transient.
+    #[getter]
+    fn skip_cycles(&self) -> usize {
+        self.recording.skip_cycles
+    }
+
+    #[getter]
+    fn label(&self) -> Option<String> {
+        self.recording.label.clone()
+    }
+
+    #[getter]
+    fn condition(&self) -> Option<String> {
+        self.recording.condition.clone()
+    }
+
+    /// The canonical JSON recording (as `swayid simulate --format json`
+    /// writes and `POST /v1/recordings` reads).
+    fn to_json(&self) -> Result<String, Failure> {
+        serde_json::to_string(&self.recording)
+            .map_err(|e| input_error("recording", ErrorKind::Invalid, e.to_string()))
+    }
+
+    /// The canonical JSON recording as a dict.
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let text = slf.get().to_json()?;
+        slf.py().import("json")?.call_method1("loads", (text,))
+    }
+
+    fn __len__(&self) -> usize {
+        self.recording.response.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Recording({} samples at {} Hz, unit {:?}, cycle_samples {:?})",
+            self.recording.response.len(),
+            self.recording.sample_rate_hz,
+            self.recording.unit.symbol(),
+            self.recording.cycle_samples
+        )
+    }
+}
+
+/// The nonparametric FRF of one recording (eqs. 1–2 of the seed paper):
+/// H = BS/SS per point, coherence γ², Peterka's 95 % bands.
+#[pyclass(frozen, name = "Frf", module = "swayid")]
+struct PyFrf {
+    frf: swayid_core::spectral::Frf,
+    /// The recording's subject, the default body of a fit of this FRF.
+    subject: Option<Subject>,
+}
+
+impl PyFrf {
+    fn column(&self, value: impl Fn(&swayid_core::spectral::FrfPoint) -> f64) -> Vec<f64> {
+        self.frf.frequencies.iter().map(value).collect()
+    }
+
+    /// An (n, 2) array of bands, NaN where a band is undefined (ν ≤ 2).
+    fn bands<'py>(
+        &self,
+        py: Python<'py>,
+        band: impl Fn(&swayid_core::spectral::FrfPoint) -> Option<[f64; 2]>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat: Vec<f64> = self
+            .frf
+            .frequencies
+            .iter()
+            .flat_map(|p| band(p).unwrap_or([f64::NAN; 2]))
+            .collect();
+        let array = Array2::from_shape_vec((self.frf.frequencies.len(), 2), flat)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        Ok(array.into_pyarray(py))
+    }
+}
+
+#[pymethods]
+impl PyFrf {
+    /// Frequency of each point, in Hz.
+    #[getter]
+    fn f_hz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.column(|p| p.f_hz))
+    }
+
+    /// H = BS/SS (complex, unitless).
+    #[getter(H)]
+    fn h<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<num_complex::Complex64>> {
+        let h: Vec<num_complex::Complex64> = self.frf.frequencies.iter().map(|p| p.h()).collect();
+        h.into_pyarray(py)
+    }
+
+    /// |H| (unitless).
+    #[getter]
+    fn gain<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.column(|p| p.gain))
+    }
+
+    /// arg H, in degrees, unwrapped from the lowest frequency.
+    #[getter]
+    fn phase_deg<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.column(|p| p.phase_deg))
+    }
+
+    /// Squared coherence γ², 0 to 1.
+    #[getter]
+    fn coherence<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.column(|p| p.coherence))
+    }
+
+    /// 95 % band of the gain, (n, 2) [low, high]; NaN where undefined.
+    #[getter]
+    fn gain_ci95<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.bands(py, |p| p.gain_ci95)
+    }
+
+    /// 95 % band of the phase, (n, 2) [low, high] in degrees; NaN where undefined.
+    #[getter]
+    fn phase_ci95_deg<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.bands(py, |p| p.phase_ci95_deg)
+    }
+
+    /// Φ_SS,SS per point, in power_unit/Hz.
+    #[getter]
+    fn stimulus_psd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.column(|p| p.stimulus_psd))
+    }
+
+    /// Φ_BS,BS per point, in power_unit/Hz.
+    #[getter]
+    fn response_psd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.column(|p| p.response_psd))
+    }
+
+    /// Harmonic numbers averaged into each point.
+    #[getter]
+    fn harmonics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(py, self.frf.frequencies.iter().map(|p| p.harmonics.clone()))
+    }
+
+    /// Cycles averaged.
+    #[getter]
+    fn cycles_analysed(&self) -> usize {
+        self.frf.cycles_analysed
+    }
+
+    /// Share of the response power on even harmonics, in %.
+    #[getter]
+    fn even_harmonic_power_pct(&self) -> f64 {
+        self.frf.even_harmonic_power_pct
+    }
+
+    /// Share of the stimulus power on even harmonics, in %.
+    #[getter]
+    fn stimulus_even_harmonic_power_pct(&self) -> f64 {
+        self.frf.stimulus_even_harmonic_power_pct
+    }
+
+    /// Variance of the cycle-averaged response, in power_unit.
+    #[getter]
+    fn periodic_power(&self) -> f64 {
+        self.frf.periodic_power
+    }
+
+    /// Mean squared deviation of the cycles from their average, in power_unit.
+    #[getter]
+    fn remnant_power(&self) -> f64 {
+        self.frf.remnant_power
+    }
+
+    /// "none", "peterka" or "log".
+    #[getter]
+    fn binning(&self) -> &'static str {
+        self.frf.binning
+    }
+
+    /// The recording's angle unit squared ("deg^2", "rad^2").
+    #[getter]
+    fn power_unit(&self) -> String {
+        self.frf.power_unit.clone()
+    }
+
+    /// In Hz.
+    #[getter]
+    fn sample_rate_hz(&self) -> f64 {
+        self.frf.sample_rate_hz
+    }
+
+    #[getter]
+    fn cycle_samples(&self) -> usize {
+        self.frf.cycle_samples
+    }
+
+    /// 1 / cycle duration, in Hz.
+    #[getter]
+    fn fundamental_hz(&self) -> f64 {
+        self.frf.fundamental_hz
+    }
+
+    /// Highest harmonic analysed, in Hz.
+    #[getter]
+    fn f_max_hz(&self) -> f64 {
+        self.frf.f_max_hz
+    }
+
+    /// The FRF document (as `swayid frf --format json` writes it).
+    fn to_json(&self) -> Result<String, Failure> {
+        serde_json::to_string(&self.frf)
+            .map_err(|e| input_error("frf", ErrorKind::Invalid, e.to_string()))
+    }
+
+    /// The FRF document as a dict.
+    fn to_dict<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let text = slf.get().to_json()?;
+        slf.py().import("json")?.call_method1("loads", (text,))
+    }
+
+    /// One row per FRF point as a pandas DataFrame (needs pandas).
+    fn to_pandas<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        slf.py()
+            .import("swayid._frames")?
+            .call_method1("frf_frame", (slf,))
+    }
+
+    fn __len__(&self) -> usize {
+        self.frf.frequencies.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Frf({} points, {}–{} Hz, {} cycles, binning {})",
+            self.frf.frequencies.len(),
+            self.frf.frequencies.first().map_or(f64::NAN, |p| p.f_hz),
+            self.frf.frequencies.last().map_or(f64::NAN, |p| p.f_hz),
+            self.frf.cycles_analysed,
+            self.frf.binning
+        )
+    }
+}
+
+/// A recording from series: the fields in `fields_json` (the recording's
+/// names: `sample_rate_hz`, `cycle_samples`, `skip_cycles`, `unit`, `prts`,
+/// …) set on top.
+fn recording_of(
+    stimulus: Option<&Bound<'_, PyAny>>,
+    response: &Bound<'_, PyAny>,
+    fields_json: &str,
+    cycle_starts: Option<Vec<usize>>,
+) -> Result<Recording, Failure> {
+    let overrides: RecordingOverrides = from_json("", fields_json)?;
+    let stimulus = stimulus.map(|s| samples("stimulus", s)).transpose()?;
+    let response = samples("response", response)?;
+    let mut recording = Recording::new(
+        overrides.sample_rate_hz.unwrap_or(f64::NAN),
+        Vec::new(),
+        response,
+    );
+    recording.stimulus = stimulus;
+    recording.cycle_starts = cycle_starts;
+    overrides.apply(&mut recording)?;
+    Ok(recording)
+}
+
+/// A recording from series (see `swayid.recording`).
+#[pyfunction]
+#[pyo3(signature = (stimulus, response, fields_json, cycle_starts))]
+fn make_recording(
+    stimulus: Option<&Bound<'_, PyAny>>,
+    response: &Bound<'_, PyAny>,
+    fields_json: &str,
+    cycle_starts: Option<Vec<usize>>,
+) -> Result<PyRecording, Failure> {
+    let recording = recording_of(stimulus, response, fields_json, cycle_starts)?;
+    recording.validate()?;
+    Ok(PyRecording {
+        recording,
+        time_s: None,
+    })
+}
+
+/// The FRF of series (see `swayid.frf`).
+#[pyfunction]
+#[pyo3(signature = (stimulus, response, fields_json, cycle_starts, binning, points_per_decade, f_max_hz))]
+fn frf_of_series(
+    py: Python<'_>,
+    stimulus: Option<&Bound<'_, PyAny>>,
+    response: &Bound<'_, PyAny>,
+    fields_json: &str,
+    cycle_starts: Option<Vec<usize>>,
+    binning: &str,
+    points_per_decade: Option<f64>,
+    f_max_hz: Option<f64>,
+) -> Result<PyFrf, Failure> {
+    let options = frf_options(binning, points_per_decade, f_max_hz)?;
+    let recording = recording_of(stimulus, response, fields_json, cycle_starts)?;
+    let frf = py.detach(|| frequency_response(&recording, &options))?;
+    Ok(PyFrf {
+        frf,
+        subject: recording.subject,
+    })
+}
+
+/// The FRF of a recording, with `fields_json` set on top of its fields.
+#[pyfunction]
+#[pyo3(signature = (recording, fields_json, binning, points_per_decade, f_max_hz))]
+fn frf_of_recording(
+    py: Python<'_>,
+    recording: &Bound<'_, PyRecording>,
+    fields_json: &str,
+    binning: &str,
+    points_per_decade: Option<f64>,
+    f_max_hz: Option<f64>,
+) -> Result<PyFrf, Failure> {
+    let options = frf_options(binning, points_per_decade, f_max_hz)?;
+    let recording = with_fields(&recording.get().recording, fields_json)?;
+    let frf = py.detach(|| frequency_response(&recording, &options))?;
+    Ok(PyFrf {
+        frf,
+        subject: recording.subject,
+    })
+}
+
+/// `recording` itself when no fields are set, else a copy with them set.
+fn with_fields<'a>(
+    recording: &'a Recording,
+    fields_json: &str,
+) -> Result<std::borrow::Cow<'a, Recording>, Failure> {
+    let overrides: RecordingOverrides = from_json("", fields_json)?;
+    if overrides == RecordingOverrides::default() {
+        return Ok(std::borrow::Cow::Borrowed(recording));
+    }
+    let mut copy = recording.clone();
+    overrides.apply(&mut copy)?;
+    Ok(std::borrow::Cow::Owned(copy))
+}
+
+fn fit_inputs(
+    subject_json: Option<&str>,
+    model: &str,
+    options_json: &str,
+) -> Result<
+    (
+        Option<Subject>,
+        &'static dyn swayid_core::model::Model,
+        FitOptions,
+    ),
+    Failure,
+> {
+    let subject = subject_json
+        .map(|text| from_json::<Subject>("subject", text))
+        .transpose()?;
+    let model = model_by_name(model)?;
+    let options: FitOptions = from_json("", options_json)?;
+    Ok((subject, model, options))
+}
+
+/// A fit of an FRF; returns the fit report JSON (see `swayid.fit`).
+#[pyfunction]
+#[pyo3(signature = (frf, subject_json, model, options_json))]
+fn fit_of_frf(
+    py: Python<'_>,
+    frf: &Bound<'_, PyFrf>,
+    subject_json: Option<&str>,
+    model: &str,
+    options_json: &str,
+) -> Result<String, Failure> {
+    let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
+    let frf = frf.get();
+    let subject = subject
+        .or(frf.subject)
+        .ok_or(Failure::from(AnalysisError::NoSubject))?;
+    let report = py.detach(|| fit_frf(&frf.frf, model, &subject, &options))?;
+    report_json(&report)
+}
+
+/// A fit of a recording; returns its FRF and the fit report JSON.
+#[pyfunction]
+#[pyo3(signature = (recording, fields_json, subject_json, model, options_json, binning, points_per_decade, f_max_hz))]
+#[allow(clippy::too_many_arguments)]
+fn fit_of_recording(
+    py: Python<'_>,
+    recording: &Bound<'_, PyRecording>,
+    fields_json: &str,
+    subject_json: Option<&str>,
+    model: &str,
+    options_json: &str,
+    binning: &str,
+    points_per_decade: Option<f64>,
+    f_max_hz: Option<f64>,
+) -> Result<(PyFrf, String), Failure> {
+    let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
+    let frf_options = frf_options(binning, points_per_decade, f_max_hz)?;
+    let recording = with_fields(&recording.get().recording, fields_json)?;
+    let result = py.detach(|| {
+        fit_recording(&recording, &frf_options, model, subject.as_ref(), &options)
+    })?;
+    let report = report_json(&result.fit)?;
+    Ok((
+        PyFrf {
+            frf: result.frf,
+            subject: subject.or(recording.subject),
+        },
+        report,
+    ))
+}
+
+fn report_json(report: &swayid_core::fit::FitReport) -> Result<String, Failure> {
+    serde_json::to_string(report).map_err(|e| input_error("fit", ErrorKind::Invalid, e.to_string()))
+}
+
+/// A simulated recording from a simulation request (the JSON of
+/// `POST /v1/simulations`).
+#[pyfunction]
+fn simulate(py: Python<'_>, request_json: &str) -> Result<PyRecording, Failure> {
+    let request: SimulationRequest = from_json("", request_json)?;
+    let simulated = py.detach(|| request.run())?;
+    Ok(PyRecording {
+        recording: simulated.recording,
+        time_s: Some(simulated.time_s),
+    })
+}
+
+/// The recording in the file at `path`, read as the CLI reads it (format
+/// from the name and contents), with `fields_json` set on top.
+#[pyfunction]
+#[pyo3(signature = (path, fields_json, columns))]
+fn read(
+    py: Python<'_>,
+    path: PathBuf,
+    fields_json: &str,
+    columns: [String; 5],
+) -> Result<PyRecording, Failure> {
+    let overrides: RecordingOverrides = from_json("", fields_json)?;
+    let text = std::fs::read_to_string(&path).map_err(PyErr::from)?;
+    let [time, stimulus, response, hip, shoulder] = columns;
+    let columns = CsvColumns {
+        time,
+        stimulus,
+        response,
+        hip,
+        shoulder,
+    };
+    let format = RecordingFormat::detect(&path.to_string_lossy(), &text);
+    let recording =
+        py.detach(|| Recording::from_text(&text, format, &overrides, &columns))?;
+    Ok(PyRecording {
+        recording,
+        time_s: None,
+    })
+}
+
+/// A recording from its canonical JSON (e.g. `GET /v1/recordings/{id}`).
+#[pyfunction]
+fn recording_from_json(text: &str) -> Result<PyRecording, Failure> {
+    Ok(PyRecording {
+        recording: Recording::from_json_str(text)?,
+        time_s: None,
+    })
+}
+
+/// A PRTS signal as a dict: the `swayid prts --format json` document with
+/// `spec` as JSON text and the series as arrays.
+#[pyfunction]
+#[pyo3(signature = (preset, order, state_duration_s, feedback, seed, start_state, invert, sample_rate_hz, amplitude_pp, unit, cycles, lead_in_s, lead_out_s))]
+#[allow(clippy::too_many_arguments)]
+fn prts_signal<'py>(
+    py: Python<'py>,
+    preset: Option<&str>,
+    order: Option<u8>,
+    state_duration_s: Option<f64>,
+    feedback: Option<Vec<i64>>,
+    seed: Option<Vec<i64>>,
+    start_state: usize,
+    invert: bool,
+    sample_rate_hz: f64,
+    amplitude_pp: f64,
+    unit: &str,
+    cycles: usize,
+    lead_in_s: f64,
+    lead_out_s: f64,
+) -> Result<Bound<'py, PyDict>, Failure> {
+    if preset.is_some() && order.is_some() {
+        return Err(input_error(
+            "order",
+            ErrorKind::Malformed,
+            "give either preset or order (with state_duration_s), not both",
+        ));
+    }
+    let unit = angle_unit(unit)?;
+    let mut spec = choose_spec(preset, order, state_duration_s)?.ok_or_else(|| {
+        input_error(
+            if order.is_some() {
+                "state_duration_s"
+            } else {
+                "preset"
+            },
+            ErrorKind::Malformed,
+            "give either preset (prts-80, prts-242) or order with state_duration_s",
+        )
+    })?;
+    spec.feedback = feedback.map(|d| ternary("feedback", d)).transpose()?;
+    spec.seed = seed.map(|d| ternary("seed", d)).transpose()?;
+    spec.start_state = start_state;
+    spec.invert = invert;
+    let mut options = prts::SignalOptions::new(sample_rate_hz, amplitude_pp, cycles);
+    options.lead_in_s = lead_in_s;
+    options.lead_out_s = lead_out_s;
+    let signal = py.detach(|| spec.signal(&options))?;
+    let document = SignalDocument::new(&spec, &signal, unit, cycles);
+    let out = PyDict::new(py);
+    let spec_json = serde_json::to_string(&spec)
+        .map_err(|e| input_error("prts", ErrorKind::Invalid, e.to_string()))?;
+    out.set_item("spec", spec_json)?;
+    out.set_item("unit", document.unit)?;
+    out.set_item("sample_rate_hz", document.sample_rate_hz)?;
+    out.set_item("samples", document.samples)?;
+    out.set_item("states_in_period", document.states_in_period)?;
+    out.set_item("samples_per_state", document.samples_per_state)?;
+    out.set_item("cycle_samples", document.cycle_samples)?;
+    out.set_item("cycles", document.cycles)?;
+    out.set_item("lead_in_samples", document.lead_in_samples)?;
+    out.set_item("lead_out_samples", document.lead_out_samples)?;
+    out.set_item("period_s", document.period_s)?;
+    out.set_item("fundamental_hz", document.fundamental_hz)?;
+    out.set_item(
+        "excited_frequencies_hz",
+        PyArray1::from_slice(py, document.excited_frequencies_hz),
+    )?;
+    let time_s = document.time_s;
+    out.set_item("time_s", array(py, time_s))?;
+    out.set_item("velocity", array(py, signal.velocity))?;
+    out.set_item("position", array(py, signal.position))?;
+    Ok(out)
+}
+
+/// Digits of a feedback or seed list as the PRTS spec holds them; a value
+/// outside i8 cannot be ternary and is refused here with its position.
+fn ternary(field: &'static str, digits: Vec<i64>) -> Result<Vec<i8>, Failure> {
+    digits
+        .into_iter()
+        .enumerate()
+        .map(|(index, d)| {
+            i8::try_from(d).map_err(|_| {
+                input_error(
+                    field,
+                    ErrorKind::Invalid,
+                    format!("{field}[{index}]: {d} is not −1, 0 or 1"),
+                )
+            })
+        })
+        .collect()
+}
+
+/// Seconds each of `repeats` runs of the core's FRF took on these series
+/// (for the overhead benchmark: the Rust time without the Python call).
+#[pyfunction]
+fn bench_core_frf(
+    py: Python<'_>,
+    recording: &Bound<'_, PyRecording>,
+    repeats: usize,
+) -> Result<Vec<f64>, Failure> {
+    let recording = &recording.get().recording;
+    let options = FrfOptions::default();
+    py.detach(|| {
+        (0..repeats)
+            .map(|_| {
+                let start = Instant::now();
+                frequency_response(recording, &options)?;
+                Ok(start.elapsed().as_secs_f64())
+            })
+            .collect()
+    })
+}
+
+/// Seconds each of `repeats` runs of the core's fit of this FRF took.
+#[pyfunction]
+fn bench_core_fit(
+    py: Python<'_>,
+    frf: &Bound<'_, PyFrf>,
+    subject_json: &str,
+    repeats: usize,
+) -> Result<Vec<f64>, Failure> {
+    let (subject, model, options) = fit_inputs(Some(subject_json), "ic", "{}")?;
+    let subject = subject.ok_or(Failure::from(AnalysisError::NoSubject))?;
+    let frf = &frf.get().frf;
+    py.detach(|| {
+        (0..repeats)
+            .map(|_| {
+                let start = Instant::now();
+                fit_frf(frf, model, &subject, &options)?;
+                Ok(start.elapsed().as_secs_f64())
+            })
+            .collect()
+    })
+}
+
+#[pymodule]
+fn _swayid(module: &Bound<'_, PyModule>) -> PyResult<()> {
+    module.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    module.add_class::<PyRecording>()?;
+    module.add_class::<PyFrf>()?;
+    module.add_function(wrap_pyfunction!(make_recording, module)?)?;
+    module.add_function(wrap_pyfunction!(frf_of_series, module)?)?;
+    module.add_function(wrap_pyfunction!(frf_of_recording, module)?)?;
+    module.add_function(wrap_pyfunction!(fit_of_frf, module)?)?;
+    module.add_function(wrap_pyfunction!(fit_of_recording, module)?)?;
+    module.add_function(wrap_pyfunction!(simulate, module)?)?;
+    module.add_function(wrap_pyfunction!(read, module)?)?;
+    module.add_function(wrap_pyfunction!(recording_from_json, module)?)?;
+    module.add_function(wrap_pyfunction!(prts_signal, module)?)?;
+    module.add_function(wrap_pyfunction!(bench_core_frf, module)?)?;
+    module.add_function(wrap_pyfunction!(bench_core_fit, module)?)?;
+    Ok(())
+}

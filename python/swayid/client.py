@@ -1,0 +1,230 @@
+"""An HTTP client for a running ``swayid serve``: recordings, FRFs, fits,
+groups, simulations and PRTS signals, with the service's problem+json errors
+raised as :class:`swayid.ApiError` (400/422 as :class:`swayid.ApiInputError`,
+which is also a :class:`swayid.InputError`).
+
+Standard library only (``urllib``): the API is JSON over HTTP/1.1 with a
+bearer token at most, which needs nothing more, and a pipeline installing
+swayid gets no extra dependency.
+"""
+
+from __future__ import annotations
+
+import json
+import urllib.error
+import urllib.parse
+import urllib.request
+from typing import Any, Mapping, Sequence
+
+from ._errors import ApiError, ApiInputError
+
+
+def _query(params: Mapping[str, Any]) -> str:
+    pairs = []
+    for key, value in params.items():
+        if value is None:
+            continue
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        elif isinstance(value, (list, tuple)):
+            value = ",".join(str(v) for v in value)
+        pairs.append((key, str(value)))
+    return urllib.parse.urlencode(pairs)
+
+
+def _drop_none(members: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in members.items() if v is not None}
+
+
+class Client:
+    """A client of the swayid HTTP API at ``base_url`` (e.g.
+    ``"http://127.0.0.1:8080"``); ``token`` is sent as ``Authorization:
+    Bearer``. ``timeout`` in s per request. Methods return the service's
+    JSON documents as dicts (units as the API documents them)."""
+
+    def __init__(self, base_url: str, token: str | None = None, timeout: float = 300.0) -> None:
+        self.base_url = base_url.rstrip("/")
+        self.token = token
+        self.timeout = timeout
+
+    # -- transport -----------------------------------------------------
+    def _request(
+        self,
+        method: str,
+        path: str,
+        *,
+        query: Mapping[str, Any] | None = None,
+        body: bytes | None = None,
+        content_type: str | None = None,
+        accept: str = "application/json",
+    ) -> tuple[int, bytes, str]:
+        url = self.base_url + path
+        if query:
+            text = _query(query)
+            if text:
+                url += "?" + text
+        request = urllib.request.Request(url, data=body, method=method)
+        request.add_header("Accept", accept)
+        if content_type is not None:
+            request.add_header("Content-Type", content_type)
+        if self.token is not None:
+            request.add_header("Authorization", f"Bearer {self.token}")
+        try:
+            with urllib.request.urlopen(request, timeout=self.timeout) as response:
+                return response.status, response.read(), response.headers.get("Content-Type", "")
+        except urllib.error.HTTPError as error:
+            raise self._problem(error.code, error.read(), error.headers.get("Content-Type", ""))
+
+    @staticmethod
+    def _problem(status: int, body: bytes, content_type: str) -> ApiError:
+        """The problem+json body of an error response as an exception."""
+        document: Any = None
+        detail = body.decode("utf-8", "replace")
+        field = type_uri = title = None
+        if "json" in content_type:
+            try:
+                document = json.loads(body)
+            except ValueError:
+                document = None
+        if isinstance(document, dict):
+            detail = str(document.get("detail", detail))
+            field = document.get("field")
+            type_uri = document.get("type")
+            title = document.get("title")
+        error_class = ApiInputError if status in (400, 422) else ApiError
+        return error_class(status, detail, field, type=type_uri, title=title, body=document)
+
+    def _json(self, method: str, path: str, *, query: Mapping[str, Any] | None = None,
+              document: Any = None) -> Any:
+        body = None if document is None else json.dumps(document).encode()
+        _, data, _ = self._request(method, path, query=query, body=body,
+                                   content_type=None if body is None else "application/json")
+        return json.loads(data) if data else None
+
+    # -- service -------------------------------------------------------
+    def health(self) -> Any:
+        """``GET /healthz``."""
+        return self._json("GET", "/healthz")
+
+    def models(self) -> Any:
+        """``GET /v1/models``: the model families with parameters, units, bounds."""
+        return self._json("GET", "/v1/models")
+
+    def prts(self, preset: str | None = None, *, sample_rate_hz: float, amplitude_pp: float,
+             **query: Any) -> Any:
+        """``GET /v1/prts``: the signal document (same keywords as :func:`swayid.prts`)."""
+        return self._json("GET", "/v1/prts", query=dict(
+            query, preset=preset, sample_rate_hz=sample_rate_hz, amplitude_pp=amplitude_pp))
+
+    # -- recordings ----------------------------------------------------
+    def post_recording(self, recording: Any) -> Any:
+        """``POST /v1/recordings`` with a :class:`swayid.Recording`, a dict in
+        the canonical recording shape, or its JSON text; returns the summary
+        (``id``, samples, cycles, …)."""
+        if hasattr(recording, "to_json"):
+            body = recording.to_json().encode()
+        elif isinstance(recording, (str, bytes)):
+            body = recording.encode() if isinstance(recording, str) else recording
+        else:
+            body = json.dumps(recording).encode()
+        _, data, _ = self._request("POST", "/v1/recordings", body=body,
+                                   content_type="application/json")
+        return json.loads(data)
+
+    def post_recording_csv(self, csv_text: str | bytes, **query: Any) -> Any:
+        """``POST /v1/recordings`` with a CSV table; the recording's fields as
+        query parameters (``sample_rate_hz`` Hz, ``cycle_samples``, ``unit``,
+        ``preset``, ``mass_kg``, ``height_m``, ``label``, …)."""
+        body = csv_text.encode() if isinstance(csv_text, str) else csv_text
+        _, data, _ = self._request("POST", "/v1/recordings", query=query, body=body,
+                                   content_type="text/csv")
+        return json.loads(data)
+
+    def get_recording(self, recording_id: str) -> Any:
+        """``GET /v1/recordings/{id}``: the stored recording document."""
+        return self._json("GET", f"/v1/recordings/{_segment(recording_id)}")
+
+    def list_recordings(self, *, label: str | None = None, condition: str | None = None,
+                        limit: int | None = None, offset: int | None = None) -> Any:
+        """``GET /v1/recordings``: a page of summaries, newest first."""
+        return self._json("GET", "/v1/recordings", query=dict(
+            label=label, condition=condition, limit=limit, offset=offset))
+
+    def delete_recording(self, recording_id: str) -> None:
+        """``DELETE /v1/recordings/{id}`` (refused with 409 while a group uses it)."""
+        self._request("DELETE", f"/v1/recordings/{_segment(recording_id)}")
+
+    def frf(self, recording_id: str, *, binning: str | None = None,
+            points_per_decade: float | None = None, f_max_hz: float | None = None) -> Any:
+        """``GET /v1/recordings/{id}/frf``: the FRF document."""
+        return self._json("GET", f"/v1/recordings/{_segment(recording_id)}/frf", query=dict(
+            binning=binning, points_per_decade=points_per_decade, f_max_hz=f_max_hz))
+
+    # -- fits ----------------------------------------------------------
+    def fit(self, recording_id: str, *, subject: Mapping[str, float] | None = None,
+            model: str | None = None, **options: Any) -> Any:
+        """``POST /v1/recordings/{id}/fits``: fit and store; returns the fit
+        (report with ``id``). Options as :func:`swayid.fit`: ``fixed``,
+        ``bounds``, ``initial``, ``starts``, ``band_hz``, ``max_iterations``,
+        ``binning``, ``points_per_decade``, ``f_max_hz``."""
+        return self._json("POST", f"/v1/recordings/{_segment(recording_id)}/fits",
+                          document=_fit_request(subject, model, options))
+
+    def list_fits(self, recording_id: str, **query: Any) -> Any:
+        """``GET /v1/recordings/{id}/fits``."""
+        return self._json("GET", f"/v1/recordings/{_segment(recording_id)}/fits", query=query)
+
+    def get_fit(self, fit_id: str) -> Any:
+        """``GET /v1/fits/{id}``."""
+        return self._json("GET", f"/v1/fits/{_segment(fit_id)}")
+
+    # -- groups --------------------------------------------------------
+    def post_group(self, recording_ids: Sequence[str], label: str, *, binning: str | None = None,
+                   points_per_decade: float | None = None, f_max_hz: float | None = None) -> Any:
+        """``POST /v1/groups``: define a group; returns it with its averaged FRF."""
+        return self._json("POST", "/v1/groups", document=_drop_none(dict(
+            recording_ids=list(recording_ids), label=label, binning=binning,
+            points_per_decade=points_per_decade, f_max_hz=f_max_hz)))
+
+    def get_group(self, group_id: str) -> Any:
+        """``GET /v1/groups/{id}``."""
+        return self._json("GET", f"/v1/groups/{_segment(group_id)}")
+
+    def delete_group(self, group_id: str) -> None:
+        """``DELETE /v1/groups/{id}``."""
+        self._request("DELETE", f"/v1/groups/{_segment(group_id)}")
+
+    def fit_group(self, group_id: str, *, subject: Mapping[str, float] | None = None,
+                  model: str | None = None, **options: Any) -> Any:
+        """``POST /v1/groups/{id}/fits``: the fit of the group's averaged FRF."""
+        return self._json("POST", f"/v1/groups/{_segment(group_id)}/fits",
+                          document=_fit_request(subject, model, options))
+
+    def list_group_fits(self, group_id: str, **query: Any) -> Any:
+        """``GET /v1/groups/{id}/fits``."""
+        return self._json("GET", f"/v1/groups/{_segment(group_id)}/fits", query=query)
+
+    # -- simulations ---------------------------------------------------
+    def simulate(self, subject: Mapping[str, float], *, store: bool = False,
+                 **request: Any) -> Any:
+        """``POST /v1/simulations``: a simulated recording (keywords as
+        :func:`swayid.simulate`); with ``store=True`` it is stored too."""
+        document = _drop_none(dict(request, subject=dict(subject)))
+        if store:
+            document["store"] = True
+        return self._json("POST", "/v1/simulations", document=document)
+
+
+def _segment(value: str) -> str:
+    return urllib.parse.quote(str(value), safe="")
+
+
+def _fit_request(subject: Mapping[str, float] | None, model: str | None,
+                 options: Mapping[str, Any]) -> dict[str, Any]:
+    document = _drop_none(dict(options, subject=None if subject is None else dict(subject),
+                               model=model))
+    if "bounds" in document:
+        document["bounds"] = {k: list(v) for k, v in document["bounds"].items()}
+    if "band_hz" in document:
+        document["band_hz"] = list(document["band_hz"])
+    return document
