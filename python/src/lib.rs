@@ -493,6 +493,47 @@ impl PyFrf {
     }
 }
 
+/// A fit report held natively: the small members go to Python as JSON, the
+/// model FRF (one point per measured frequency, thousands at 1 kHz) as
+/// arrays, and the whole document only when asked for.
+#[pyclass(frozen, name = "FitReport", module = "swayid")]
+struct PyFitReport {
+    report: swayid_core::fit::FitReport,
+}
+
+#[pymethods]
+impl PyFitReport {
+    /// The report as `swayid fit --format json` writes it.
+    fn to_json(&self) -> Result<String, Failure> {
+        report_json(&self.report)
+    }
+
+    /// The report without its model FRF (`frf_model` is `[]`).
+    fn summary_json(&self) -> Result<String, Failure> {
+        let mut summary = self.report.clone();
+        summary.frf_model = Vec::new();
+        report_json(&summary)
+    }
+
+    /// Frequencies of the model FRF, in Hz.
+    #[getter]
+    fn f_hz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array(py, self.report.frf_model.iter().map(|p| p.f_hz).collect())
+    }
+
+    /// The fitted model's H at `f_hz` (complex, unitless).
+    #[getter(H)]
+    fn h<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<num_complex::Complex64>> {
+        let h: Vec<num_complex::Complex64> = self
+            .report
+            .frf_model
+            .iter()
+            .map(|p| num_complex::Complex64::new(p.re, p.im))
+            .collect();
+        h.into_pyarray(py)
+    }
+}
+
 /// A recording from series: the fields in `fields_json` (the recording's
 /// names: `sample_rate_hz`, `cycle_samples`, `skip_cycles`, `unit`, `prts`,
 /// …) set on top.
@@ -609,7 +650,7 @@ fn fit_inputs(
     Ok((subject, model, options))
 }
 
-/// A fit of an FRF; returns the fit report JSON (see `swayid.fit`).
+/// A fit of an FRF (see `swayid.fit`).
 #[pyfunction]
 #[pyo3(signature = (frf, subject_json, model, options_json))]
 fn fit_of_frf(
@@ -618,17 +659,17 @@ fn fit_of_frf(
     subject_json: Option<&str>,
     model: &str,
     options_json: &str,
-) -> Result<String, Failure> {
+) -> Result<PyFitReport, Failure> {
     let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
     let frf = frf.get();
     let subject = subject
         .or(frf.subject)
         .ok_or(Failure::from(AnalysisError::NoSubject))?;
     let report = py.detach(|| fit_frf(&frf.frf, model, &subject, &options))?;
-    report_json(&report)
+    Ok(PyFitReport { report })
 }
 
-/// A fit of a recording; returns its FRF and the fit report JSON.
+/// A fit of a recording; returns its FRF and the fit report.
 #[pyfunction]
 #[pyo3(signature = (recording, fields_json, subject_json, model, options_json, binning, points_per_decade, f_max_hz))]
 #[allow(clippy::too_many_arguments)]
@@ -642,20 +683,19 @@ fn fit_of_recording(
     binning: &str,
     points_per_decade: Option<f64>,
     f_max_hz: Option<f64>,
-) -> Result<(PyFrf, String), Failure> {
+) -> Result<(PyFrf, PyFitReport), Failure> {
     let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
     let frf_options = frf_options(binning, points_per_decade, f_max_hz)?;
     let recording = with_fields(&recording.get().recording, fields_json)?;
     let result = py.detach(|| {
         fit_recording(&recording, &frf_options, model, subject.as_ref(), &options)
     })?;
-    let report = report_json(&result.fit)?;
     Ok((
         PyFrf {
             frf: result.frf,
             subject: subject.or(recording.subject),
         },
-        report,
+        PyFitReport { report: result.fit },
     ))
 }
 
@@ -854,6 +894,7 @@ fn _swayid(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add("__version__", env!("CARGO_PKG_VERSION"))?;
     module.add_class::<PyRecording>()?;
     module.add_class::<PyFrf>()?;
+    module.add_class::<PyFitReport>()?;
     module.add_function(wrap_pyfunction!(make_recording, module)?)?;
     module.add_function(wrap_pyfunction!(frf_of_series, module)?)?;
     module.add_function(wrap_pyfunction!(frf_of_recording, module)?)?;

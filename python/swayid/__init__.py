@@ -380,7 +380,8 @@ def simulate(
     driven by a PRTS tilt), as ``swayid simulate`` and ``POST
     /v1/simulations`` make it.
 
-    ``subject`` as for :func:`fit`; ``preset`` (or a full ``prts`` spec
+    ``subject``: ``{"mass_kg": kg, "height_m": m}`` or ``{"m_kg": kg, "h_m":
+    m, "J_kgm2": kg·m²}``; ``preset`` (or a full ``prts`` spec
     dict), ``cycles`` periods at ``sample_rate_hz`` (Hz), tilt
     ``amplitude_pp`` peak to peak in ``unit``; ``parameters`` by id in SI
     units (Kp N·m/rad, tau_d s, …; unset: the model's default for the

@@ -8,7 +8,7 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from ._swayid import Frf
+from ._swayid import FitReport, Frf
 
 
 class Parameter:
@@ -39,34 +39,44 @@ class FitResult(Mapping[str, Any]):
     model FRF at the measured frequencies. Indexing (``result["cost"]``)
     reads the report exactly as ``swayid fit --format json`` writes it."""
 
-    def __init__(self, report_json: str, frf: Frf | None = None) -> None:
-        self._json = report_json
-        self.report: dict[str, Any] = json.loads(report_json)
-        #: The FRF that was fitted, when the fit started from a recording.
+    def __init__(self, native: FitReport, frf: Frf | None = None) -> None:
+        self._native = native
+        # Everything but the model FRF, which can hold thousands of points
+        # (it is read as arrays, or with the whole report on demand).
+        self._summary: dict[str, Any] = json.loads(native.summary_json())
+        self._report: dict[str, Any] | None = None
+        #: The FRF that was fitted.
         self.frf = frf
         self.parameters: dict[str, Parameter] = {
-            id: Parameter(id, entry) for id, entry in self.report["parameters"].items()
+            id: Parameter(id, entry) for id, entry in self._summary["parameters"].items()
         }
+
+    @property
+    def report(self) -> dict[str, Any]:
+        """The whole report as a dict (parsed once, on first use)."""
+        if self._report is None:
+            self._report = json.loads(self._native.to_json())
+        return self._report
 
     # Mapping over the report's members.
     def __getitem__(self, key: str) -> Any:
-        return self.report[key]
+        return self.report[key] if key == "frf_model" else self._summary[key]
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self.report)
+        return iter(self._summary)
 
     def __len__(self) -> int:
-        return len(self.report)
+        return len(self._summary)
 
     @property
     def model(self) -> str:
         """Model family (``ic``, ``ic-passive``)."""
-        return self.report["model"]
+        return self._summary["model"]
 
     @property
     def subject(self) -> dict[str, float]:
         """The pendulum fitted: m_kg (kg), h_m (m), J_kgm2 (kg·m²)."""
-        return self.report["subject"]
+        return self._summary["subject"]
 
     @property
     def values(self) -> dict[str, float]:
@@ -81,47 +91,47 @@ class FitResult(Mapping[str, Any]):
     @property
     def vaf_pct(self) -> float | None:
         """Variance accounted for (eq. 6), in %."""
-        return self.report.get("vaf_pct")
+        return self._summary.get("vaf_pct")
 
     @property
     def cost(self) -> float:
         """E of eq. 5 at the optimum (unitless)."""
-        return self.report["cost"]
+        return self._summary["cost"]
 
     @property
     def warnings(self) -> list[Any]:
         """Quality warnings of the report (empty when it has none)."""
-        return list(self.report.get("warnings") or [])
+        return list(self._summary.get("warnings") or [])
 
     @property
     def correlation(self) -> np.ndarray | None:
         """Correlation matrix of the estimated parameters (order:
         ``correlation_parameters``), or None."""
-        c = self.report.get("correlation")
+        c = self._summary.get("correlation")
         return None if c is None else np.asarray(c["matrix"], dtype=float)
 
     @property
     def correlation_parameters(self) -> list[str]:
-        c = self.report.get("correlation")
+        c = self._summary.get("correlation")
         return [] if c is None else list(c["parameters"])
 
     @property
     def f_hz(self) -> np.ndarray:
         """Frequencies of the model FRF, in Hz."""
-        return np.array([p["f_hz"] for p in self.report["frf_model"]], dtype=float)
+        return self._native.f_hz
 
     @property
     def H_model(self) -> np.ndarray:
         """The fitted model's H at ``f_hz`` (complex, unitless)."""
-        return np.array([complex(p["re"], p["im"]) for p in self.report["frf_model"]])
+        return self._native.H
 
     def to_dict(self) -> dict[str, Any]:
         """The report as a dict (a fresh copy)."""
-        return json.loads(self._json)
+        return json.loads(self._native.to_json())
 
     def to_json(self) -> str:
         """The report as JSON text, as ``swayid fit --format json`` writes it."""
-        return self._json
+        return self._native.to_json()
 
     def to_pandas(self) -> Any:
         """One row per parameter as a pandas DataFrame (needs pandas)."""
