@@ -13,10 +13,15 @@ import json
 import os
 import platform
 import statistics
+import sys
 import time
 
-import swayid
-from swayid import _swayid
+# Import the installed package, not the source tree next to this script
+# (where `maturin develop` leaves a debug build).
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+
+import swayid  # noqa: E402
+from swayid import _swayid  # noqa: E402
 
 SUBJECT = {"mass_kg": 75.0, "height_m": 1.8}
 
@@ -48,20 +53,25 @@ def main() -> None:
     trial = swayid.simulate(SUBJECT, cycles=6, sample_rate_hz=1000.0, noise_torque_rms_nm=1.0)
     stimulus, response = trial.stimulus, trial.response
     assert len(response) == 120_000
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cpus, "
-          f"load average {os.getloadavg()}")
+    print(f"swayid from {swayid.__file__}")
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cpus, load average {os.getloadavg()}")
 
-    repeats = 30
+    repeats = 200
     python_frf, rust_frf = interleaved(
         lambda: swayid.frf(stimulus, response, 1000.0, cycle_samples=20_000),
         lambda: _swayid.bench_core_frf(trial, 1), repeats)
     report("frf", python_frf, rust_frf)
+    # The one copy of the two series into the recording (and its checks).
+    copy = [seconds(lambda: swayid.recording(stimulus, response, 1000.0, cycle_samples=20_000))
+            for _ in range(repeats)]
+    print(f"     copying both series into a recording: min {min(copy) * 1e6:.1f} µs, "
+          f"median {statistics.median(copy) * 1e6:.1f} µs")
 
     frf = swayid.frf(trial)
     subject_json = json.dumps(SUBJECT)
     python_fit, rust_fit = interleaved(
         lambda: swayid.fit(frf, SUBJECT),
-        lambda: _swayid.bench_core_fit(frf, subject_json, 1), 10)
+        lambda: _swayid.bench_core_fit(frf, subject_json, 1), 30)
     report("fit", python_fit, rust_fit)
     print(f"load average after: {os.getloadavg()}")
 

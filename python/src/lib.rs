@@ -185,7 +185,10 @@ fn frf_options(
 }
 
 fn angle_unit(text: &str) -> Result<AngleUnit, Failure> {
-    from_json("unit", &serde_json::Value::String(text.to_string()).to_string())
+    from_json(
+        "unit",
+        &serde_json::Value::String(text.to_string()).to_string(),
+    )
 }
 
 fn array<'py>(py: Python<'py>, values: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
@@ -577,6 +580,7 @@ fn make_recording(
 /// The FRF of series (see `swayid.frf`).
 #[pyfunction]
 #[pyo3(signature = (stimulus, response, fields_json, cycle_starts, binning, points_per_decade, f_max_hz))]
+#[allow(clippy::too_many_arguments)]
 fn frf_of_series(
     py: Python<'_>,
     stimulus: Option<&Bound<'_, PyAny>>,
@@ -687,9 +691,8 @@ fn fit_of_recording(
     let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
     let frf_options = frf_options(binning, points_per_decade, f_max_hz)?;
     let recording = with_fields(&recording.get().recording, fields_json)?;
-    let result = py.detach(|| {
-        fit_recording(&recording, &frf_options, model, subject.as_ref(), &options)
-    })?;
+    let result =
+        py.detach(|| fit_recording(&recording, &frf_options, model, subject.as_ref(), &options))?;
     Ok((
         PyFrf {
             frf: result.frf,
@@ -736,8 +739,7 @@ fn read(
         shoulder,
     };
     let format = RecordingFormat::detect(&path.to_string_lossy(), &text);
-    let recording =
-        py.detach(|| Recording::from_text(&text, format, &overrides, &columns))?;
+    let recording = py.detach(|| Recording::from_text(&text, format, &overrides, &columns))?;
     Ok(PyRecording {
         recording,
         time_s: None,
