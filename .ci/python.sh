@@ -12,7 +12,7 @@ venv="$root/target/python-venv"
 rm -rf "$venv"
 python3 -m venv "$venv"
 "$venv/bin/pip" install --quiet --upgrade pip
-"$venv/bin/pip" install --quiet "maturin>=1.9,<2" numpy pytest pandas
+"$venv/bin/pip" install --quiet "maturin>=1.9,<2" numpy pytest pandas mypy
 
 cargo build -p swayid --bin swayid
 export SWAYID_BIN="$root/target/debug/swayid"
@@ -30,5 +30,8 @@ if [ "$status" -ne 0 ]; then
     echo "python.sh: pytest failed (exit $status; 5 means no tests were collected)" >&2
     exit 1
 fi
+
+# The stubs and annotations type-check (editors and users read them).
+(cd "$root/target" && "$venv/bin/python" -m mypy -p swayid --ignore-missing-imports)
 
 "$venv/bin/python" examples/python/identify.py

@@ -51,6 +51,7 @@ else:
     ax_coh.semilogx(frf.f_hz, frf.coherence, "o")
     ax_coh.set_ylabel("coherence γ²")
     ax_coh.set_xlabel("frequency (Hz)")
+    fig.tight_layout()
     if args.plot:
         fig.savefig(args.plot)
         print(f"wrote {args.plot}")

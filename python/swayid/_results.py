@@ -16,6 +16,17 @@ class Parameter:
     ``unit`` (N·m/rad for Kp, N·m·s/rad for Kd, s for tau_d, …), bounds and
     flags. Every member of the report's parameter entry is an attribute."""
 
+    value: float
+    sem: float | None
+    rel_sem: float | None
+    sem_residual: float | None
+    rel_sem_residual: float | None
+    unit: str
+    at_bound: bool
+    fixed: bool
+    lower: float
+    upper: float
+
     def __init__(self, id: str, entry: Mapping[str, Any]) -> None:
         self.id = id
         self._entry = dict(entry)
@@ -79,7 +90,7 @@ class FitResult(Mapping[str, Any]):
         return self._summary["subject"]
 
     @property
-    def values(self) -> dict[str, float]:
+    def parameter_values(self) -> dict[str, float]:
         """Parameter values by id, in their units."""
         return {id: p.value for id, p in self.parameters.items()}
 

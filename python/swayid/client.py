@@ -144,6 +144,14 @@ class Client:
         """``GET /v1/recordings/{id}``: the stored recording document."""
         return self._json("GET", f"/v1/recordings/{_segment(recording_id)}")
 
+    def recording(self, recording_id: str) -> Any:
+        """The stored recording as a :class:`swayid.Recording`, for local
+        analysis (every number reads back to the bits that were posted)."""
+        from ._swayid import recording_from_json
+
+        document = self.get_recording(recording_id)["recording"]
+        return recording_from_json(json.dumps(document))
+
     def list_recordings(self, *, label: str | None = None, condition: str | None = None,
                         limit: int | None = None, offset: int | None = None) -> Any:
         """``GET /v1/recordings``: a page of summaries, newest first."""

@@ -40,6 +40,7 @@ def test_recordings_frf_and_fits(client, trial):
     rid = summary["id"]
     stored = client.get_recording(rid)
     assert stored["recording"] == recording.to_dict()
+    assert client.recording(rid).to_json() == recording.to_json()
     assert rid in [item["id"] for item in client.list_recordings()["items"]]
 
     local_frf = swayid.frf(recording).to_dict()

@@ -134,3 +134,11 @@ def test_to_pandas_has_one_row_per_point(signal):
     frame = frf.to_pandas()
     assert isinstance(frame, pandas.DataFrame) and len(frame) == 500
     assert frame["gain"].iloc[0] == pytest.approx(2.0, rel=1e-12)
+
+
+def test_fit_result_to_pandas_has_one_row_per_parameter(signal):
+    pytest.importorskip("pandas")
+    recording = swayid.simulate(SUBJECT, cycles=3)
+    frame = swayid.fit(recording, starts=1).to_pandas()
+    assert list(frame.index) == ["Wp", "Kp", "Kd", "tau_d", "tau_f", "Kf"]
+    assert frame.loc["Kp", "unit"] == "N·m/rad"
