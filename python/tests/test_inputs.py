@@ -142,3 +142,11 @@ def test_fit_result_to_pandas_has_one_row_per_parameter(signal):
     frame = swayid.fit(recording, starts=1).to_pandas()
     assert list(frame.index) == ["Wp", "Kp", "Kd", "tau_d", "tau_f", "Kf"]
     assert frame.loc["Kp", "unit"] == "N·m/rad"
+
+
+def test_missing_stimulus_is_the_ideal_prts(signal):
+    # No stimulus series: the recording's PRTS (1° peak to peak) stands in,
+    # so a response of twice that signal has H = 2.
+    frf = swayid.frf(None, 2.0 * signal.position, 100.0, prts="prts-80",
+                     stimulus_amplitude_pp=1.0)
+    np.testing.assert_allclose(frf.H, 2.0, rtol=1e-12, atol=1e-12)
