@@ -19,6 +19,18 @@ info:
     or path, 405 method not served, 413 body over the limit (64 MiB by
     default), 415 unsupported content type, 422 semantically invalid input,
     500 server fault. A failed request stores nothing.
+
+    Limits (each a `swayid serve` flag): 408 when a request body does not
+    arrive within `--body-timeout-s`; 414 for a path and query over 8 KiB;
+    431 for headers over 32 KiB in all; 503 with `Retry-After` when the
+    heavy-work queue is full (`--max-queued-jobs`), when no body buffer is
+    free in time (`--max-buffered-bodies`) or when the store cannot take the
+    write now; 504 when a request's heavy work (parsing, FRF, fit,
+    simulation, plot) runs past `--job-timeout-s` and is cancelled; 507 when
+    the store is out of space. A 500 says only "internal error" with the
+    `request_id` (the detail is in the server's log). Nothing is acknowledged
+    that was not durably stored. `x-request-id` is echoed, cut to 128
+    characters of `A–Z a–z 0–9 - _ . :`.
   license:
     name: MIT OR Apache-2.0
     identifier: MIT OR Apache-2.0
@@ -32,17 +44,40 @@ paths:
       summary: Liveness check
       operationId: healthz
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
         "200":
           description: The server is up.
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Health" }
 
+  /readyz:
+    get:
+      summary: Readiness check
+      description: "200 while the heavy-work queue takes jobs and the store takes writes; 503 naming what is not ready. `/healthz` is the liveness check."
+      operationId: readyz
+      responses:
+        "200":
+          description: Ready.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status]
+                properties:
+                  status: { const: ready }
+        "503": { $ref: "#/components/responses/Unavailable" }
+
   /openapi.yaml:
     get:
       summary: This document
       operationId: openapi
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
         "200":
           description: The OpenAPI 3.1 description of the served API.
           content:
@@ -88,6 +123,11 @@ paths:
         - { name: lead_out_s, in: query, schema: { type: number, minimum: 0, default: 0 },
             description: "Zeros after the last period, in s." }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The signal.
           content:
@@ -147,6 +187,13 @@ paths:
           text/csv:
             schema: { type: string }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
         "201":
           description: Stored.
           headers:
@@ -167,6 +214,11 @@ paths:
         - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 1000, default: 50 }, description: "Page size." }
         - { name: offset, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Matching recordings to skip." }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: One page.
           content:
@@ -182,6 +234,11 @@ paths:
       summary: One recording, exactly as stored
       operationId: getRecording
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The summary and the canonical recording document.
           content:
@@ -194,6 +251,11 @@ paths:
       description: "Refused with 409 (nothing deleted) while a group has the recording as a member: a group's averaged FRF is computed from its members. Delete the groups named in the problem's detail first."
       operationId: deleteRecording
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
         "204": { description: Deleted. }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
@@ -211,6 +273,11 @@ paths:
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist)." }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The FRF.
           content:
@@ -232,6 +299,11 @@ paths:
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist)." }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: "The plot."
           content:
@@ -253,6 +325,13 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/FitRequest" }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
         "201":
           description: Fitted and stored.
           headers:
@@ -269,6 +348,11 @@ paths:
       summary: The fits of a recording, oldest first
       operationId: listFits
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The fits.
           content:
@@ -299,6 +383,13 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/GroupRequest" }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
         "201":
           description: Stored.
           headers:
@@ -318,6 +409,11 @@ paths:
       summary: One group with its averaged FRF
       operationId: getGroup
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The group.
           content:
@@ -329,6 +425,11 @@ paths:
       summary: Delete a group and its fits (its recordings stay)
       operationId: deleteGroup
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
         "204": { description: Deleted. }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
@@ -340,6 +441,11 @@ paths:
       summary: Bode plot of a group's averaged FRF (SVG)
       operationId: getGroupFrfSvg
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: "The plot: gain, phase (deg) and mean coherence of the averaged FRF against frequency (Hz)."
           content:
@@ -361,6 +467,13 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/GroupFitRequest" }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
         "201":
           description: Fitted and stored.
           headers:
@@ -377,6 +490,11 @@ paths:
       summary: The fits of a group, oldest first
       operationId: listGroupFits
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The fits.
           content:
@@ -392,6 +510,11 @@ paths:
       summary: One stored fit (of a recording or of a group)
       operationId: getFit
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The fit.
           content:
@@ -408,6 +531,11 @@ paths:
       description: "The FRF the fit was fitted to (the recording's, with the fit request's FRF options, or the group's averaged FRF) with the stored fit's model curve overlaid and a table of the parameters ± SEM (with units), VAF and cost."
       operationId: getFitBodeSvg
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: "The plot."
           content:
@@ -424,6 +552,11 @@ paths:
       description: "The comparison the VAF (eq. 6) scores, over one cycle (time in s, angles in deg); for a group fit the means of the members' cycle averages."
       operationId: getFitTimeseriesSvg
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: "The plot."
           content:
@@ -444,6 +577,11 @@ paths:
         - { name: h_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CoM height above the ankle, in m." }
         - { name: J_kgm2, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Moment of inertia about the ankle, in kg·m²." }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
         "200":
           description: The families.
           content:
@@ -463,6 +601,13 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/SimulationRequest" }
       responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
         "200":
           description: The simulated recording (not stored).
           content:
@@ -537,6 +682,44 @@ components:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
 
+    RequestTimeout:
+      description: The request body did not arrive within `swayid serve --body-timeout-s` (default 60 s).
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    UriTooLong:
+      description: Path and query longer than 8 KiB.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    HeadersTooLarge:
+      description: Request headers larger than 32 KiB in all.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    InternalError:
+      description: The server's fault. The body says "internal error" with the request id; the detail is in the server's log.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    Unavailable:
+      description: "Try again after `Retry-After` seconds: the heavy-work queue is full (`--max-queued-jobs`), no request-body buffer was free within the body timeout (`--max-buffered-bodies`), the store cannot take writes now (nothing was stored), or (for /readyz) the server is not ready."
+      headers:
+        Retry-After: { description: Seconds to wait before retrying., schema: { type: integer } }
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    JobTimeout:
+      description: The request's heavy work ran past `swayid serve --job-timeout-s` (default 30 s) and was cancelled; nothing was stored.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    InsufficientStorage:
+      description: The store is out of space; nothing was stored.
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+
   schemas:
     Problem:
       type: object
@@ -555,8 +738,16 @@ components:
             - urn:swayid:problem:unsupported-media-type
             - urn:swayid:problem:invalid-input
             - urn:swayid:problem:internal
+            - urn:swayid:problem:request-timeout
+            - urn:swayid:problem:uri-too-long
+            - urn:swayid:problem:headers-too-large
+            - urn:swayid:problem:overloaded
+            - urn:swayid:problem:store-unavailable
+            - urn:swayid:problem:job-timeout
+            - urn:swayid:problem:insufficient-storage
         title: { type: string, description: HTTP reason phrase of the status. }
-        status: { type: integer, enum: [400, 404, 405, 409, 413, 415, 422, 500] }
+        status: { type: integer, enum: [400, 404, 405, 408, 409, 413, 414, 415, 422, 431, 500, 503, 504, 507] }
+        request_id: { type: string, description: "On 500: the request's id, as in the `x-request-id` response header and the server's log." }
         detail: { type: string, description: "What was wrong and what is allowed." }
         field:
           type: string

@@ -1,5 +1,5 @@
 //! `swayid serve`: run the HTTP service on a SQLite database until SIGINT or
-//! SIGTERM.
+//! SIGTERM, with the limits and timeouts its flags set.
 
 use anyhow::Context;
 use clap::Args;
@@ -7,6 +7,7 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::Duration;
 use swayid::service::{self, AppState, ServiceConfig};
 use swayid::store::SqliteStore;
 
@@ -23,6 +24,56 @@ pub struct ServeArgs {
     /// Largest accepted request body, in MiB (larger ones get 413).
     #[arg(long = "body-limit-mib", value_name = "MIB", default_value_t = 64)]
     pub body_limit_mib: usize,
+    /// Seconds a client may take to send a request head (from its first
+    /// byte); the connection is closed after that.
+    #[arg(long = "header-timeout-s", value_name = "S", default_value = "10", value_parser = seconds)]
+    pub header_timeout: Duration,
+    /// Seconds a client may take to send a request body (after its head);
+    /// 408 after that.
+    #[arg(long = "body-timeout-s", value_name = "S", default_value = "60", value_parser = seconds)]
+    pub body_timeout: Duration,
+    /// Seconds a connection may sit idle between requests before it is
+    /// closed.
+    #[arg(long = "idle-timeout-s", value_name = "S", default_value = "60", value_parser = seconds)]
+    pub idle_timeout: Duration,
+    /// Time budget in seconds of one heavy job (parsing, FRF, fit,
+    /// simulation, plot), from its admission; it is cancelled and the
+    /// request answered 504 after that.
+    #[arg(long = "job-timeout-s", value_name = "S", default_value = "30", value_parser = seconds)]
+    pub job_timeout: Duration,
+    /// Seconds requests in flight get to finish after SIGTERM or SIGINT;
+    /// their heavy work is then cancelled and the server exits.
+    #[arg(long = "shutdown-timeout-s", value_name = "S", default_value = "30", value_parser = seconds)]
+    pub shutdown_timeout: Duration,
+    /// Connections open at once; further clients wait until one closes.
+    #[arg(long = "max-connections", value_name = "N", default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub max_connections: u32,
+    /// Heavy jobs running at once [default: the number of CPU cores].
+    #[arg(long = "workers", value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub workers: Option<u32>,
+    /// Heavy jobs waiting for a worker; a heavy request beyond them gets
+    /// 503 with Retry-After at once.
+    #[arg(long = "max-queued-jobs", value_name = "N", default_value_t = 32, value_parser = clap::value_parser!(u32).range(0..=100_000))]
+    pub max_queued_jobs: u32,
+    /// Request bodies held in memory at once (each up to --body-limit-mib);
+    /// further bodies wait for one, within --body-timeout-s, then 503.
+    #[arg(long = "max-buffered-bodies", value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub max_buffered_bodies: u32,
+}
+
+/// A duration flag in seconds: finite, above 0 and at most a day.
+fn seconds(text: &str) -> Result<Duration, String> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number of seconds"))?;
+    if value.is_finite() && value > 0.0 && value <= 86_400.0 {
+        Ok(Duration::from_secs_f64(value))
+    } else {
+        Err(format!(
+            "{text:?} is out of range; allowed: more than 0 and at most 86400 seconds"
+        ))
+    }
 }
 
 pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
@@ -40,7 +91,21 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         .body_limit_mib
         .checked_mul(1024 * 1024)
         .context("--body-limit-mib is too large")?;
-    let state = AppState::new(Arc::new(store), ServiceConfig { body_limit_bytes });
+    let config = ServiceConfig {
+        body_limit_bytes,
+        header_timeout: args.header_timeout,
+        body_timeout: args.body_timeout,
+        idle_timeout: args.idle_timeout,
+        job_timeout: args.job_timeout,
+        shutdown_timeout: args.shutdown_timeout,
+        max_connections: args.max_connections as usize,
+        workers: args
+            .workers
+            .map_or_else(service::default_workers, |n| n as usize),
+        max_queued_jobs: args.max_queued_jobs as usize,
+        max_buffered_bodies: args.max_buffered_bodies as usize,
+    };
+    let state = AppState::new(Arc::new(store), config);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -56,6 +121,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
             .await
             .context("serving")
     })?;
+    // Work that ignored its cancel flag must not keep the process alive:
+    // the shutdown timeout has already passed for it.
+    runtime.shutdown_timeout(Duration::from_secs(1));
     tracing::info!("stopped");
     Ok(ExitCode::SUCCESS)
 }

@@ -1,7 +1,11 @@
 //! The few most recently posted or fitted recordings, parsed, so that the
 //! usual "post, then fit" workflow does not read and parse a multi-megabyte
 //! document back from the store. Recordings never change once stored (they
-//! are only deleted), so a cached copy is never stale; deletion evicts it.
+//! are only deleted), so a cached copy is never stale while the recording
+//! exists; [`crate::service::AppState::recording`] checks that it still does
+//! in the store on every hit (a delete by a racing request or by another
+//! server on the same database would not evict this cache), and deletion
+//! evicts it here.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};

@@ -15,6 +15,12 @@ use swayid_core::recording::{ErrorKind, RecordingError};
 /// Media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
 
+/// What a 500 body says instead of its detail.
+pub const INTERNAL_ERROR: &str = "internal error";
+
+/// `Retry-After` of every 503, in seconds.
+pub const RETRY_AFTER_S: u32 = 1;
+
 /// An error response. `kind` names the problem type; the `type` member of the
 /// body is `urn:swayid:problem:{kind}`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -95,9 +101,63 @@ impl ApiError {
         )
     }
 
-    /// 500: the server's fault; the detail is logged and returned.
+    /// 500: the server's fault; the detail goes to the log only, the body
+    /// says "internal error" with the request id.
     pub fn internal(detail: impl Into<String>) -> Self {
         Self::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", detail)
+    }
+
+    /// 503 with `Retry-After`: the server is at one of its limits (the
+    /// heavy-work queue, the request bodies buffered at once) or not ready.
+    pub fn overloaded(detail: impl Into<String>) -> Self {
+        Self::new(StatusCode::SERVICE_UNAVAILABLE, "overloaded", detail)
+    }
+
+    /// 503 with `Retry-After`: the store cannot take the write now (locked,
+    /// read-only, I/O error); nothing was stored.
+    pub fn store_unavailable(detail: impl Into<String>) -> Self {
+        Self::new(StatusCode::SERVICE_UNAVAILABLE, "store-unavailable", detail)
+    }
+
+    /// 504: the request's heavy work ran out of its time budget
+    /// (`--job-timeout-s`) and was cancelled; nothing was stored.
+    pub fn job_timeout(budget: std::time::Duration) -> Self {
+        Self::new(
+            StatusCode::GATEWAY_TIMEOUT,
+            "job-timeout",
+            format!(
+                "the work took longer than this server's budget of {} s (--job-timeout-s) and was cancelled; nothing was stored",
+                budget.as_secs_f64()
+            ),
+        )
+    }
+
+    /// 507: the store is out of space; nothing was stored.
+    pub fn insufficient_storage(detail: impl Into<String>) -> Self {
+        Self::new(
+            StatusCode::INSUFFICIENT_STORAGE,
+            "insufficient-storage",
+            detail,
+        )
+    }
+
+    /// 408: the request body did not arrive within `--body-timeout-s`.
+    pub fn request_timeout(detail: impl Into<String>) -> Self {
+        Self::new(StatusCode::REQUEST_TIMEOUT, "request-timeout", detail)
+    }
+
+    /// 414.
+    pub fn uri_too_long(detail: impl Into<String>) -> Self {
+        Self::new(StatusCode::URI_TOO_LONG, "uri-too-long", detail)
+    }
+
+    /// 431.
+    pub fn headers_too_large(detail: impl Into<String>) -> Self {
+        Self::new(
+            StatusCode::REQUEST_HEADER_FIELDS_TOO_LARGE,
+            "headers-too-large",
+            detail,
+        )
     }
 
     /// 500: a document this service stored does not read back, so the fault
@@ -148,14 +208,21 @@ impl IntoResponse for ApiError {
         if self.status.is_server_error() {
             tracing::error!(detail = %self.detail, "request failed");
         }
+        // A 500's detail (a panic message, a SQLite error) stays in the log;
+        // the router's last layer writes its body with the request id.
+        let detail = if self.status == StatusCode::INTERNAL_SERVER_ERROR {
+            INTERNAL_ERROR
+        } else {
+            &self.detail
+        };
         let body = Problem {
             type_uri: self.type_uri(),
             title: self.status.canonical_reason().unwrap_or("Error"),
             status: self.status.as_u16(),
-            detail: &self.detail,
+            detail,
             field: self.field.as_deref(),
         };
-        match serde_json::to_vec(&body) {
+        let mut response = match serde_json::to_vec(&body) {
             Ok(bytes) => (
                 self.status,
                 [(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON))],
@@ -165,7 +232,13 @@ impl IntoResponse for ApiError {
             // A struct of strings and an integer always serialises; this arm
             // only keeps the response path free of panics.
             Err(_) => self.status.into_response(),
+        };
+        if self.status == StatusCode::SERVICE_UNAVAILABLE {
+            response
+                .headers_mut()
+                .insert(header::RETRY_AFTER, HeaderValue::from(RETRY_AFTER_S));
         }
+        response
     }
 }
 
@@ -174,6 +247,8 @@ impl From<StoreError> for ApiError {
         match error {
             StoreError::NotFound { .. } => ApiError::not_found(error.to_string()).with_field("id"),
             StoreError::InUse { .. } => ApiError::conflict(error.to_string()).with_field("id"),
+            StoreError::Full(_) => ApiError::insufficient_storage(error.to_string()),
+            StoreError::Unavailable(_) => ApiError::store_unavailable(error.to_string()),
             other => ApiError::internal(other.to_string()),
         }
     }

@@ -89,7 +89,7 @@ fn error_field(path: &serde_path_to_error::Path, message: &str) -> Option<String
 
 /// Parses a JSON document, mapping every error to 400 with the path of the
 /// offending value. CPU-bound for large documents: call it from
-/// [`super::run_blocking`] there.
+/// [`super::AppState::heavy`] there.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     let value = serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {

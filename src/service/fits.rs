@@ -7,7 +7,7 @@
 use super::error::ApiError;
 use super::extract::{content_type, IdPath, QueryParams, RawBody, JSON};
 use super::recordings::{created_response, json_response, subject_from_parts, to_json, FrfQuery};
-use super::{run_blocking, AppState};
+use super::AppState;
 use crate::store::{FitTarget, NewFit, StoredFit};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
@@ -162,19 +162,20 @@ pub async fn post_fit(
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let recording = state.recording(recording_id.clone()).await?;
-    let new = run_blocking(move || {
-        let request = FitRequest::parse(&bytes)?;
-        let model = model_by_name(&request.model)?;
-        let RecordingFit { fit: report, .. } = fit_recording(
-            &recording,
-            &request.frf.options()?,
-            model,
-            request.subject.as_ref(),
-            &request.options,
-        )?;
-        new_fit(FitTarget::Recording(recording_id), model, &request, &report)
-    })
-    .await?;
+    let new = state
+        .heavy(move |_| {
+            let request = FitRequest::parse(&bytes)?;
+            let model = model_by_name(&request.model)?;
+            let RecordingFit { fit: report, .. } = fit_recording(
+                &recording,
+                &request.frf.options()?,
+                model,
+                request.subject.as_ref(),
+                &request.options,
+            )?;
+            new_fit(FitTarget::Recording(recording_id), model, &request, &report)
+        })
+        .await?;
     created_fit(&state, new).await
 }
 

@@ -15,7 +15,7 @@ use super::error::ApiError;
 use super::extract::{content_type, parse_json, IdPath, RawBody, JSON};
 use super::fits::{created_fit, fit_list, new_fit, with_stored_fields, FitRequest};
 use super::recordings::{created_response, json_response, to_json, FrfQuery};
-use super::{run_blocking, AppState};
+use super::AppState;
 use crate::store::{FitTarget, NewGroup, StoreError, StoredGroup};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
@@ -129,20 +129,21 @@ pub(super) struct LoadedGroup {
 pub(super) async fn load_group(state: &AppState, id: String) -> Result<LoadedGroup, ApiError> {
     let stored = state.store.get_group(id).await?;
     let members = stored_members(state, &stored).await?;
-    run_blocking(move || {
-        let request = GroupRequest::stored(&stored)?;
-        let frf = average_recordings(
-            &stored.label,
-            &named(&stored.recording_ids, &members),
-            &request.frf().options()?,
-        )?;
-        Ok(LoadedGroup {
-            stored,
-            members,
-            frf,
+    state
+        .heavy(move |_| {
+            let request = GroupRequest::stored(&stored)?;
+            let frf = average_recordings(
+                &stored.label,
+                &named(&stored.recording_ids, &members),
+                &request.frf().options()?,
+            )?;
+            Ok(LoadedGroup {
+                stored,
+                members,
+                frf,
+            })
         })
-    })
-    .await
+        .await
 }
 
 /// A group as the API returns it: the science core's group JSON (label,
@@ -172,15 +173,16 @@ pub async fn post_group(
     let request: GroupRequest = parse_json(&bytes)?;
     let options = request.frf().options()?;
     let members = requested_members(&state, &request.recording_ids).await?;
-    let (request, frf) = run_blocking(move || {
-        let frf = average_recordings(
-            &request.label,
-            &named(&request.recording_ids, &members),
-            &options,
-        )?;
-        Ok((request, frf))
-    })
-    .await?;
+    let (request, frf) = state
+        .heavy(move |_| {
+            let frf = average_recordings(
+                &request.label,
+                &named(&request.recording_ids, &members),
+                &options,
+            )?;
+            Ok((request, frf))
+        })
+        .await?;
     let stored = state
         .store
         .insert_group(NewGroup {
@@ -256,22 +258,23 @@ pub async fn post_group_fit(
     }
     let model = model_by_name(&request.model)?;
     let group = load_group(&state, group_id).await?;
-    let new = run_blocking(move || {
-        let members: Vec<(&str, Option<&Subject>)> =
-            named(&group.stored.recording_ids, &group.members)
-                .into_iter()
-                .map(|(name, recording)| (name, recording.subject.as_ref()))
-                .collect();
-        let report = fit_group_frf(
-            &group.frf,
-            &members,
-            request.subject.as_ref(),
-            model,
-            &request.options,
-        )?;
-        new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
-    })
-    .await?;
+    let new = state
+        .heavy(move |_| {
+            let members: Vec<(&str, Option<&Subject>)> =
+                named(&group.stored.recording_ids, &group.members)
+                    .into_iter()
+                    .map(|(name, recording)| (name, recording.subject.as_ref()))
+                    .collect();
+            let report = fit_group_frf(
+                &group.frf,
+                &members,
+                request.subject.as_ref(),
+                model,
+                &request.options,
+            )?;
+            new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
+        })
+        .await?;
     created_fit(&state, new).await
 }
 

@@ -3,10 +3,12 @@
 //! nothing itself.
 //!
 //! [`router`] builds the whole application from the one route table
-//! ([`routes`]), which the OpenAPI contract test reads too; [`serve`] runs it
-//! until a shutdown signal, letting in-flight requests finish.
+//! ([`routes`]), which the OpenAPI contract test reads too, wrapped in the
+//! per-request limits of [`limits`]; [`serve`] runs it with the connection
+//! limits of [`server`] until a shutdown signal. CPU-heavy work goes through
+//! the bounded queue of [`jobs`] ([`AppState::heavy`]).
 
-use crate::store::Store;
+use crate::store::{Store, StoreError};
 use axum::extract::{DefaultBodyLimit, State};
 use axum::http::{header, HeaderValue, Method, Request};
 use axum::response::{IntoResponse, Response};
@@ -14,7 +16,11 @@ use axum::routing::{on, MethodFilter, MethodRouter};
 use axum::{Json, Router};
 use std::future::Future;
 use std::sync::Arc;
+use std::time::Duration;
+use swayid_core::cancel::Cancel;
 use swayid_core::recording::Recording;
+use tokio::sync::Semaphore;
+use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use tower_http::LatencyUnit;
@@ -25,9 +31,12 @@ pub mod error;
 pub mod extract;
 pub mod fits;
 pub mod groups;
+pub mod jobs;
+pub mod limits;
 pub mod plots;
 pub mod prts;
 pub mod recordings;
+pub mod server;
 pub mod simulations;
 
 pub use error::ApiError;
@@ -38,27 +47,68 @@ pub const OPENAPI_YAML: &str = include_str!("../../openapi.yaml");
 /// Default request body limit, in bytes (64 MiB).
 pub const DEFAULT_BODY_LIMIT_BYTES: usize = 64 * 1024 * 1024;
 
-/// Settings of one server.
+/// Settings of one server; every one is a `swayid serve` flag, and the
+/// defaults here are the flags' defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ServiceConfig {
-    /// Larger request bodies are refused with 413.
+    /// Larger request bodies are refused with 413 (`--body-limit-mib`, 64).
     pub body_limit_bytes: usize,
+    /// A request head must arrive within this (`--header-timeout-s`, 10).
+    pub header_timeout: Duration,
+    /// A request body must arrive within this after its head
+    /// (`--body-timeout-s`, 60); 408 otherwise.
+    pub body_timeout: Duration,
+    /// A connection idle between requests for longer is closed
+    /// (`--idle-timeout-s`, 60).
+    pub idle_timeout: Duration,
+    /// Time budget of one heavy job, from its admission (`--job-timeout-s`,
+    /// 30); 504 otherwise.
+    pub job_timeout: Duration,
+    /// On SIGTERM, requests in flight get this long before their work is
+    /// cancelled and the server exits (`--shutdown-timeout-s`, 30).
+    pub shutdown_timeout: Duration,
+    /// Connections open at once; more wait in the listen backlog
+    /// (`--max-connections`, 512).
+    pub max_connections: usize,
+    /// Heavy jobs run at once (`--workers`, the number of CPU cores).
+    pub workers: usize,
+    /// Heavy jobs waiting for a worker; beyond them 503 (`--max-queued-jobs`,
+    /// 32).
+    pub max_queued_jobs: usize,
+    /// Request bodies held in memory at once (`--max-buffered-bodies`, 16).
+    pub max_buffered_bodies: usize,
+}
+
+/// The number of CPU cores (1 if unknown): heavy jobs run at once.
+pub fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 impl Default for ServiceConfig {
     fn default() -> Self {
         ServiceConfig {
             body_limit_bytes: DEFAULT_BODY_LIMIT_BYTES,
+            header_timeout: Duration::from_secs(10),
+            body_timeout: Duration::from_secs(60),
+            idle_timeout: Duration::from_secs(60),
+            job_timeout: Duration::from_secs(30),
+            shutdown_timeout: Duration::from_secs(30),
+            max_connections: 512,
+            workers: default_workers(),
+            max_queued_jobs: 32,
+            max_buffered_bodies: 16,
         }
     }
 }
 
-/// What every handler can reach: the store and the settings.
+/// What every handler can reach: the store, the settings, the cache of
+/// parsed recordings and the heavy-work queue.
 #[derive(Clone)]
 pub struct AppState {
     pub store: Arc<dyn Store>,
     pub config: ServiceConfig,
     pub recordings: Arc<cache::RecordingCache>,
+    pub jobs: Arc<jobs::Jobs>,
 }
 
 impl AppState {
@@ -67,20 +117,48 @@ impl AppState {
             store,
             config,
             recordings: Arc::default(),
+            jobs: Arc::new(jobs::Jobs::new(
+                config.workers,
+                config.max_queued_jobs,
+                config.job_timeout,
+            )),
         }
     }
 
-    /// A stored recording, parsed: from the cache, else from the store.
+    /// Runs CPU-bound work (parsing large documents, FRFs, fits,
+    /// simulations, plots) through the heavy-work queue: off the executor,
+    /// at most `workers` at once, 503 when the queue is full, 504 past the
+    /// time budget. `work` gets the job's cancel flag.
+    pub async fn heavy<T, F>(&self, work: F) -> Result<T, ApiError>
+    where
+        T: Send + 'static,
+        F: FnOnce(&Cancel) -> Result<T, ApiError> + Send + 'static,
+    {
+        self.jobs.run(work).await
+    }
+
+    /// A stored recording, parsed: from the cache if the store still has
+    /// it (another request or another server on the same database may have
+    /// deleted it), else from the store.
     pub async fn recording(&self, id: String) -> Result<Arc<Recording>, ApiError> {
         if let Some(recording) = self.recordings.get(&id) {
-            return Ok(recording);
+            if self.store.recording_exists(id.clone()).await? {
+                return Ok(recording);
+            }
+            self.recordings.remove(&id);
+            return Err(StoreError::NotFound {
+                entity: "recording",
+                id,
+            }
+            .into());
         }
         let stored = self.store.get_recording(id).await?;
-        let recording = run_blocking(move || {
-            recordings::stored_recording(&stored.meta.id, &stored.document)
-                .map(|r| (stored.meta.id, Arc::new(r)))
-        })
-        .await?;
+        let recording = self
+            .heavy(move |_| {
+                recordings::stored_recording(&stored.meta.id, &stored.document)
+                    .map(|r| (stored.meta.id, Arc::new(r)))
+            })
+            .await?;
         self.recordings
             .insert(recording.0, Arc::clone(&recording.1));
         Ok(recording.1)
@@ -111,6 +189,7 @@ where
 fn table() -> Vec<(Route, Handler)> {
     vec![
         endpoint(Method::GET, "/healthz", healthz),
+        endpoint(Method::GET, "/readyz", readyz),
         endpoint(Method::GET, "/openapi.yaml", openapi),
         endpoint(Method::GET, "/v1/prts", prts::get_prts),
         endpoint(Method::POST, "/v1/recordings", recordings::post_recording),
@@ -160,18 +239,32 @@ pub fn routes() -> Vec<Route> {
     table().into_iter().map(|(route, _)| route).collect()
 }
 
-/// The whole application: routes, problem+json fallbacks, body limit, a
-/// request id (`x-request-id`, taken from the client or generated) and one
-/// log line per request carrying it.
+/// The whole application: routes, problem+json fallbacks, the request
+/// limits (URI and header size, body size, time and buffers), a caught
+/// panic as a 500, a request id (`x-request-id`, the client's sanitised or
+/// a generated one) and one log line per request carrying it.
 pub fn router(state: AppState) -> Router {
     let mut router = Router::new();
     for (route, handler) in table() {
         router = router.route(route.path, handler);
     }
+    let body_limits = limits::BodyLimits {
+        buffered: Arc::new(Semaphore::new(state.config.max_buffered_bodies.max(1))),
+        limit_bytes: state.config.body_limit_bytes,
+        timeout: state.config.body_timeout,
+    };
+    // Layers listed innermost first.
     router
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
+        .layer(CatchPanicLayer::custom(limits::panic_response))
         .layer(DefaultBodyLimit::max(state.config.body_limit_bytes))
+        .layer(axum::middleware::from_fn_with_state(
+            body_limits,
+            limits::buffer_body,
+        ))
+        .layer(axum::middleware::from_fn(limits::check_request_size))
+        .layer(axum::middleware::from_fn(limits::hide_internal_errors))
         .layer(PropagateRequestIdLayer::x_request_id())
         .layer(
             TraceLayer::new_for_http()
@@ -196,19 +289,20 @@ pub fn router(state: AppState) -> Router {
                 ),
         )
         .layer(SetRequestIdLayer::x_request_id(MakeRequestUuid))
+        .layer(axum::middleware::from_fn(limits::sanitise_request_id))
         .with_state(state)
 }
 
 /// Serves `router(state)` on `listener` until `shutdown` resolves; requests
-/// already in flight then finish before this returns.
+/// already in flight then get up to the shutdown timeout to finish, after
+/// which their heavy work is cancelled and this returns.
 pub async fn serve(
     listener: tokio::net::TcpListener,
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
-    axum::serve(listener, router(state))
-        .with_graceful_shutdown(shutdown)
-        .await
+    let (config, jobs) = (state.config, Arc::clone(&state.jobs));
+    server::serve(listener, router(state), config, jobs, shutdown).await
 }
 
 /// Resolves on SIGINT (Ctrl-C) or SIGTERM.
@@ -235,16 +329,22 @@ pub async fn shutdown_signal() {
     }
 }
 
-/// Runs CPU-bound work (parsing large documents, FRFs, fits, simulations)
-/// on tokio's blocking pool so the executor keeps answering other requests.
-pub async fn run_blocking<T, F>(work: F) -> Result<T, ApiError>
-where
-    T: Send + 'static,
-    F: FnOnce() -> Result<T, ApiError> + Send + 'static,
-{
-    tokio::task::spawn_blocking(work)
-        .await
-        .map_err(|e| ApiError::internal(format!("worker task failed: {e}")))?
+/// Readiness: 200 while the heavy-work queue takes jobs and the store takes
+/// writes; 503 (problem+json, `Retry-After`) naming what is not ready.
+/// `/healthz` stays the liveness check.
+async fn readyz(State(state): State<AppState>) -> Response {
+    let mut not_ready = Vec::new();
+    if state.jobs.is_full() {
+        not_ready.push("the heavy-work queue is full".to_string());
+    }
+    if let Err(e) = state.store.check_writable().await {
+        not_ready.push(format!("the store does not take writes: {e}"));
+    }
+    if not_ready.is_empty() {
+        Json(serde_json::json!({ "status": "ready" })).into_response()
+    } else {
+        ApiError::overloaded(format!("not ready: {}", not_ready.join("; "))).into_response()
+    }
 }
 
 async fn healthz() -> Json<serde_json::Value> {

@@ -11,7 +11,7 @@ use super::extract::{IdPath, QueryParams};
 use super::fits::{stored_report, FitRequest};
 use super::groups::load_group;
 use super::recordings::FrfQuery;
-use super::{run_blocking, AppState};
+use super::AppState;
 use crate::store::{FitTarget, StoredFit};
 use axum::extract::State;
 use axum::http::{header, HeaderValue, StatusCode};
@@ -49,16 +49,17 @@ pub async fn recording_frf_svg(
 ) -> Result<Response, ApiError> {
     let options = query.options()?;
     let recording = state.recording(id.clone()).await?;
-    run_blocking(move || {
-        let frf = frequency_response(&recording, &options)?;
-        let name = recording.label.as_deref().unwrap_or(&id);
-        Ok(svg_response(bode_svg(
-            &frf.frequencies,
-            None,
-            &format!("FRF of recording {name}"),
-        )?))
-    })
-    .await
+    state
+        .heavy(move |_| {
+            let frf = frequency_response(&recording, &options)?;
+            let name = recording.label.as_deref().unwrap_or(&id);
+            Ok(svg_response(bode_svg(
+                &frf.frequencies,
+                None,
+                &format!("FRF of recording {name}"),
+            )?))
+        })
+        .await
 }
 
 pub async fn group_frf_svg(
@@ -66,19 +67,20 @@ pub async fn group_frf_svg(
     IdPath(id): IdPath,
 ) -> Result<Response, ApiError> {
     let group = load_group(&state, id).await?;
-    run_blocking(move || {
-        let title = format!(
-            "Group {} (n = {})",
-            group.stored.label,
-            group.stored.recording_ids.len()
-        );
-        Ok(svg_response(bode_svg(
-            &group.frf.mean_points(),
-            None,
-            &title,
-        )?))
-    })
-    .await
+    state
+        .heavy(move |_| {
+            let title = format!(
+                "Group {} (n = {})",
+                group.stored.label,
+                group.stored.recording_ids.len()
+            );
+            Ok(svg_response(bode_svg(
+                &group.frf.mean_points(),
+                None,
+                &title,
+            )?))
+        })
+        .await
 }
 
 /// What a stored fit was fitted to: the FRF points, the cycle averages the
@@ -95,16 +97,17 @@ async fn fitted_data(state: &AppState, fit: &StoredFit) -> Result<FittedData, Ap
             let recording = state.recording(id.clone()).await?;
             let request = fit.request.clone();
             let id = id.clone();
-            run_blocking(move || {
-                let options = FitRequest::parse(request.as_bytes())?.frf.options()?;
-                let frf = frequency_response(&recording, &options)?;
-                Ok(FittedData {
-                    points: frf.frequencies,
-                    cycle_average: frf.cycle_average,
-                    name: format!("recording {}", recording.label.as_deref().unwrap_or(&id)),
+            state
+                .heavy(move |_| {
+                    let options = FitRequest::parse(request.as_bytes())?.frf.options()?;
+                    let frf = frequency_response(&recording, &options)?;
+                    Ok(FittedData {
+                        points: frf.frequencies,
+                        cycle_average: frf.cycle_average,
+                        name: format!("recording {}", recording.label.as_deref().unwrap_or(&id)),
+                    })
                 })
-            })
-            .await
+                .await
         }
         FitTarget::Group(id) => {
             let group = load_group(state, id.clone()).await?;
@@ -130,11 +133,12 @@ async fn fit_plot(
 ) -> Result<Response, ApiError> {
     let fit = state.store.get_fit(id).await?;
     let data = fitted_data(state, &fit).await?;
-    run_blocking(move || {
-        let report = stored_report(&fit)?;
-        Ok(svg_response(draw(&data, &report)?))
-    })
-    .await
+    state
+        .heavy(move |_| {
+            let report = stored_report(&fit)?;
+            Ok(svg_response(draw(&data, &report)?))
+        })
+        .await
 }
 
 pub async fn fit_bode_svg(

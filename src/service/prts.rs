@@ -3,7 +3,8 @@
 
 use super::error::ApiError;
 use super::extract::{wants_csv, QueryParams, CSV, JSON};
-use super::run_blocking;
+use super::AppState;
+use axum::extract::State;
 use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use prts::SignalOptions;
@@ -62,11 +63,12 @@ fn digits(name: &'static str, text: &str) -> Result<Vec<i8>, ApiError> {
 }
 
 pub async fn get_prts(
+    State(state): State<AppState>,
     headers: HeaderMap,
     QueryParams(query): QueryParams<PrtsQuery>,
 ) -> Result<Response, ApiError> {
     let csv = wants_csv(&headers);
-    run_blocking(move || render(&query, csv)).await
+    state.heavy(move |_| render(&query, csv)).await
 }
 
 fn render(query: &PrtsQuery, csv: bool) -> Result<Response, ApiError> {

@@ -4,7 +4,7 @@
 
 use super::error::ApiError;
 use super::extract::{content_type, parse_query, IdPath, QueryParams, RawBody, CSV, JSON};
-use super::{run_blocking, AppState};
+use super::AppState;
 use crate::store::{NewRecording, RecordingMeta, RecordingQuery, MAX_PAGE_LIMIT};
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
@@ -308,8 +308,9 @@ pub async fn post_recording(
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     let media_type = content_type(&headers, &[JSON, CSV])?;
-    let (new, recording) =
-        run_blocking(move || prepare(media_type, query.as_deref(), &bytes)).await?;
+    let (new, recording) = state
+        .heavy(move |_| prepare(media_type, query.as_deref(), &bytes))
+        .await?;
     let meta = state.store.insert_recording(new).await?;
     state
         .recordings
@@ -392,22 +393,23 @@ pub async fn get_recording(
     IdPath(id): IdPath,
 ) -> Result<Response, ApiError> {
     let stored = state.store.get_recording(id).await?;
-    run_blocking(move || {
-        let meta = &stored.meta;
-        let summary = raw("recording", &meta.id, &meta.summary)?;
-        // The document is JSON this service wrote; splicing it in saves
-        // re-validating megabytes that `RawValue` would check again.
-        let mut body = to_json(&SummaryResource::new(meta, &summary))?;
-        if body.pop() != Some(b'}') {
-            return Err(ApiError::internal("summary did not serialise as an object"));
-        }
-        body.reserve(stored.document.len() + 16);
-        body.extend_from_slice(br#","recording":"#);
-        body.extend_from_slice(stored.document.as_bytes());
-        body.push(b'}');
-        Ok(json_response(StatusCode::OK, body))
-    })
-    .await
+    state
+        .heavy(move |_| {
+            let meta = &stored.meta;
+            let summary = raw("recording", &meta.id, &meta.summary)?;
+            // The document is JSON this service wrote; splicing it in saves
+            // re-validating megabytes that `RawValue` would check again.
+            let mut body = to_json(&SummaryResource::new(meta, &summary))?;
+            if body.pop() != Some(b'}') {
+                return Err(ApiError::internal("summary did not serialise as an object"));
+            }
+            body.reserve(stored.document.len() + 16);
+            body.extend_from_slice(br#","recording":"#);
+            body.extend_from_slice(stored.document.as_bytes());
+            body.push(b'}');
+            Ok(json_response(StatusCode::OK, body))
+        })
+        .await
 }
 
 pub async fn delete_recording(
@@ -415,7 +417,10 @@ pub async fn delete_recording(
     IdPath(id): IdPath,
 ) -> Result<StatusCode, ApiError> {
     state.recordings.remove(&id);
-    state.store.delete_recording(id).await?;
+    state.store.delete_recording(id.clone()).await?;
+    // A request that read the recording before the delete may have cached
+    // it since; the cache checks existence on every hit anyway.
+    state.recordings.remove(&id);
     Ok(StatusCode::NO_CONTENT)
 }
 
@@ -460,9 +465,10 @@ pub async fn get_frf(
 ) -> Result<Response, ApiError> {
     let options = query.options()?;
     let recording = state.recording(id).await?;
-    run_blocking(move || {
-        let frf = frequency_response(&recording, &options)?;
-        Ok(json_response(StatusCode::OK, to_json(&frf)?))
-    })
-    .await
+    state
+        .heavy(move |_| {
+            let frf = frequency_response(&recording, &options)?;
+            Ok(json_response(StatusCode::OK, to_json(&frf)?))
+        })
+        .await
 }

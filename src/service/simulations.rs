@@ -6,7 +6,7 @@ use super::extract::{content_type, parse_json, RawBody, JSON};
 use super::recordings::{
     created_response, json_response, new_recording, to_json, StoredResource, SummaryResource,
 };
-use super::{run_blocking, AppState};
+use super::AppState;
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
@@ -32,27 +32,31 @@ pub async fn post_simulation(
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
-    let (store, new, document) = run_blocking(move || {
-        let mut object: serde_json::Map<String, Value> = parse_json(&bytes)?;
-        let store = match object.remove("store") {
-            None => false,
-            Some(Value::Bool(b)) => b,
-            Some(_) => {
-                return Err(ApiError::malformed("store: expected true or false").with_field("store"))
-            }
-        };
-        let request: SimulationRequest = parse_json(Value::Object(object).to_string().as_bytes())?;
-        let simulated = request.run()?;
-        let new = if store {
-            Some(new_recording(&simulated.recording)?)
-        } else {
-            None
-        };
-        let document = serde_json::to_string(&simulated.recording)
-            .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
-        Ok((store, new, document))
-    })
-    .await?;
+    let (store, new, document) = state
+        .heavy(move |_| {
+            let mut object: serde_json::Map<String, Value> = parse_json(&bytes)?;
+            let store = match object.remove("store") {
+                None => false,
+                Some(Value::Bool(b)) => b,
+                Some(_) => {
+                    return Err(
+                        ApiError::malformed("store: expected true or false").with_field("store")
+                    )
+                }
+            };
+            let request: SimulationRequest =
+                parse_json(Value::Object(object).to_string().as_bytes())?;
+            let simulated = request.run()?;
+            let new = if store {
+                Some(new_recording(&simulated.recording)?)
+            } else {
+                None
+            };
+            let document = serde_json::to_string(&simulated.recording)
+                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
+            Ok((store, new, document))
+        })
+        .await?;
     let document = RawValue::from_string(document)
         .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
     match (store, new) {

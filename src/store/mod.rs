@@ -51,6 +51,15 @@ pub enum StoreError {
         by_entity: &'static str,
         by: Vec<String>,
     },
+    /// The store is out of space (the disk or filesystem is full); nothing
+    /// of the write was kept.
+    #[error("the database is out of space; nothing was stored: {0}")]
+    Full(String),
+    /// The store cannot take the write now (locked by another process for
+    /// longer than the busy timeout, read-only, an I/O error); nothing of the
+    /// write was kept.
+    #[error("the database cannot take writes now; nothing was stored: {0}")]
+    Unavailable(String),
     #[error("store worker failed: {0}")]
     Worker(String),
 }
@@ -167,8 +176,16 @@ pub struct StoredFit {
 }
 
 /// Recordings, groups and fits. Every write is atomic and durable once its future
-/// resolves: an acknowledged write survives a crash of the process.
+/// resolves with `Ok`: an acknowledged write survives a crash of the process,
+/// and a write that fails (`Full`, `Unavailable`, …) left nothing behind.
 pub trait Store: Send + Sync + 'static {
+    /// Whether the store takes writes now (readiness): `Full` or
+    /// `Unavailable` when it does not.
+    fn check_writable(&self) -> StoreFuture<'_, ()>;
+    /// Whether a recording exists, read from the store itself (never from a
+    /// cache), so that callers holding a parsed copy can check it is still
+    /// there.
+    fn recording_exists(&self, id: String) -> StoreFuture<'_, bool>;
     /// Stores a recording under a new id.
     fn insert_recording(&self, new: NewRecording) -> StoreFuture<'_, RecordingMeta>;
     fn get_recording(&self, id: String) -> StoreFuture<'_, StoredRecording>;

@@ -6,16 +6,26 @@
 //! connections of their own. All database calls run on tokio's blocking pool,
 //! never on the async executor. `synchronous=FULL` makes every commit durable
 //! before it is acknowledged (the WAL is fsynced at commit), so neither a
-//! killed process nor a power loss drops an acknowledged write.
+//! killed process nor a power loss drops an acknowledged write. Every write
+//! is an explicit transaction whose `COMMIT` is checked: a write the disk
+//! could not take (`SQLITE_FULL`) is [`StoreError::Full`], one the database
+//! could not take now (locked, read-only, I/O error) is
+//! [`StoreError::Unavailable`], and in both cases nothing was kept.
+//!
+//! The WAL stays bounded: SQLite checkpoints it every
+//! [`WAL_AUTOCHECKPOINT_PAGES`] pages, and once the file is larger than
+//! [`WAL_TRUNCATE_BYTES`] after a write (a checkpoint cannot rewind while
+//! readers hold old snapshots, and SQLite never shrinks the file by itself)
+//! the writer checkpoints with `TRUNCATE`.
 
 use super::{
     FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta, RecordingQuery, Store,
     StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, MAX_PAGE_LIMIT,
     SWAYID_VERSION,
 };
-use rusqlite::{params, Connection, OpenFlags, OptionalExtension, TransactionBehavior};
+use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -93,8 +103,13 @@ const READERS: usize = 4;
 /// same file before failing.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
 
-/// WAL size, in 4 KiB pages, at which a commit also checkpoints.
-const WAL_AUTOCHECKPOINT_PAGES: i64 = 16_384;
+/// WAL size, in 4 KiB pages (16 MiB), at which a commit also checkpoints.
+pub const WAL_AUTOCHECKPOINT_PAGES: i64 = 4096;
+
+/// WAL file size above which the writer checkpoints with `TRUNCATE` after a
+/// write (32 MiB); also SQLite's `journal_size_limit`. The WAL file is at
+/// most this plus the largest single write.
+pub const WAL_TRUNCATE_BYTES: u64 = 32 * 1024 * 1024;
 
 /// Millisecond RFC 3339 UTC time, computed by SQLite so that the store needs
 /// no clock of its own.
@@ -111,29 +126,59 @@ struct Inner {
     writer: Mutex<Connection>,
     readers: Vec<Mutex<Connection>>,
     next_reader: AtomicUsize,
+    /// The last write failed for want of space or access; readiness probes
+    /// with a real write until one succeeds.
+    write_failed: AtomicBool,
 }
 
 impl From<rusqlite::Error> for StoreError {
     fn from(error: rusqlite::Error) -> Self {
-        StoreError::Database(error.to_string())
+        match error.sqlite_error_code() {
+            Some(ErrorCode::DiskFull) => StoreError::Full(error.to_string()),
+            Some(
+                ErrorCode::DatabaseBusy
+                | ErrorCode::DatabaseLocked
+                | ErrorCode::ReadOnly
+                | ErrorCode::SystemIoFailure
+                | ErrorCode::CannotOpen
+                | ErrorCode::PermissionDenied,
+            ) => StoreError::Unavailable(error.to_string()),
+            _ => StoreError::Database(error.to_string()),
+        }
     }
+}
+
+/// Whether another connection held the lock (opening retries then).
+fn is_busy(error: &rusqlite::Error) -> bool {
+    matches!(
+        error.sqlite_error_code(),
+        Some(ErrorCode::DatabaseBusy | ErrorCode::DatabaseLocked)
+    )
 }
 
 impl SqliteStore {
     /// Opens the database at `path`, creating the file if it is missing and
     /// applying any pending schema migrations. Blocking: call it before the
     /// server starts or from a blocking thread.
+    ///
+    /// Several processes may open a fresh file at once: switching it to WAL
+    /// and migrating need the file's exclusive or write lock, and SQLite
+    /// answers "database is locked" for some of those without waiting, so
+    /// opening retries for up to the busy timeout.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, StoreError> {
         let path = path.as_ref().to_path_buf();
-        let mut writer = connect(&path)?;
-        let mode: String = writer.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
-        if !mode.eq_ignore_ascii_case("wal") {
-            return Err(StoreError::Database(format!(
-                "{}: could not switch to WAL journal mode (got {mode:?})",
-                path.display()
-            )));
-        }
-        migrate(&mut writer)?;
+        let started = std::time::Instant::now();
+        let writer = loop {
+            match open_writer(&path) {
+                Ok(writer) => break writer,
+                Err(OpenFailure::Busy(e)) if started.elapsed() < BUSY_TIMEOUT => {
+                    tracing::debug!(error = %e, "database busy while opening; retrying");
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+                Err(OpenFailure::Busy(e)) => return Err(e.into()),
+                Err(OpenFailure::Store(e)) => return Err(e),
+            }
+        };
         let readers = (0..READERS)
             .map(|_| connect(&path).map(Mutex::new))
             .collect::<Result<Vec<_>, _>>()?;
@@ -143,8 +188,14 @@ impl SqliteStore {
                 writer: Mutex::new(writer),
                 readers,
                 next_reader: AtomicUsize::new(0),
+                write_failed: AtomicBool::new(false),
             }),
         })
+    }
+
+    /// The WAL file (`<db>-wal`).
+    pub fn wal_path(&self) -> PathBuf {
+        wal_file(&self.inner.path)
     }
 
     /// The database file.
@@ -170,6 +221,67 @@ impl SqliteStore {
                 .map_err(|e| StoreError::Worker(e.to_string()))?
         })
     }
+
+    /// Runs a write on the writer connection: records whether the store
+    /// takes writes (for readiness) and keeps the WAL bounded.
+    fn write<T, F>(&self, work: F) -> StoreFuture<'static, T>
+    where
+        T: Send + 'static,
+        F: FnOnce(&mut Connection) -> Result<T, StoreError> + Send + 'static,
+    {
+        self.run(move |inner| {
+            let mut conn = inner.writer();
+            let result = work(&mut conn);
+            match &result {
+                Err(StoreError::Full(_) | StoreError::Unavailable(_)) => {
+                    inner.write_failed.store(true, Ordering::Relaxed);
+                }
+                Err(_) => {}
+                Ok(_) => {
+                    inner.write_failed.store(false, Ordering::Relaxed);
+                    inner.bound_wal(&conn);
+                }
+            }
+            result
+        })
+    }
+}
+
+/// SQLite's write-ahead log beside the database file.
+fn wal_file(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push("-wal");
+    PathBuf::from(name)
+}
+
+/// Why one attempt at opening failed.
+enum OpenFailure {
+    Busy(rusqlite::Error),
+    Store(StoreError),
+}
+
+impl From<rusqlite::Error> for OpenFailure {
+    fn from(error: rusqlite::Error) -> Self {
+        if is_busy(&error) {
+            OpenFailure::Busy(error)
+        } else {
+            OpenFailure::Store(error.into())
+        }
+    }
+}
+
+/// The writer connection, in WAL mode and migrated.
+fn open_writer(path: &Path) -> Result<Connection, OpenFailure> {
+    let mut writer = connect(path).map_err(OpenFailure::Store)?;
+    let mode: String = writer.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
+    if !mode.eq_ignore_ascii_case("wal") {
+        return Err(OpenFailure::Store(StoreError::Database(format!(
+            "{}: could not switch to WAL journal mode (got {mode:?})",
+            path.display()
+        ))));
+    }
+    migrate(&mut writer)?;
+    Ok(writer)
 }
 
 impl Inner {
@@ -177,6 +289,40 @@ impl Inner {
         // A panic while holding the lock left no open transaction behind
         // (rusqlite rolls back on drop), so the connection is still usable.
         self.writer.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Checkpoints with `TRUNCATE` once the WAL file is above
+    /// [`WAL_TRUNCATE_BYTES`]. Best effort: a checkpoint that cannot finish
+    /// now (readers on old snapshots, a full disk) is retried after the next
+    /// write.
+    fn bound_wal(&self, conn: &Connection) {
+        let size = std::fs::metadata(wal_file(&self.path))
+            .map(|m| m.len())
+            .unwrap_or(0);
+        if size <= WAL_TRUNCATE_BYTES {
+            return;
+        }
+        let checkpoint = conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |r| {
+            Ok((
+                r.get::<_, i64>(0)?,
+                r.get::<_, i64>(1)?,
+                r.get::<_, i64>(2)?,
+            ))
+        });
+        match checkpoint {
+            Ok((0, _, _)) => {}
+            Ok((busy, log, done)) => {
+                tracing::warn!(
+                    busy,
+                    log,
+                    done,
+                    "WAL checkpoint could not finish; retrying after the next write"
+                )
+            }
+            Err(e) => {
+                tracing::warn!(error = %e, "WAL checkpoint failed; retrying after the next write")
+            }
+        }
     }
 
     fn reader(&self) -> MutexGuard<'_, Connection> {
@@ -203,19 +349,23 @@ fn connect(path: &Path) -> Result<Connection, StoreError> {
     conn.pragma_update(None, "foreign_keys", "ON")?;
     // Recordings are megabytes each: checkpointing after every ~4 MB of WAL
     // (the default 1000 pages) would copy and fsync the database file inside
-    // nearly every insert. 64 MiB amortises it over many.
+    // nearly every insert. 16 MiB amortises it over several.
     conn.pragma_update(None, "wal_autocheckpoint", WAL_AUTOCHECKPOINT_PAGES)?;
+    conn.pragma_update(None, "journal_size_limit", WAL_TRUNCATE_BYTES as i64)?;
     Ok(conn)
 }
 
-fn migrate(conn: &mut Connection) -> Result<(), StoreError> {
+fn migrate(conn: &mut Connection) -> Result<(), OpenFailure> {
     // IMMEDIATE takes the write lock first, so two servers starting on the
     // same file cannot both apply a migration.
     let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
     let found: i64 = tx.query_row("PRAGMA user_version", [], |r| r.get(0))?;
     let supported = MIGRATIONS.len() as i64;
     if found > supported {
-        return Err(StoreError::SchemaTooNew { found, supported });
+        return Err(OpenFailure::Store(StoreError::SchemaTooNew {
+            found,
+            supported,
+        }));
     }
     for (index, sql) in MIGRATIONS.iter().enumerate().skip(found.max(0) as usize) {
         tx.execute_batch(sql)?;
@@ -315,11 +465,36 @@ fn recording_not_found(id: String) -> StoreError {
 }
 
 impl Store for SqliteStore {
+    fn check_writable(&self) -> StoreFuture<'_, ()> {
+        let probe = self.inner.write_failed.load(Ordering::Relaxed);
+        self.write(move |conn| {
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            if probe {
+                // The last write failed: only a real commit shows whether
+                // space or access is back. Rewriting the schema cookie with
+                // its own value writes one page and changes nothing.
+                let version: i64 = tx.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+                tx.pragma_update(None, "user_version", version)?;
+                tx.commit()?;
+            } else {
+                tx.rollback()?;
+            }
+            Ok(())
+        })
+    }
+
+    fn recording_exists(&self, id: String) -> StoreFuture<'_, bool> {
+        self.run(move |inner| recording_exists(&inner.reader(), &id))
+    }
+
     fn insert_recording(&self, new: NewRecording) -> StoreFuture<'_, RecordingMeta> {
-        self.run(move |inner| {
+        self.write(move |conn| {
             let id = new_id();
-            let conn = inner.writer();
-            let created_at: String = conn.query_row(
+            // An explicit transaction: the commit's own error (a full disk)
+            // is checked here, instead of surfacing, and being dropped, when
+            // an autocommit statement is reset.
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            let created_at: String = tx.query_row(
                 &format!(
                     "INSERT INTO recordings (id, created_at, label, condition, summary, document)
                      VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
@@ -327,6 +502,7 @@ impl Store for SqliteStore {
                 params![id, new.label, new.condition, new.summary, new.document],
                 |r| r.get(0),
             )?;
+            tx.commit()?;
             Ok(RecordingMeta {
                 id,
                 created_at,
@@ -389,8 +565,7 @@ impl Store for SqliteStore {
     }
 
     fn delete_recording(&self, id: String) -> StoreFuture<'_, ()> {
-        self.run(move |inner| {
-            let mut conn = inner.writer();
+        self.write(move |conn| {
             let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             let groups = {
                 let mut statement = tx.prepare(
@@ -419,9 +594,8 @@ impl Store for SqliteStore {
     }
 
     fn insert_group(&self, new: NewGroup) -> StoreFuture<'_, StoredGroup> {
-        self.run(move |inner| {
+        self.write(move |conn| {
             let id = new_id();
-            let mut conn = inner.writer();
             let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             for recording_id in &new.recording_ids {
                 if !recording_exists(&tx, recording_id)? {
@@ -489,21 +663,21 @@ impl Store for SqliteStore {
     }
 
     fn delete_group(&self, id: String) -> StoreFuture<'_, ()> {
-        self.run(move |inner| {
-            let conn = inner.writer();
+        self.write(move |conn| {
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             // Members and fits go with it: ON DELETE CASCADE.
-            let deleted = conn.execute("DELETE FROM groups WHERE id = ?1", [&id])?;
+            let deleted = tx.execute("DELETE FROM groups WHERE id = ?1", [&id])?;
             if deleted == 0 {
                 return Err(group_not_found(id));
             }
+            tx.commit()?;
             Ok(())
         })
     }
 
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit> {
-        self.run(move |inner| {
+        self.write(move |conn| {
             let id = new_id();
-            let mut conn = inner.writer();
             let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             if !target_exists(&tx, &new.target)? {
                 return Err(target_not_found(new.target));
