@@ -1,5 +1,8 @@
-//! `swayid serve` as a process: it creates its database, prints where it
-//! listens, and on SIGTERM finishes the requests in flight before exiting.
+//! `swayid serve` as a process: it creates its database (also when ten
+//! start at once on a fresh file), prints where it listens, on SIGTERM
+//! finishes the requests in flight and exits (also when heavy work would
+//! run on), and SIGKILL, also in the middle of WAL checkpoints, loses no
+//! acknowledged write.
 
 use crate::common::fixtures::delayed_recording;
 use crate::common::http::recording_pages;
@@ -15,9 +18,15 @@ pub struct ServeProcess {
 
 impl ServeProcess {
     pub fn start(db: &Path) -> ServeProcess {
+        Self::start_with(db, &[])
+    }
+
+    /// With extra `swayid serve` flags.
+    pub fn start_with(db: &Path, flags: &[&str]) -> ServeProcess {
         let mut child = Command::new(env!("CARGO_BIN_EXE_swayid"))
             .args(["serve", "--addr", "127.0.0.1:0", "--db"])
             .arg(db)
+            .args(flags)
             .env("RUST_LOG", "warn")
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
@@ -97,10 +106,89 @@ fn small_recording(tag: usize) -> serde_json::Value {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn ten_simultaneous_starts_on_a_fresh_database_all_serve() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("fresh.db");
+    let starts: Vec<_> = (0..10)
+        .map(|_| {
+            let db = db.clone();
+            std::thread::spawn(move || ServeProcess::start(&db))
+        })
+        .collect();
+    let servers: Vec<ServeProcess> = starts.into_iter().map(|s| s.join().unwrap()).collect();
+    for server in &servers {
+        let response = reqwest::get(server.url("/readyz")).await.unwrap();
+        assert_eq!(response.status(), 200);
+    }
+    for mut server in servers {
+        server.signal("TERM");
+        assert!(server.child.wait().unwrap().success());
+    }
+}
+
+#[tokio::test]
+async fn sigterm_exits_within_the_shutdown_timeout_while_heavy_work_runs_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut server =
+        ServeProcess::start_with(&dir.path().join("t.db"), &["--shutdown-timeout-s", "1"]);
+    // Heavy work that does not end by itself unless the parameters are
+    // refused up front: either way the process must exit.
+    let url = server.url("/v1/simulations");
+    let requests: Vec<_> = (0..4)
+        .map(|_| {
+            let url = url.clone();
+            tokio::spawn(async move {
+                let _ = reqwest::Client::new()
+                    .post(url)
+                    .json(
+                        &serde_json::json!({"model": "ic-passive", "parameters": {"Kpas": 1e300}}),
+                    )
+                    .send()
+                    .await;
+            })
+        })
+        .collect();
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    server.signal("TERM");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    let exit = loop {
+        if let Some(exit) = server.child.try_wait().unwrap() {
+            break exit;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "still running 30 s after SIGTERM"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    assert!(exit.success(), "{exit:?}");
+    for request in requests {
+        request.await.unwrap();
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sigkill_mid_load_loses_no_acknowledged_write() {
+    sigkill_mid_load(&[], 1).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sigkill_during_wal_checkpoints_loses_no_acknowledged_write() {
+    // A 1 MiB WAL limit: the writer checkpoints and truncates after every
+    // few posts, so the kills land among checkpoints. Three kills at
+    // different moments, each followed by a restart on the same file.
+    for round in 0..3 {
+        sigkill_mid_load(&["--wal-limit-mib", "1"], round).await;
+    }
+}
+
+/// Eight clients post until the server is killed 1.5 s (plus `round` × 0.3
+/// s) in; then every acknowledged write reads back from a restarted server
+/// and none is duplicated.
+async fn sigkill_mid_load(flags: &[&str], round: u64) {
     let dir = tempfile::tempdir().unwrap();
     let db = dir.path().join("s.db");
-    let mut server = ServeProcess::start(&db);
+    let mut server = ServeProcess::start_with(&db, flags);
     let url = server.url("/v1/recordings");
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let clients: Vec<_> = (0..8)
@@ -134,7 +222,7 @@ async fn sigkill_mid_load_loses_no_acknowledged_write() {
             })
         })
         .collect();
-    tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+    tokio::time::sleep(std::time::Duration::from_millis(1500 + 300 * round)).await;
     server.child.kill().unwrap(); // SIGKILL
     server.child.wait().unwrap();
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -148,7 +236,7 @@ async fn sigkill_mid_load_loses_no_acknowledged_write() {
         acknowledged.len()
     );
 
-    let server = ServeProcess::start(&db);
+    let server = ServeProcess::start_with(&db, flags);
     let http = reqwest::Client::new();
     for id in &acknowledged {
         let response = http
@@ -170,8 +258,9 @@ async fn sigkill_mid_load_loses_no_acknowledged_write() {
         }
     }
     eprintln!(
-        "SIGKILL after {} acknowledged writes; {total} stored",
-        acknowledged.len()
+        "SIGKILL ({flags:?}, round {round}) after {} acknowledged writes; {total} stored; database {} bytes",
+        acknowledged.len(),
+        std::fs::metadata(&db).map_or(0, |m| m.len())
     );
     // At most one unacknowledged write per client may have committed.
     assert!(

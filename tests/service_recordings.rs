@@ -217,6 +217,7 @@ async fn every_kind_of_bad_input_is_a_problem_and_stores_nothing() {
         &dir.path().join("s.db"),
         ServiceConfig {
             body_limit_bytes: 64 * 1024,
+            ..ServiceConfig::default()
         },
     )
     .await;

@@ -21,6 +21,10 @@ pub struct ServeArgs {
     /// migrated if older.
     #[arg(long, default_value = "./swayid.db")]
     pub db: PathBuf,
+    /// The SQLite write-ahead log is checkpointed and truncated once it is
+    /// larger than this, in MiB; it stays below this plus one write.
+    #[arg(long = "wal-limit-mib", value_name = "MIB", default_value_t = 32, value_parser = clap::value_parser!(u64).range(1..=65_536))]
+    pub wal_limit_mib: u64,
     /// Largest accepted request body, in MiB (larger ones get 413).
     #[arg(long = "body-limit-mib", value_name = "MIB", default_value_t = 64)]
     pub body_limit_mib: usize,
@@ -85,7 +89,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let store = SqliteStore::open(&args.db)
+    let store = SqliteStore::open_with_wal_limit(&args.db, args.wal_limit_mib * 1024 * 1024)
         .with_context(|| format!("opening database {}", args.db.display()))?;
     let body_limit_bytes = args
         .body_limit_mib

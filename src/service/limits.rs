@@ -68,9 +68,9 @@ pub struct BodyLimits {
 /// Reads a request body in full before the handler runs: within the body
 /// timeout (counted from the end of the headers, including the wait for a
 /// buffer), at most the body limit, and only while fewer than
-/// `--max-buffered-bodies` others are held. A slow sender thus holds one
-/// buffer for at most the timeout, and memory for bodies is bounded by
-/// buffers × limit.
+/// `--max-buffered-bodies` others are being received. A slow sender thus
+/// holds one buffer for at most the timeout, and memory for bodies is
+/// bounded by (buffers + heavy jobs admitted) × limit.
 pub async fn buffer_body(
     State(limits): State<BodyLimits>,
     request: Request,
@@ -111,11 +111,12 @@ pub async fn buffer_body(
         }
         Ok(Ok(collected)) => collected.to_bytes(),
     };
-    let response = next
-        .run(Request::from_parts(parts, Body::from(bytes)))
-        .await;
+    // Once read, a body is the handler's: a heavy one is admitted to the
+    // heavy-work queue or refused at once, so bodies held after reading are
+    // bounded by that queue.
     drop(permit);
-    response
+    next.run(Request::from_parts(parts, Body::from(bytes)))
+        .await
 }
 
 /// The client's request id as it may be logged and echoed: only

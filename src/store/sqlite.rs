@@ -12,11 +12,13 @@
 //! could not take now (locked, read-only, I/O error) is
 //! [`StoreError::Unavailable`], and in both cases nothing was kept.
 //!
-//! The WAL stays bounded: SQLite checkpoints it every
-//! [`WAL_AUTOCHECKPOINT_PAGES`] pages, and once the file is larger than
-//! [`WAL_TRUNCATE_BYTES`] after a write (a checkpoint cannot rewind while
+//! The WAL stays bounded by a limit ([`DEFAULT_WAL_LIMIT_BYTES`], or the one
+//! given to [`SqliteStore::open_with_wal_limit`]): SQLite checkpoints it
+//! whenever it holds half the limit (`wal_autocheckpoint`), and once the file
+//! is larger than the limit after a write (a checkpoint cannot rewind while
 //! readers hold old snapshots, and SQLite never shrinks the file by itself)
-//! the writer checkpoints with `TRUNCATE`.
+//! the writer checkpoints with `TRUNCATE`. The WAL file is then at most the
+//! limit plus the largest single write.
 
 use super::{
     FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta, RecordingQuery, Store,
@@ -103,13 +105,15 @@ const READERS: usize = 4;
 /// same file before failing.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
 
-/// WAL size, in 4 KiB pages (16 MiB), at which a commit also checkpoints.
-pub const WAL_AUTOCHECKPOINT_PAGES: i64 = 4096;
-
 /// WAL file size above which the writer checkpoints with `TRUNCATE` after a
-/// write (32 MiB); also SQLite's `journal_size_limit`. The WAL file is at
-/// most this plus the largest single write.
-pub const WAL_TRUNCATE_BYTES: u64 = 32 * 1024 * 1024;
+/// write (32 MiB); also SQLite's `journal_size_limit`. Recordings are
+/// megabytes each: checkpointing after every ~4 MB of WAL (SQLite's default
+/// 1000 pages) would copy and fsync the database file inside nearly every
+/// insert; this amortises it over several.
+pub const DEFAULT_WAL_LIMIT_BYTES: u64 = 32 * 1024 * 1024;
+
+/// SQLite's page size (the default), in bytes.
+const PAGE_BYTES: u64 = 4096;
 
 /// Millisecond RFC 3339 UTC time, computed by SQLite so that the store needs
 /// no clock of its own.
@@ -126,6 +130,7 @@ struct Inner {
     writer: Mutex<Connection>,
     readers: Vec<Mutex<Connection>>,
     next_reader: AtomicUsize,
+    wal_limit_bytes: u64,
     /// The last write failed for want of space or access; readiness probes
     /// with a real write until one succeeds.
     write_failed: AtomicBool,
@@ -166,10 +171,20 @@ impl SqliteStore {
     /// answers "database is locked" for some of those without waiting, so
     /// opening retries for up to the busy timeout.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, StoreError> {
+        Self::open_with_wal_limit(path, DEFAULT_WAL_LIMIT_BYTES)
+    }
+
+    /// [`SqliteStore::open`] with the WAL bounded by `wal_limit_bytes`
+    /// (at least one page).
+    pub fn open_with_wal_limit(
+        path: impl AsRef<Path>,
+        wal_limit_bytes: u64,
+    ) -> Result<Self, StoreError> {
+        let wal_limit_bytes = wal_limit_bytes.max(PAGE_BYTES);
         let path = path.as_ref().to_path_buf();
         let started = std::time::Instant::now();
         let writer = loop {
-            match open_writer(&path) {
+            match open_writer(&path, wal_limit_bytes) {
                 Ok(writer) => break writer,
                 Err(OpenFailure::Busy(e)) if started.elapsed() < BUSY_TIMEOUT => {
                     tracing::debug!(error = %e, "database busy while opening; retrying");
@@ -180,7 +195,7 @@ impl SqliteStore {
             }
         };
         let readers = (0..READERS)
-            .map(|_| connect(&path).map(Mutex::new))
+            .map(|_| connect(&path, wal_limit_bytes).map(Mutex::new))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(SqliteStore {
             inner: Arc::new(Inner {
@@ -188,6 +203,7 @@ impl SqliteStore {
                 writer: Mutex::new(writer),
                 readers,
                 next_reader: AtomicUsize::new(0),
+                wal_limit_bytes,
                 write_failed: AtomicBool::new(false),
             }),
         })
@@ -271,8 +287,8 @@ impl From<rusqlite::Error> for OpenFailure {
 }
 
 /// The writer connection, in WAL mode and migrated.
-fn open_writer(path: &Path) -> Result<Connection, OpenFailure> {
-    let mut writer = connect(path).map_err(OpenFailure::Store)?;
+fn open_writer(path: &Path, wal_limit_bytes: u64) -> Result<Connection, OpenFailure> {
+    let mut writer = connect(path, wal_limit_bytes).map_err(OpenFailure::Store)?;
     let mode: String = writer.query_row("PRAGMA journal_mode = WAL", [], |r| r.get(0))?;
     if !mode.eq_ignore_ascii_case("wal") {
         return Err(OpenFailure::Store(StoreError::Database(format!(
@@ -291,15 +307,14 @@ impl Inner {
         self.writer.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// Checkpoints with `TRUNCATE` once the WAL file is above
-    /// [`WAL_TRUNCATE_BYTES`]. Best effort: a checkpoint that cannot finish
+    /// Checkpoints with `TRUNCATE` once the WAL file is above the limit. Best effort: a checkpoint that cannot finish
     /// now (readers on old snapshots, a full disk) is retried after the next
     /// write.
     fn bound_wal(&self, conn: &Connection) {
         let size = std::fs::metadata(wal_file(&self.path))
             .map(|m| m.len())
             .unwrap_or(0);
-        if size <= WAL_TRUNCATE_BYTES {
+        if size <= self.wal_limit_bytes {
             return;
         }
         let checkpoint = conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |r| {
@@ -338,7 +353,7 @@ impl Inner {
     }
 }
 
-fn connect(path: &Path) -> Result<Connection, StoreError> {
+fn connect(path: &Path, wal_limit_bytes: u64) -> Result<Connection, StoreError> {
     let flags = OpenFlags::SQLITE_OPEN_READ_WRITE
         | OpenFlags::SQLITE_OPEN_CREATE
         | OpenFlags::SQLITE_OPEN_NO_MUTEX;
@@ -347,11 +362,12 @@ fn connect(path: &Path) -> Result<Connection, StoreError> {
     conn.busy_timeout(BUSY_TIMEOUT)?;
     conn.pragma_update(None, "synchronous", "FULL")?;
     conn.pragma_update(None, "foreign_keys", "ON")?;
-    // Recordings are megabytes each: checkpointing after every ~4 MB of WAL
-    // (the default 1000 pages) would copy and fsync the database file inside
-    // nearly every insert. 16 MiB amortises it over several.
-    conn.pragma_update(None, "wal_autocheckpoint", WAL_AUTOCHECKPOINT_PAGES)?;
-    conn.pragma_update(None, "journal_size_limit", WAL_TRUNCATE_BYTES as i64)?;
+    let limit = i64::try_from(wal_limit_bytes).unwrap_or(i64::MAX);
+    let autocheckpoint_pages = i64::try_from(wal_limit_bytes / 2 / PAGE_BYTES)
+        .unwrap_or(i64::MAX)
+        .max(1);
+    conn.pragma_update(None, "wal_autocheckpoint", autocheckpoint_pages)?;
+    conn.pragma_update(None, "journal_size_limit", limit)?;
     Ok(conn)
 }
 
