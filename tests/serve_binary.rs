@@ -141,7 +141,7 @@ async fn sigterm_exits_within_the_shutdown_timeout_while_heavy_work_runs_on() {
                 let _ = reqwest::Client::new()
                     .post(url)
                     .json(
-                        &serde_json::json!({"model": "ic-passive", "parameters": {"Kpas": 1e300}}),
+                        &serde_json::json!({"model": "ic-passive", "parameters": {"Kpas": 1e300}, "subject": {"mass_kg": 75.0, "height_m": 1.8}}),
                     )
                     .send()
                     .await;
@@ -150,7 +150,8 @@ async fn sigterm_exits_within_the_shutdown_timeout_while_heavy_work_runs_on() {
         .collect();
     tokio::time::sleep(std::time::Duration::from_millis(300)).await;
     server.signal("TERM");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    let signalled = std::time::Instant::now();
+    let deadline = signalled + std::time::Duration::from_secs(30);
     let exit = loop {
         if let Some(exit) = server.child.try_wait().unwrap() {
             break exit;
@@ -161,6 +162,10 @@ async fn sigterm_exits_within_the_shutdown_timeout_while_heavy_work_runs_on() {
         );
         std::thread::sleep(std::time::Duration::from_millis(50));
     };
+    eprintln!(
+        "SIGTERM with 4 endless simulations in flight: exited after {:?} (shutdown timeout 1 s)",
+        signalled.elapsed()
+    );
     assert!(exit.success(), "{exit:?}");
     for request in requests {
         request.await.unwrap();

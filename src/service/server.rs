@@ -3,7 +3,12 @@
 //! request. At most `--max-connections` are open at once (further clients
 //! wait in the listen backlog); a connection that has sent part of a request
 //! head for longer than `--header-timeout-s`, or sat idle between requests
-//! for longer than `--idle-timeout-s`, is closed. On shutdown the listener
+//! for longer than `--idle-timeout-s`, is closed; so is one whose client went
+//! away while its request was being answered (hyper does not read while it
+//! waits for the handler, so the watchdog looks for the end of the stream),
+//! which drops the request and so sets its heavy job's cancel flag. A client
+//! that half-closes its side after sending a request counts as gone. On
+//! shutdown the listener
 //! closes, idle connections close, requests in flight get until
 //! `--shutdown-timeout-s` to finish, and then their heavy work is cancelled
 //! and the server returns.
@@ -77,14 +82,23 @@ impl Activity {
         InFlight(Arc::clone(self))
     }
 
-    /// Resolves when the connection has broken the header or idle timeout.
-    async fn expired(&self, header_timeout: Duration, idle_timeout: Duration) {
-        let tick = (header_timeout.min(idle_timeout) / 4).max(Duration::from_millis(10));
+    /// Resolves when the connection has broken the header or idle timeout,
+    /// or its client has gone while a request is being answered.
+    async fn expired(&self, stream: &TcpStream, header_timeout: Duration, idle_timeout: Duration) {
+        let tick = (header_timeout.min(idle_timeout) / 4)
+            .clamp(Duration::from_millis(10), Duration::from_secs(1));
         let header_ms = u64::try_from(header_timeout.as_millis()).unwrap_or(u64::MAX);
         let idle_ms = u64::try_from(idle_timeout.as_millis()).unwrap_or(u64::MAX);
         loop {
             tokio::time::sleep(tick).await;
             if self.in_flight.load(Ordering::Relaxed) > 0 {
+                let mut byte = [0u8; 1];
+                let peeked =
+                    tokio::time::timeout(Duration::from_millis(1), stream.peek(&mut byte)).await;
+                if matches!(peeked, Ok(Ok(0)) | Ok(Err(_))) {
+                    tracing::debug!("client went away while its request was being answered");
+                    return;
+                }
                 continue;
             }
             let now = self.now_ms();
@@ -112,46 +126,65 @@ impl Drop for InFlight {
     }
 }
 
-/// A TCP stream that reports its traffic to [`Activity`].
+/// A TCP stream that reports its traffic to [`Activity`]. The stream is
+/// shared with the connection's watchdog, which peeks at it.
 struct Tracked {
-    stream: TcpStream,
+    stream: Arc<TcpStream>,
     activity: Arc<Activity>,
 }
 
 impl AsyncRead for Tracked {
     fn poll_read(
-        mut self: Pin<&mut Self>,
+        self: Pin<&mut Self>,
         cx: &mut Context<'_>,
         buf: &mut ReadBuf<'_>,
     ) -> Poll<std::io::Result<()>> {
-        let before = buf.filled().len();
-        let result = Pin::new(&mut self.stream).poll_read(cx, buf);
-        if buf.filled().len() > before {
-            self.activity.bytes_read();
+        loop {
+            std::task::ready!(self.stream.poll_read_ready(cx))?;
+            match self.stream.try_read(buf.initialize_unfilled()) {
+                Ok(n) => {
+                    buf.advance(n);
+                    if n > 0 {
+                        self.activity.bytes_read();
+                    }
+                    return Poll::Ready(Ok(()));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => continue,
+                Err(e) => return Poll::Ready(Err(e)),
+            }
         }
-        result
     }
 }
 
 impl AsyncWrite for Tracked {
     fn poll_write(
-        mut self: Pin<&mut Self>,
+        self: Pin<&mut Self>,
         cx: &mut Context<'_>,
         buf: &[u8],
     ) -> Poll<std::io::Result<usize>> {
-        let result = Pin::new(&mut self.stream).poll_write(cx, buf);
-        if matches!(result, Poll::Ready(Ok(n)) if n > 0) {
-            self.activity.bytes_written();
+        loop {
+            std::task::ready!(self.stream.poll_write_ready(cx))?;
+            match self.stream.try_write(buf) {
+                Ok(n) => {
+                    if n > 0 {
+                        self.activity.bytes_written();
+                    }
+                    return Poll::Ready(Ok(n));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => continue,
+                Err(e) => return Poll::Ready(Err(e)),
+            }
         }
-        result
     }
 
-    fn poll_flush(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
-        Pin::new(&mut self.stream).poll_flush(cx)
+    fn poll_flush(self: Pin<&mut Self>, _: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        // Writes go straight to the socket.
+        Poll::Ready(Ok(()))
     }
 
-    fn poll_shutdown(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<std::io::Result<()>> {
-        Pin::new(&mut self.stream).poll_shutdown(cx)
+    fn poll_shutdown(self: Pin<&mut Self>, _: &mut Context<'_>) -> Poll<std::io::Result<()>> {
+        // The socket closes when the connection task drops it.
+        Poll::Ready(Ok(()))
     }
 }
 
@@ -213,8 +246,9 @@ fn serve_connection(
     permit: tokio::sync::OwnedSemaphorePermit,
 ) {
     let activity = Arc::new(Activity::new());
+    let stream = Arc::new(stream);
     let io = TokioIo::new(Tracked {
-        stream,
+        stream: Arc::clone(&stream),
         activity: Arc::clone(&activity),
     });
     let service = {
@@ -241,7 +275,7 @@ fn serve_connection(
                     tracing::debug!(error = %e, "connection ended with an error");
                 }
             }
-            () = activity.expired(config.header_timeout, config.idle_timeout) => {}
+            () = activity.expired(&stream, config.header_timeout, config.idle_timeout) => {}
         }
     });
 }
