@@ -57,12 +57,68 @@ pub struct BodySize {
 
 /// The subject as recordings and requests describe it: either body size
 /// (`{mass_kg, height_m}`) or the pendulum quantities directly
-/// (`{m_kg, h_m, J_kgm2}`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// (`{m_kg, h_m, J_kgm2}`). Read by its keys (not as an untagged enum), so
+/// that a misspelt key is named along with the key sets allowed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Subject {
     Size(BodySize),
     Body(Body),
+}
+
+/// The two key sets a subject may have, as error messages list them.
+pub const SUBJECT_KEY_SETS: &str = r#"{"mass_kg", "height_m"} (body mass in kg, height in m) or {"m_kg", "h_m", "J_kgm2"} (mass without feet in kg, CoM height above the ankle in m, moment of inertia about the ankle in kg·m²)"#;
+
+const SUBJECT_KEYS: [&str; 5] = ["mass_kg", "height_m", "m_kg", "h_m", "J_kgm2"];
+
+impl<'de> Deserialize<'de> for Subject {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer.deserialize_map(SubjectVisitor)
+    }
+}
+
+struct SubjectVisitor;
+
+impl<'de> serde::de::Visitor<'de> for SubjectVisitor {
+    type Value = Subject;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "a subject: {SUBJECT_KEY_SETS}")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Subject, A::Error> {
+        use serde::de::Error;
+        let mut values: [Option<f64>; 5] = [None; 5];
+        while let Some(key) = map.next_key::<String>()? {
+            let Some(slot) = SUBJECT_KEYS.iter().position(|k| *k == key) else {
+                return Err(A::Error::custom(format_args!(
+                    "unknown key {key:?}; a subject is {SUBJECT_KEY_SETS}"
+                )));
+            };
+            if values[slot].is_some() {
+                return Err(A::Error::custom(format_args!("duplicate key {key:?}")));
+            }
+            values[slot] = Some(map.next_value()?);
+        }
+        match values {
+            [Some(mass_kg), Some(height_m), None, None, None] => {
+                Ok(Subject::Size(BodySize { mass_kg, height_m }))
+            }
+            [None, None, Some(m_kg), Some(h_m), Some(j_kgm2)] => {
+                Ok(Subject::Body(Body { m_kg, h_m, j_kgm2 }))
+            }
+            _ => {
+                let given: Vec<&str> = SUBJECT_KEYS
+                    .iter()
+                    .zip(&values)
+                    .filter_map(|(k, v)| v.map(|_| *k))
+                    .collect();
+                Err(A::Error::custom(format_args!(
+                    "the keys {given:?} are not a subject; a subject is {SUBJECT_KEY_SETS}"
+                )))
+            }
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -75,11 +131,11 @@ pub enum AnthropometricsError {
     },
 }
 
-impl AnthropometricsError {
+impl crate::error::InputError for AnthropometricsError {
     /// The offending field (`mass_kg`, `height_m`, `m_kg`, `h_m`, `J_kgm2`).
-    pub fn field(&self) -> &'static str {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
         match self {
-            AnthropometricsError::OutOfRange { field, .. } => field,
+            AnthropometricsError::OutOfRange { field, .. } => (*field).into(),
         }
     }
 }

@@ -66,8 +66,8 @@ pub enum GroupError {
     },
 }
 
-impl GroupError {
-    pub fn field(&self) -> String {
+impl crate::error::InputError for GroupError {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
         "recording_ids".into()
     }
 }
@@ -225,6 +225,7 @@ pub fn fit_group(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::InputError;
     use crate::recording::Recording;
     use crate::spectral::{frequency_response, FrfOptions};
 

@@ -15,6 +15,7 @@
 pub mod anthropometrics;
 pub mod app;
 pub mod cancel;
+pub mod error;
 pub mod export;
 pub mod fit;
 pub mod group;
@@ -25,3 +26,5 @@ pub mod recording;
 pub mod simulate;
 pub mod spectral;
 pub mod units;
+
+pub use error::{ErrorKind, InputError};

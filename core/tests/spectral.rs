@@ -9,8 +9,11 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use std::f64::consts::PI;
-use swayid_core::recording::{Recording, RecordingError, NOT_ODD_HARMONIC_MESSAGE};
-use swayid_core::spectral::{frequency_response, Binning, Frf, FrfOptions};
+use swayid_core::recording::Recording;
+use swayid_core::spectral::{
+    frequency_response, Binning, Frf, FrfOptions, SpectralError, NOT_ODD_HARMONIC_MESSAGE,
+};
+use swayid_core::InputError;
 
 /// A biquad b(z⁻¹)/a(z⁻¹) followed by a delay of `delay` samples: the
 /// Tustin discretisation at `fs` of
@@ -341,7 +344,7 @@ fn a_stimulus_with_power_on_even_harmonics_is_rejected_with_the_issue_message() 
     let e = frequency_response(&r, &FrfOptions::default()).unwrap_err();
     assert_eq!(e.to_string(), NOT_ODD_HARMONIC_MESSAGE);
     assert_eq!(e.field(), "stimulus");
-    let RecordingError::NotOddHarmonic { even_power_pct } = e else {
+    let SpectralError::NotOddHarmonic { even_power_pct } = e else {
         panic!("{e:?}")
     };
     assert!(even_power_pct > 1.0);
@@ -392,7 +395,7 @@ fn analysis_option_errors_are_precise() {
         flat
     };
     let e = frequency_response(&flat, &FrfOptions::default()).unwrap_err();
-    assert_eq!(e, RecordingError::StimulusWithoutPower);
+    assert_eq!(e, SpectralError::StimulusWithoutPower);
 
     // A 10-sample square wave at 30 Hz has its harmonics at 3, 9, … Hz, all
     // above Peterka's last band.

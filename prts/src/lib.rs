@@ -78,6 +78,25 @@ pub enum PrtsError {
     TooLong { samples: u128, max: usize },
 }
 
+impl PrtsError {
+    /// The parameter at fault, by its name in [`PrtsSpec`] and
+    /// [`SignalOptions`] (`order`, `seed`, `sample_rate_hz`, `preset`, …).
+    pub fn field(&self) -> &'static str {
+        match self {
+            PrtsError::OrderOutOfRange(_) => "order",
+            PrtsError::WrongLength { name, .. }
+            | PrtsError::NotTernary { name, .. }
+            | PrtsError::NotPositive { name, .. }
+            | PrtsError::NotWholeSamples { name, .. } => name,
+            PrtsError::ZeroSeed => "seed",
+            PrtsError::NotMaximal { .. } => "feedback",
+            PrtsError::StartStateOutOfRange { .. } => "start_state",
+            PrtsError::NoCycles | PrtsError::TooLong { .. } => "cycles",
+            PrtsError::UnknownPreset { .. } => "preset",
+        }
+    }
+}
+
 /// A named, published perturbation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Preset {

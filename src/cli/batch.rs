@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::{fit_group_frf, RecordingFit};
+use swayid_core::InputError;
 use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
     SubjectTable,
@@ -249,7 +250,7 @@ fn analyse_one(dir: &Path, file: &str, config: &StudyConfig, subjects: &SubjectT
         Err(e) => Outcome {
             file: file.into(),
             condition,
-            result: Err((e.field(), e.to_string())),
+            result: Err((e.field().into_owned(), e.to_string())),
         },
     }
 }

@@ -1,16 +1,26 @@
 //! The one error type of the HTTP API, written as `application/problem+json`
 //! (RFC 9457): type, title, status, detail and, when one input is to blame,
-//! the offending `field`. Store errors, PRTS errors and axum's own extractor
-//! rejections all convert into it, so no response leaves the service in any
-//! other error format.
+//! the offending `field`. Store errors, the core's input errors and axum's
+//! own extractor rejections all convert into it, so no response leaves the
+//! service in any other error format.
+//!
+//! Statuses of input errors, the same for every body and query: 400 when the
+//! text cannot be parsed at all (JSON or CSV syntax, a cut-off body); 422
+//! when it parses but has wrong types, unknown or missing fields, or values
+//! out of range ([`ErrorKind`] of the core's [`InputError`]).
 
 use crate::store::StoreError;
 use axum::extract::rejection::{BytesRejection, PathRejection};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
+use swayid_core::anthropometrics::AnthropometricsError;
 use swayid_core::app::analysis::AnalysisError;
-use swayid_core::recording::{ErrorKind, RecordingError};
+use swayid_core::app::simulation::SimulationRequestError;
+use swayid_core::model::UnknownModel;
+use swayid_core::recording::RecordingError;
+use swayid_core::spectral::SpectralError;
+use swayid_core::{ErrorKind, InputError};
 
 /// Media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
@@ -60,13 +70,13 @@ impl ApiError {
         self
     }
 
-    /// 400: the request cannot be read (syntax, types, missing or unknown
-    /// fields).
+    /// 400: the request cannot be parsed at all (syntax, a cut-off body).
     pub fn malformed(detail: impl Into<String>) -> Self {
         Self::new(StatusCode::BAD_REQUEST, "malformed-request", detail)
     }
 
-    /// 422: the request is well formed but its values cannot be used.
+    /// 422: the request parses but its types, fields or values cannot be
+    /// used.
     pub fn invalid(detail: impl Into<String>) -> Self {
         Self::new(StatusCode::UNPROCESSABLE_ENTITY, "invalid-input", detail)
     }
@@ -171,18 +181,20 @@ impl ApiError {
         .into()
     }
 
-    /// An input error of the science core, which knows its own kind
-    /// (malformed → 400, invalid → 422) and the field at fault (empty when no
-    /// single field is).
-    fn from_input(kind: ErrorKind, detail: String, field: String) -> Self {
-        let error = match kind {
+    /// The one conversion of an input error of the core, which knows its
+    /// own kind (malformed → 400, invalid → 422) and the field at fault
+    /// (empty when no single field is).
+    pub fn from_input(error: &dyn InputError) -> Self {
+        let detail = error.to_string();
+        let api = match error.kind() {
             ErrorKind::Malformed => ApiError::malformed(detail),
             ErrorKind::Invalid => ApiError::invalid(detail),
         };
+        let field = error.field();
         if field.is_empty() {
-            error
+            api
         } else {
-            error.with_field(field)
+            api.with_field(field)
         }
     }
 
@@ -254,15 +266,30 @@ impl From<StoreError> for ApiError {
     }
 }
 
-impl From<RecordingError> for ApiError {
-    fn from(error: RecordingError) -> Self {
-        ApiError::from_input(error.kind(), error.to_string(), error.field())
-    }
+/// `?` on every input error type of the core, through [`ApiError::from_input`].
+macro_rules! from_input_errors {
+    ($($error:ty),* $(,)?) => {$(
+        impl From<$error> for ApiError {
+            fn from(error: $error) -> Self {
+                ApiError::from_input(&error)
+            }
+        }
+    )*};
 }
 
-impl From<AnalysisError> for ApiError {
-    fn from(error: AnalysisError) -> Self {
-        ApiError::from_input(error.kind(), error.to_string(), error.field())
+from_input_errors!(
+    RecordingError,
+    SpectralError,
+    AnalysisError,
+    UnknownModel,
+    SimulationRequestError,
+    prts::PrtsError,
+);
+
+/// A subject given in a request sits under `subject`.
+impl From<AnthropometricsError> for ApiError {
+    fn from(error: AnthropometricsError) -> Self {
+        AnalysisError::from(error).into()
     }
 }
 
@@ -283,13 +310,6 @@ impl From<BytesRejection> for ApiError {
 impl From<PathRejection> for ApiError {
     fn from(rejection: PathRejection) -> Self {
         ApiError::malformed(rejection.body_text())
-    }
-}
-
-impl From<prts::PrtsError> for ApiError {
-    fn from(error: prts::PrtsError) -> Self {
-        let field = swayid_core::app::signal_document::prts_error_field(&error);
-        ApiError::invalid(error.to_string()).with_field(field)
     }
 }
 

@@ -8,6 +8,7 @@ use axum::body::Bytes;
 use axum::extract::{FromRequest, FromRequestParts, Request};
 use axum::http::{header, request::Parts, HeaderMap};
 use serde::de::DeserializeOwned;
+use swayid_core::error::serde_field;
 
 pub const JSON: &str = "application/json";
 pub const CSV: &str = "text/csv";
@@ -57,51 +58,37 @@ pub fn wants_csv(headers: &HeaderMap) -> bool {
         })
 }
 
-/// The first name between backticks in a serde message (`missing field
-/// `order``), which is the field when serde's path stops at the parent.
-fn backticked(message: &str) -> Option<&str> {
-    let start = message.find('`')? + 1;
-    let len = message[start..].find('`')?;
-    Some(&message[start..start + len])
-}
-
-/// The field a deserialisation error points at: the path to the value; for a
-/// missing field, that field under the path (serde's path stops at the
-/// parent, while for an unknown field it already ends at the key).
+/// The field a deserialisation error points at (the core's one rule for
+/// turning serde paths into field names).
 fn error_field(path: &serde_path_to_error::Path, message: &str) -> Option<String> {
-    let path = path.to_string();
-    let parent = (path != ".").then_some(path);
-    let missing = message
-        .starts_with("missing field")
-        .then(|| backticked(message))
-        .flatten();
-    let unknown = message
-        .starts_with("unknown field")
-        .then(|| backticked(message))
-        .flatten();
-    match (parent, missing.or(unknown)) {
-        (Some(p), Some(m)) if missing.is_some() => Some(format!("{p}.{m}")),
-        (Some(p), _) => Some(p),
-        (None, Some(n)) => Some(n.to_string()),
-        (None, None) => None,
-    }
+    serde_field(&path.to_string(), message)
 }
 
-/// Parses a JSON document, mapping every error to 400 with the path of the
-/// offending value. CPU-bound for large documents: call it from
-/// [`super::AppState::heavy`] there.
+/// Parses a JSON document: a syntax error is 400; a document that parses
+/// but has the wrong shape (types, unknown or missing fields) is 422 with
+/// the path of the offending value. CPU-bound for large documents: call it
+/// from [`super::AppState::heavy`] there.
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
+    // serde reads a struct from an array of its fields in order, too; every
+    // request body of this API is an object.
+    if bytes.trim_ascii_start().starts_with(b"[") {
+        return Err(ApiError::invalid(
+            "request body is a JSON array; this endpoint takes a JSON object",
+        ));
+    }
     let mut deserializer = serde_json::Deserializer::from_slice(bytes);
     let value = serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
         let message = e.inner().to_string();
-        let field = match e.inner().classify() {
-            serde_json::error::Category::Data => error_field(e.path(), &message),
-            _ => None,
-        };
-        let error = ApiError::malformed(format!("request body is not a valid document: {message}"));
-        match field {
-            Some(f) => error.with_field(f),
-            None => error,
+        match e.inner().classify() {
+            serde_json::error::Category::Data => {
+                let error =
+                    ApiError::invalid(format!("request body does not fit the schema: {message}"));
+                match error_field(e.path(), &message) {
+                    Some(f) => error.with_field(f),
+                    None => error,
+                }
+            }
+            _ => ApiError::malformed(format!("request body is not valid JSON: {message}")),
         }
     })?;
     deserializer
@@ -211,15 +198,19 @@ mod tests {
     fn json_errors_name_the_path() {
         assert_eq!(
             field_of(r#"{"sample_rate_hz": 100, "stimulus": [1, "x"]}"#),
-            (StatusCode::BAD_REQUEST, Some("stimulus[1]".into()))
+            (StatusCode::UNPROCESSABLE_ENTITY, Some("stimulus[1]".into()))
         );
         assert_eq!(
             field_of(r#"{"stimulus": []}"#),
-            (StatusCode::BAD_REQUEST, Some("sample_rate_hz".into()))
+            (StatusCode::UNPROCESSABLE_ENTITY, Some("sample_rate_hz".into()))
         );
         assert_eq!(
             field_of(r#"{"sample_rate_hz": 1, "stimulus": [], "subject": {"mass": 3}}"#),
-            (StatusCode::BAD_REQUEST, Some("subject.mass".into()))
+            (StatusCode::UNPROCESSABLE_ENTITY, Some("subject.mass".into()))
+        );
+        assert_eq!(
+            field_of(r#"[100, [], null]"#),
+            (StatusCode::UNPROCESSABLE_ENTITY, None)
         );
         assert_eq!(
             field_of(r#"{"sample_rate_hz": "#),

@@ -14,36 +14,33 @@ use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
-use swayid_core::anthropometrics::{AnthropometricsError, Subject};
+use swayid_core::anthropometrics::Subject;
+use swayid_core::error::{nested, serde_field};
 use swayid_core::app::analysis::{fit_recording, RecordingFit};
 use swayid_core::fit::{FitOptions, FitReport};
-use swayid_core::model::{describe_all, model_by_name, Model, UnknownModel, REFERENCE_BODY};
+use swayid_core::model::{describe_all, model_by_name, Model, REFERENCE_BODY};
 
 /// The model fitted when a request names none.
 pub const DEFAULT_MODEL: &str = "ic";
 
-impl From<AnthropometricsError> for ApiError {
-    fn from(error: AnthropometricsError) -> Self {
-        ApiError::invalid(error.to_string()).with_field(format!("subject.{}", error.field()))
-    }
-}
-
-impl From<UnknownModel> for ApiError {
-    fn from(error: UnknownModel) -> Self {
-        ApiError::invalid(error.to_string()).with_field("model")
-    }
-}
-
 /// Deserialises one member of a request object, naming it in errors.
 fn member<T: serde::de::DeserializeOwned>(name: &str, value: Value) -> Result<T, ApiError> {
     serde_path_to_error::deserialize(value).map_err(|e| {
-        let path = e.path().to_string();
-        let field = if path == "." {
-            name.to_string()
-        } else {
-            format!("{name}.{path}")
-        };
-        ApiError::malformed(format!("{field}: {}", e.inner())).with_field(field)
+        let message = e.inner().to_string();
+        let field = nested(name, &serde_field(&e.path().to_string(), &message).unwrap_or_default());
+        ApiError::invalid(format!("{field}: {message}")).with_field(field)
+    })
+}
+
+/// Deserialises the members of a request object at its top level, naming
+/// the member at fault.
+fn shaped<T: serde::de::DeserializeOwned>(value: Value) -> Result<T, ApiError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let message = e.inner().to_string();
+        match serde_field(&e.path().to_string(), &message) {
+            Some(field) => ApiError::invalid(format!("{field}: {message}")).with_field(field),
+            None => ApiError::invalid(message),
+        }
     })
 }
 
@@ -64,7 +61,7 @@ impl FitRequest {
     pub(super) fn parse(bytes: &[u8]) -> Result<Self, ApiError> {
         let value: Value = super::extract::parse_json(bytes)?;
         let Value::Object(mut object) = value else {
-            return Err(ApiError::malformed("a fit request is a JSON object"));
+            return Err(ApiError::invalid("a fit request is a JSON object"));
         };
         let normalised = {
             let mut copy = object.clone();
@@ -86,22 +83,8 @@ impl FitRequest {
                 frf_members.insert(key.to_string(), v);
             }
         }
-        let frf = FrfQuery::deserialize(Value::Object(frf_members))
-            .map_err(|e| ApiError::malformed(format!("FRF options: {e}")))?;
-        let options = serde_path_to_error::deserialize(Value::Object(object)).map_err(|e| {
-            let message = e.inner().to_string();
-            let path = e.path().to_string();
-            let field = if path == "." {
-                message
-                    .split('`')
-                    .nth(1)
-                    .unwrap_or("fit request")
-                    .to_string()
-            } else {
-                path
-            };
-            ApiError::malformed(format!("{field}: {message}")).with_field(field)
-        })?;
+        let frf = shaped(Value::Object(frf_members))?;
+        let options = shaped(Value::Object(object))?;
         Ok(FitRequest {
             model,
             subject,

@@ -250,7 +250,7 @@ pub async fn post_group_fit(
         ("f_max_hz", request.frf.f_max_hz.is_some()),
     ] {
         if given {
-            return Err(ApiError::malformed(format!(
+            return Err(ApiError::invalid(format!(
                 "{name}: a group's FRF options are set when the group is created (POST /v1/groups), not per fit"
             ))
             .with_field(name));

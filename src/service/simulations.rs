@@ -12,19 +12,7 @@ use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
 use serde_json::value::RawValue;
 use serde_json::Value;
-use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
-
-impl From<SimulationRequestError> for ApiError {
-    fn from(error: SimulationRequestError) -> Self {
-        let field = error.field();
-        let api = ApiError::invalid(error.to_string());
-        if field.is_empty() {
-            api
-        } else {
-            api.with_field(field)
-        }
-    }
-}
+use swayid_core::app::simulation::SimulationRequest;
 
 pub async fn post_simulation(
     State(state): State<AppState>,
@@ -40,7 +28,7 @@ pub async fn post_simulation(
                 Some(Value::Bool(b)) => b,
                 Some(_) => {
                     return Err(
-                        ApiError::malformed("store: expected true or false").with_field("store")
+                        ApiError::invalid("store: expected true or false").with_field("store")
                     )
                 }
             };

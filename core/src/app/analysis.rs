@@ -8,8 +8,10 @@ use crate::anthropometrics::{AnthropometricsError, Body, Subject};
 use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
-use crate::recording::{ErrorKind, Recording, RecordingError};
-use crate::spectral::{frequency_response, Frf, FrfOptions};
+use crate::error::{nested, ErrorKind, InputError};
+use crate::recording::{Recording, RecordingError};
+use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
+use std::borrow::Cow;
 
 /// The FRF of a recording and the model fitted to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,9 +25,12 @@ pub enum AnalysisError {
     #[error(transparent)]
     Recording(#[from] RecordingError),
     #[error(transparent)]
+    Spectral(#[from] SpectralError),
+    #[error(transparent)]
     Fit(#[from] FitError),
+    /// Not a source: the message already holds the subject error's.
     #[error("subject.{0}")]
-    Subject(#[from] AnthropometricsError),
+    Subject(AnthropometricsError),
     #[error("subject: the fit needs the subject's body: give {{\"mass_kg\", \"height_m\"}} or {{\"m_kg\", \"h_m\", \"J_kgm2\"}} in the recording or the request")]
     NoSubject,
     #[error(transparent)]
@@ -34,13 +39,20 @@ pub enum AnalysisError {
     MemberWithoutSubject { member: String },
 }
 
-impl AnalysisError {
+impl From<AnthropometricsError> for AnalysisError {
+    fn from(error: AnthropometricsError) -> Self {
+        AnalysisError::Subject(error)
+    }
+}
+
+impl InputError for AnalysisError {
     /// The offending field, as the recording and fit errors name it.
-    pub fn field(&self) -> String {
+    fn field(&self) -> Cow<'_, str> {
         match self {
             AnalysisError::Recording(e) => e.field(),
+            AnalysisError::Spectral(e) => e.field(),
             AnalysisError::Fit(e) => e.field(),
-            AnalysisError::Subject(e) => format!("subject.{}", e.field()),
+            AnalysisError::Subject(e) => nested("subject", &e.field()).into(),
             AnalysisError::NoSubject | AnalysisError::MemberWithoutSubject { .. } => {
                 "subject".into()
             }
@@ -49,9 +61,10 @@ impl AnalysisError {
     }
 
     /// Malformed input (HTTP 400) or semantically invalid (HTTP 422).
-    pub fn kind(&self) -> ErrorKind {
+    fn kind(&self) -> ErrorKind {
         match self {
             AnalysisError::Recording(e) => e.kind(),
+            AnalysisError::Spectral(e) => e.kind(),
             _ => ErrorKind::Invalid,
         }
     }

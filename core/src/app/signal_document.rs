@@ -87,17 +87,5 @@ pub fn choose_spec(
 /// parameters and the Python keyword arguments name it (`order`,
 /// `sample_rate_hz`, `feedback`, …).
 pub fn prts_error_field(error: &PrtsError) -> &'static str {
-    use PrtsError as E;
-    match error {
-        E::OrderOutOfRange(_) => "order",
-        E::WrongLength { name, .. }
-        | E::NotTernary { name, .. }
-        | E::NotPositive { name, .. }
-        | E::NotWholeSamples { name, .. } => name,
-        E::ZeroSeed => "seed",
-        E::NotMaximal { .. } => "feedback",
-        E::StartStateOutOfRange { .. } => "start_state",
-        E::NoCycles | E::TooLong { .. } => "cycles",
-        E::UnknownPreset { .. } => "preset",
-    }
+    error.field()
 }

@@ -4,6 +4,8 @@
 //! itself is [`crate::simulate::simulate`].
 
 use crate::anthropometrics::{AnthropometricsError, Subject};
+use crate::error::{nested, InputError};
+use std::borrow::Cow;
 use crate::model::{model_by_name, UnknownModel};
 use crate::recording::Recording;
 use crate::simulate::{simulate, LoopParameters, NoiseOptions, SimulationError, Stimulus};
@@ -88,11 +90,14 @@ fn default_skip_cycles() -> usize {
 /// Everything that can be wrong with a simulation request.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimulationRequestError {
-    #[error("{0}")]
+    // Messages of wrapped errors are given once: transparent, not as
+    // "message: source" with the same text twice.
+    #[error(transparent)]
     Prts(#[from] PrtsError),
-    #[error("{0}")]
-    Subject(#[from] AnthropometricsError),
-    #[error("{0}")]
+    /// Named under `subject` in the request.
+    #[error("subject.{0}")]
+    Subject(AnthropometricsError),
+    #[error(transparent)]
     Model(#[from] UnknownModel),
     #[error("parameters.{id}: not a parameter of {model}; allowed: {allowed}")]
     UnknownParameter {
@@ -100,32 +105,42 @@ pub enum SimulationRequestError {
         model: &'static str,
         allowed: String,
     },
-    #[error("{0}")]
+    #[error(transparent)]
     Simulation(#[from] SimulationError),
 }
 
-impl SimulationRequestError {
+impl From<AnthropometricsError> for SimulationRequestError {
+    fn from(error: AnthropometricsError) -> Self {
+        SimulationRequestError::Subject(error)
+    }
+}
+
+impl InputError for SimulationRequestError {
     /// The request field at fault (`preset`, `subject.mass_kg`,
     /// `parameters.Kp`, …); empty when the request as a whole is.
-    pub fn field(&self) -> String {
+    fn field(&self) -> Cow<'_, str> {
         match self {
             SimulationRequestError::Prts(e) => match e {
-                PrtsError::UnknownPreset { .. } => "preset".into(),
-                PrtsError::NotPositive { name, .. } | PrtsError::NotWholeSamples { name, .. } => {
-                    (*name).into()
-                }
-                PrtsError::NoCycles | PrtsError::TooLong { .. } => "cycles".into(),
+                // The signal options are members of the request itself; the
+                // sequence's own parameters sit under `prts`.
+                PrtsError::UnknownPreset { .. }
+                | PrtsError::NotPositive { .. }
+                | PrtsError::NotWholeSamples { .. }
+                | PrtsError::NoCycles
+                | PrtsError::TooLong { .. } => InputError::field(e),
                 _ => "prts".into(),
             },
-            SimulationRequestError::Subject(e) => format!("subject.{}", e.field()),
+            SimulationRequestError::Subject(e) => nested("subject", &e.field()).into(),
             SimulationRequestError::Model(_) => "model".into(),
-            SimulationRequestError::UnknownParameter { id, .. } => format!("parameters.{id}"),
+            SimulationRequestError::UnknownParameter { id, .. } => {
+                format!("parameters.{id}").into()
+            }
             SimulationRequestError::Simulation(SimulationError::Invalid { field, .. }) => {
                 match field.as_str() {
                     "Wp" | "Kp" | "Kd" | "tau_d" | "tau_f" | "Kf" | "Kpas" | "Bpas" => {
-                        format!("parameters.{field}")
+                        format!("parameters.{field}").into()
                     }
-                    _ => field.clone(),
+                    _ => field.as_str().into(),
                 }
             }
             SimulationRequestError::Simulation(SimulationError::Unstable(_)) => "parameters".into(),

@@ -126,12 +126,12 @@ pub enum FitError {
     Solver(String),
 }
 
-impl FitError {
+impl crate::error::InputError for FitError {
     /// The offending field of the request (`band_hz`, `bounds.Kp`, …).
-    pub fn field(&self) -> String {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
         match self {
-            FitError::Invalid { field, .. } => field.clone(),
-            FitError::UnknownParameter { field, id, .. } => format!("{field}.{id}"),
+            FitError::Invalid { field, .. } => field.as_str().into(),
+            FitError::UnknownParameter { field, id, .. } => format!("{field}.{id}").into(),
             FitError::Solver(_) => "fit".into(),
         }
     }

@@ -123,6 +123,12 @@ pub struct UnknownModel {
     pub allowed: String,
 }
 
+impl crate::error::InputError for UnknownModel {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
+        "model".into()
+    }
+}
+
 /// The family called `name`.
 pub fn model_by_name(name: &str) -> Result<&'static dyn Model, UnknownModel> {
     MODELS

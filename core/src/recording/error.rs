@@ -4,17 +4,9 @@
 //! or was read but makes no sense (invalid) — the HTTP service maps these to
 //! 400 and 422.
 
-/// Whether an input could not be parsed, or parsed but is not usable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ErrorKind {
-    /// JSON or CSV syntax, or a value that is not a number (HTTP 400).
-    Malformed,
-    /// Well-formed input that is semantically wrong (HTTP 422).
-    Invalid,
-}
-
-/// The message the seed method's odd-harmonic check gives, word for word.
-pub const NOT_ODD_HARMONIC_MESSAGE: &str = "stimulus is not an odd-harmonic periodic signal with this cycle length; check cycle_samples/start_sample";
+use crate::error::{serde_field, InputError};
+pub use crate::error::ErrorKind;
+use std::borrow::Cow;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RecordingError {
@@ -82,12 +74,14 @@ pub enum RecordingError {
     MissingResponse,
     #[error("response_from_markers: given together with response; give one of them (the markers are converted into the response)")]
     ResponseTwice,
+    // The wrapped errors are not exposed as sources: their message is
+    // already part of this one, and a chain printer would repeat it.
     #[error("response_from_markers.{0}")]
-    Markers(#[from] crate::recording::markers::MarkerError),
+    Markers(crate::recording::markers::MarkerError),
     #[error("prts: {0}")]
-    Prts(#[from] prts::PrtsError),
+    Prts(prts::PrtsError),
     #[error("subject.{0}")]
-    Subject(#[from] crate::anthropometrics::AnthropometricsError),
+    Subject(crate::anthropometrics::AnthropometricsError),
     #[error("response: {available} samples are fewer than the {needed} needed for one analysed cycle (start_sample {start_sample} + (skip_cycles {skip_cycles} + 1) × cycle_samples {cycle_samples})")]
     TooFewCycles {
         available: usize,
@@ -113,45 +107,43 @@ pub enum RecordingError {
         end: i64,
         len: usize,
     },
-    /// The odd-harmonic check of the seed method: more than 1 % of the
-    /// stimulus power lies on even harmonics of the cycle.
-    #[error("{}", NOT_ODD_HARMONIC_MESSAGE)]
-    NotOddHarmonic { even_power_pct: f64 },
-    #[error("stimulus: has no power on the harmonics of the cycle (it is constant over each analysed window); a periodic perturbation is needed")]
-    StimulusWithoutPower,
-    #[error("f_max_hz: {f_max_hz} Hz is below the lowest excited harmonic {lowest_hz} Hz; allowed: at least {lowest_hz} Hz (Nyquist is {nyquist_hz} Hz)")]
-    NoFrequencies {
-        f_max_hz: f64,
-        lowest_hz: f64,
-        nyquist_hz: f64,
-    },
-    #[error(
-        "points_per_decade: {value} is not allowed; it must be a finite number from 1 to 1000"
-    )]
-    PointsPerDecade { value: f64 },
-    #[error("binning: {value:?} is not a binning; allowed: none, peterka, log")]
-    UnknownBinning { value: String },
-    #[error("binning: peterka binning left no frequency point below f_max {f_max_hz} Hz (its lowest band ends at 0.1 Hz and needs all its harmonics); use none or log")]
-    PeterkaEmpty { f_max_hz: f64 },
 }
 
-impl RecordingError {
+impl From<crate::recording::markers::MarkerError> for RecordingError {
+    fn from(error: crate::recording::markers::MarkerError) -> Self {
+        RecordingError::Markers(error)
+    }
+}
+
+impl From<prts::PrtsError> for RecordingError {
+    fn from(error: prts::PrtsError) -> Self {
+        RecordingError::Prts(error)
+    }
+}
+
+impl From<crate::anthropometrics::AnthropometricsError> for RecordingError {
+    fn from(error: crate::anthropometrics::AnthropometricsError) -> Self {
+        RecordingError::Subject(error)
+    }
+}
+
+impl InputError for RecordingError {
     /// The field the error is about, in the recording's JSON vocabulary:
     /// `"stimulus"`, `"cycle_samples"`, `"response[17]"`, `"subject.mass_kg"`.
-    pub fn field(&self) -> String {
+    fn field(&self) -> Cow<'_, str> {
         use RecordingError::*;
         match self {
-            JsonSyntax { field, .. } | JsonShape { field, .. } => field.clone(),
+            JsonSyntax { field, .. } | JsonShape { field, .. } => field.as_str().into(),
             CsvSyntax { .. } | CsvEmpty => "csv".into(),
-            CsvMissingColumn { column, .. } => column.clone(),
-            CsvNotNumber { column, index, .. } => format!("{column}[{index}]"),
-            NonUniformTime { index, .. } => format!("time[{index}]"),
+            CsvMissingColumn { column, .. } => column.as_str().into(),
+            CsvNotNumber { column, index, .. } => format!("{column}[{index}]").into(),
+            NonUniformTime { index, .. } => format!("time[{index}]").into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),
-            NotFinite { series, index, .. } => format!("{series}[{index}]"),
+            NotFinite { series, index, .. } => format!("{series}[{index}]").into(),
             EmptySeries { series } => (*series).into(),
             LengthMismatch { .. } => "response".into(),
-            MissingStimulus | NotOddHarmonic { .. } | StimulusWithoutPower => "stimulus".into(),
+            MissingStimulus => "stimulus".into(),
             MissingStimulusAmplitude => "stimulus_amplitude_pp".into(),
             MissingCycleLength | CycleTooShort { .. } | CycleMismatchPrts { .. } => {
                 "cycle_samples".into()
@@ -159,48 +151,36 @@ impl RecordingError {
             Prts(_) => "prts".into(),
             MissingResponse => "response".into(),
             ResponseTwice => "response_from_markers".into(),
-            Markers(e) => format!("response_from_markers.{}", e.field()),
-            Subject(e) => format!("subject.{}", e.field()),
+            Markers(e) => format!("response_from_markers.{}", e.field()).into(),
+            Subject(e) => format!("subject.{}", e.field()).into(),
             TooFewCycles { .. } => "response".into(),
             NoCycleStarts => "cycle_starts".into(),
-            CycleStartOutside { index, .. } => format!("cycle_starts[{index}]"),
+            CycleStartOutside { index, .. } => format!("cycle_starts[{index}]").into(),
             StimulusWindowOutside { .. } => "stimulus_lag_samples".into(),
-            NoFrequencies { .. } => "f_max_hz".into(),
-            PointsPerDecade { .. } => "points_per_decade".into(),
-            UnknownBinning { .. } | PeterkaEmpty { .. } => "binning".into(),
         }
     }
 
     /// Malformed (could not be read: HTTP 400) or invalid (read, but not
     /// usable: HTTP 422).
-    pub fn kind(&self) -> ErrorKind {
+    fn kind(&self) -> ErrorKind {
         use RecordingError::*;
         match self {
             JsonSyntax { .. } | CsvSyntax { .. } | CsvNotNumber { .. } => ErrorKind::Malformed,
             _ => ErrorKind::Invalid,
         }
     }
+}
 
+impl RecordingError {
     /// Classifies a serde_json error met while reading a recording at `path`
     /// (as tracked by serde_path_to_error; `"."` is the top level).
     pub(crate) fn from_json(path: String, error: &serde_json::Error) -> Self {
         let message = error.to_string();
-        let field = if path == "." || path.is_empty() {
-            // A missing field is reported at its parent; the message names it.
-            backticked(&message).unwrap_or_else(|| "recording".into())
-        } else {
-            path
-        };
+        // A missing field is reported at its parent; the message names it.
+        let field = serde_field(&path, &message).unwrap_or_else(|| "recording".into());
         match error.classify() {
             serde_json::error::Category::Data => RecordingError::JsonShape { field, message },
             _ => RecordingError::JsonSyntax { field, message },
         }
     }
-}
-
-/// The first `name` in a serde message such as "missing field `stimulus`".
-fn backticked(message: &str) -> Option<String> {
-    let start = message.find('`')? + 1;
-    let len = message[start..].find('`')?;
-    Some(message[start..start + len].to_string())
 }

@@ -129,9 +129,9 @@ pub enum MarkerError {
     },
 }
 
-impl MarkerError {
+impl crate::error::InputError for MarkerError {
     /// The offending field inside `response_from_markers`.
-    pub fn field(&self) -> String {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
         match self {
             MarkerError::NotPositive { field, .. } => (*field).into(),
             MarkerError::ShoulderBelowHip { .. } => "shoulder_height_m".into(),
@@ -139,7 +139,7 @@ impl MarkerError {
             MarkerError::LengthMismatch { .. } => "shoulder_ap_m".into(),
             MarkerError::Empty => "hip_ap_m".into(),
             MarkerError::NotFinite { series, index, .. }
-            | MarkerError::BeyondLever { series, index, .. } => format!("{series}[{index}]"),
+            | MarkerError::BeyondLever { series, index, .. } => format!("{series}[{index}]").into(),
         }
     }
 }
@@ -323,6 +323,7 @@ impl MarkerSway {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::InputError;
 
     fn geometry(hip: f64, shoulder: f64, height: f64) -> MarkerGeometry {
         MarkerGeometry {

@@ -24,7 +24,7 @@ pub mod markers;
 mod overrides;
 
 pub use self::csv::{CsvColumns, CsvOptions};
-pub use error::{ErrorKind, RecordingError, NOT_ODD_HARMONIC_MESSAGE};
+pub use error::{ErrorKind, RecordingError};
 pub use overrides::{RecordingFormat, RecordingOverrides};
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
@@ -159,6 +159,14 @@ impl Recording {
     /// callers that complete it (e.g. command-line overrides) and then call
     /// [`Recording::validate`].
     pub fn parse_json_str(text: &str) -> Result<Self, RecordingError> {
+        // serde reads a struct from an array of its fields in order as well;
+        // a recording is only ever an object.
+        if text.trim_start().starts_with('[') {
+            return Err(RecordingError::JsonShape {
+                field: "recording".into(),
+                message: "a recording is a JSON object, not an array".into(),
+            });
+        }
         // Tracking the path costs about a third of the parse; it is only
         // needed to name the field of an error, so a document that parses
         // is read without it and only a failing one is read again with it.

@@ -1,6 +1,7 @@
 //! Unit tests of recording parsing, validation and cycle resolution.
 
 use super::*;
+use crate::error::{ErrorKind, InputError};
 
 /// A square wave over `n` samples (odd harmonics only), `cycles` times.
 fn square(n: usize, cycles: usize) -> Vec<f64> {

@@ -35,7 +35,7 @@
 //!   own point and the low harmonics, whose spacing is coarser than a bin,
 //!   stay unmerged; groups do not overlap.
 
-use crate::recording::RecordingError;
+use super::SpectralError;
 
 /// Peterka's 80-state groups as inclusive 1-based positions in the list of
 /// odd harmonics.
@@ -95,7 +95,7 @@ impl Binning {
 
     /// Parses `none`, `peterka` or `log` (with `points_per_decade`, default
     /// [`DEFAULT_POINTS_PER_DECADE`]).
-    pub fn parse(name: &str, points_per_decade: Option<f64>) -> Result<Self, RecordingError> {
+    pub fn parse(name: &str, points_per_decade: Option<f64>) -> Result<Self, SpectralError> {
         let binning = match name.trim().to_ascii_lowercase().as_str() {
             "none" => Binning::None,
             "peterka" => Binning::Peterka,
@@ -103,7 +103,7 @@ impl Binning {
                 points_per_decade: points_per_decade.unwrap_or(DEFAULT_POINTS_PER_DECADE),
             },
             _ => {
-                return Err(RecordingError::UnknownBinning {
+                return Err(SpectralError::UnknownBinning {
                     value: name.to_string(),
                 })
             }
@@ -112,10 +112,10 @@ impl Binning {
         Ok(binning)
     }
 
-    pub fn validate(&self) -> Result<(), RecordingError> {
+    pub fn validate(&self) -> Result<(), SpectralError> {
         if let Binning::Log { points_per_decade } = *self {
             if !(points_per_decade.is_finite() && (1.0..=1000.0).contains(&points_per_decade)) {
-                return Err(RecordingError::PointsPerDecade {
+                return Err(SpectralError::PointsPerDecade {
                     value: points_per_decade,
                 });
             }
@@ -180,6 +180,7 @@ fn log_groups(odd: &[usize], points_per_decade: f64) -> Vec<Vec<usize>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::InputError;
 
     fn odd_up_to(k_max: usize) -> Vec<usize> {
         (1..=k_max).step_by(2).collect()

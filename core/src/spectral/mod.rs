@@ -19,11 +19,13 @@
 //! for a periodic stimulus H is the same either way (Peterka 2002).
 
 pub mod binning;
+mod error;
 pub mod fft_plans;
 
 pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
+pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 
-use crate::recording::{Cycles, Recording, RecordingError};
+use crate::recording::{Cycles, Recording};
 use num_complex::Complex64;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
@@ -244,10 +246,12 @@ fn copy_window(window: &[f64], input: &mut [f64], sum: Option<&mut [f64]>) {
 pub fn frequency_response(
     recording: &Recording,
     options: &FrfOptions,
-) -> Result<Frf, RecordingError> {
+) -> Result<Frf, SpectralError> {
     options.binning.validate()?;
     if let Some(f_max) = options.f_max_hz {
-        crate::recording::positive("f_max_hz", f_max)?;
+        if !(f_max.is_finite() && f_max > 0.0) {
+            return Err(SpectralError::FMaxNotPositive { value: f_max });
+        }
     }
     let cycles = recording.cycles()?;
     let stimulus = recording.stimulus_series()?;
@@ -268,7 +272,7 @@ pub fn frequency_response(
         None => below_nyquist,
     };
     if k_top == 0 {
-        return Err(RecordingError::NoFrequencies {
+        return Err(SpectralError::NoFrequencies {
             f_max_hz: options.f_max_hz.unwrap_or(0.0),
             lowest_hz: f0,
             nyquist_hz: fs / 2.0,
@@ -280,12 +284,12 @@ pub fn frequency_response(
     let harmonic_power: f64 = spectra.stimulus_psd[1..=k_top].iter().sum();
     let all_power: f64 = spectra.stimulus_psd.iter().sum();
     if harmonic_power <= ROUNDING_POWER_FRACTION * all_power || harmonic_power == 0.0 {
-        return Err(RecordingError::StimulusWithoutPower);
+        return Err(SpectralError::StimulusWithoutPower);
     }
     let stimulus_even_pct = Spectra::even_share_pct(&spectra.stimulus_psd, k_top)
-        .ok_or(RecordingError::StimulusWithoutPower)?;
+        .ok_or(SpectralError::StimulusWithoutPower)?;
     if stimulus_even_pct > MAX_STIMULUS_EVEN_POWER_PCT {
-        return Err(RecordingError::NotOddHarmonic {
+        return Err(SpectralError::NotOddHarmonic {
             even_power_pct: stimulus_even_pct,
         });
     }
@@ -300,7 +304,7 @@ pub fn frequency_response(
     let excited = |k: usize| spectra.stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest;
     let groups = options.binning.groups(&odd, f0);
     if groups.is_empty() {
-        return Err(RecordingError::PeterkaEmpty {
+        return Err(SpectralError::PeterkaEmpty {
             f_max_hz: k_top as f64 * f0,
         });
     }
