@@ -172,9 +172,9 @@ async fn bad_fit_and_simulation_requests_are_problems_and_store_nothing() {
             422,
             "band_hz",
         ),
-        (json!({"subject": subject, "starts": "many"}), 400, "starts"),
-        (json!({"subject": subject, "stars": 3}), 400, "stars"),
-        (json!({"subject": {"mass_kg": 75.0}}), 400, "subject"),
+        (json!({"subject": subject, "starts": "many"}), 422, "starts"),
+        (json!({"subject": subject, "stars": 3}), 422, "stars"),
+        (json!({"subject": {"mass_kg": 75.0}}), 422, "subject"),
         (
             json!({"subject": subject, "binning": "cubic"}),
             422,
@@ -205,7 +205,7 @@ async fn bad_fit_and_simulation_requests_are_problems_and_store_nothing() {
     assert_eq!(get(&server, &fits).await.2["items"], json!([]));
 
     let simulation_cases = [
-        (json!({"cycles": 1}), 400, "subject"),
+        (json!({"cycles": 1}), 422, "subject"),
         (
             json!({"subject": subject, "parameters": {"Kp": 300.0, "Kf": 0.0}}),
             422,
@@ -221,7 +221,7 @@ async fn bad_fit_and_simulation_requests_are_problems_and_store_nothing() {
             422,
             "preset",
         ),
-        (json!({"subject": subject, "store": "yes"}), 400, "store"),
+        (json!({"subject": subject, "store": "yes"}), 422, "store"),
         (
             json!({"subject": {"mass_kg": 0.0, "height_m": 1.8}}),
             422,

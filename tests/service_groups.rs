@@ -315,7 +315,7 @@ async fn bad_groups_are_problems_naming_the_member() {
             "recording_ids",
             None,
         ),
-        (json!({"recording_ids": [at_40]}), 400, "label", None),
+        (json!({"recording_ids": [at_40]}), 422, "label", None),
         (
             json!({"recording_ids": [at_40], "label": "g", "binning": "cubic"}),
             422,
@@ -324,7 +324,7 @@ async fn bad_groups_are_problems_naming_the_member() {
         ),
         (
             json!({"recording_ids": [at_40], "label": "g", "members": []}),
-            400,
+            422,
             "members",
             None,
         ),
@@ -356,7 +356,7 @@ async fn bad_groups_are_problems_naming_the_member() {
     assert_eq!(status, 201, "{group}");
     let fits = format!("/v1/groups/{}/fits", group["id"].as_str().unwrap());
     let (status, media, problem, _) = post(&server, &fits, &json!({"f_max_hz": 1.0})).await;
-    assert_eq!((status, problem["field"].as_str()), (400, Some("f_max_hz")));
+    assert_eq!((status, problem["field"].as_str()), (422, Some("f_max_hz")));
     spec.check("POST", "/v1/groups/{id}/fits", status, &media, &problem);
     let bare = delayed_recording(40.0, 3, 0.5, 2);
     let (status, _, bare_summary, _) = post(&server, "/v1/recordings", &bare).await;

@@ -291,7 +291,7 @@ async fn every_kind_of_bad_input_is_a_problem_and_stores_nothing() {
         (
             Some("text/csv"),
             b"stimulus,response\n1,x\n".to_vec(),
-            400,
+            422,
             Some("response[0]"),
         ),
     ];
@@ -309,7 +309,7 @@ async fn every_kind_of_bad_input_is_a_problem_and_stores_nothing() {
         serde_json::to_vec(&nan_like).unwrap(),
     )
     .await;
-    assert!(status == 400 || status == 422, "{status}");
+    assert_eq!(status, 422);
     assert_eq!(problem["field"], "response[3]");
     assert_eq!(total(&server).await, 0, "a failed request stored something");
 

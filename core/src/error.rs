@@ -118,12 +118,18 @@ mod tests {
         let e = prts::PrtsError::UnknownPreset {
             name: "prts80".into(),
         };
-        assert_eq!((InputError::field(&e), e.kind()), ("preset".into(), ErrorKind::Invalid));
+        assert_eq!(
+            (InputError::field(&e), e.kind()),
+            ("preset".into(), ErrorKind::Invalid)
+        );
         let e = prts::PrtsError::NotPositive {
             name: "sample_rate_hz",
             value: 0.0,
         };
         assert_eq!(InputError::field(&e), "sample_rate_hz");
-        assert_eq!(InputError::field(&prts::PrtsError::TooLong { samples: 9, max: 1 }), "cycles");
+        assert_eq!(
+            InputError::field(&prts::PrtsError::TooLong { samples: 9, max: 1 }),
+            "cycles"
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! `swayid fit`: the independent-channel model (or another family) fitted to
 //! a recording's FRF, with SEM and VAF, to stdout.
 
+use super::flags::flagged;
 use super::input::{FitOptionArgs, FrfOptionArgs, RecordingArgs, SubjectArgs};
 use super::output::{file_label, write_file, write_json};
 use anyhow::Context;
@@ -58,6 +59,7 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
         subject.as_ref(),
         &options,
     )
+    .map_err(flagged)
     .with_context(|| format!("fitting {}", args.input.recording.display()))?;
     let name = file_label(&args.input.recording);
     if let Some(path) = &args.plot {

@@ -1,6 +1,7 @@
 //! `swayid frf`: the frequency response of a recording (CSV or JSON file),
 //! with coherence, 95 % bands and the nonlinearity check, to stdout.
 
+use super::flags::flagged;
 use super::input::{FrfOptionArgs, RecordingArgs};
 use super::output::{file_label, write_csv_columns, write_file, write_json};
 use super::Format;
@@ -29,6 +30,7 @@ pub struct FrfArgs {
 pub fn run(args: FrfArgs) -> anyhow::Result<ExitCode> {
     let recording = args.input.load()?;
     let frf = frequency_response(&recording, &args.frf.options()?)
+        .map_err(flagged)
         .with_context(|| format!("analysing {}", args.input.recording.display()))?;
     let c = &frf.cycles;
     eprintln!(

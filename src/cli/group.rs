@@ -2,6 +2,7 @@
 //! mean coherence, spread across subjects) and, with --fit, the model fitted
 //! to it with the subjects' mean body; JSON to stdout.
 
+use super::flags::flagged;
 use super::input::{FitOptionArgs, FrfOptionArgs, RecordingFieldArgs, SubjectArgs};
 use super::output::{file_label, write_file, write_json};
 use anyhow::Context;
@@ -51,6 +52,7 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
         let recording = args.fields.load(path, args.subject.height)?;
         frfs.push(
             frequency_response(&recording, &options)
+                .map_err(flagged)
                 .with_context(|| format!("analysing {}", path.display()))?,
         );
         recordings.push((file_label(path), recording));
@@ -72,7 +74,8 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
                 args.subject.subject().as_ref(),
                 model,
                 &args.fit_options.options(model)?,
-            )?)
+            )
+            .map_err(flagged)?)
         }
         false => None,
     };

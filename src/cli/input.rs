@@ -2,6 +2,7 @@
 //! subject, and the parsing of `ID=VALUE` parameter lists. One definition
 //! each, so that `frf`, `fit` and `simulate` accept the same spellings.
 
+use super::flags::flagged;
 use anyhow::{bail, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -154,6 +155,7 @@ impl RecordingFieldArgs {
             &self.overrides(body_height_m),
             &self.columns(),
         )
+        .map_err(flagged)
         .with_context(|| format!("reading {}", path.display()))
     }
 }
@@ -176,7 +178,7 @@ pub struct FrfOptionArgs {
 impl FrfOptionArgs {
     pub fn options(&self) -> anyhow::Result<FrfOptions> {
         Ok(FrfOptions {
-            binning: Binning::parse(&self.binning, self.points_per_decade)?,
+            binning: Binning::parse(&self.binning, self.points_per_decade).map_err(flagged)?,
             f_max_hz: self.f_max,
         })
     }
@@ -252,7 +254,7 @@ pub struct FitOptionArgs {
 
 impl FitOptionArgs {
     pub fn model(&self) -> anyhow::Result<&'static dyn Model> {
-        Ok(model_by_name(&self.model)?)
+        model_by_name(&self.model).map_err(flagged)
     }
 
     pub fn options(&self, model: &dyn Model) -> anyhow::Result<FitOptions> {

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 pub mod batch;
 pub mod fit;
+pub mod flags;
 pub mod frf;
 pub mod group;
 pub mod input;

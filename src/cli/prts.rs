@@ -1,5 +1,6 @@
 //! `swayid prts`: write a PRTS perturbation signal to stdout.
 
+use super::flags::flagged;
 use super::output::{write_csv_columns, write_json};
 use super::Format;
 use clap::Args;
@@ -61,7 +62,8 @@ pub struct PrtsArgs {
 impl PrtsArgs {
     /// The spec these flags describe.
     pub fn spec(&self) -> anyhow::Result<PrtsSpec> {
-        let mut spec = choose_spec(self.preset.as_deref(), self.order, self.state_duration)?
+        let mut spec = choose_spec(self.preset.as_deref(), self.order, self.state_duration)
+            .map_err(flagged)?
             .ok_or_else(|| {
                 anyhow::anyhow!(
                     "give either --preset (prts-80, prts-242) or --order with --state-duration"
@@ -80,7 +82,7 @@ pub fn run(args: PrtsArgs) -> anyhow::Result<ExitCode> {
     let mut options = SignalOptions::new(args.sample_rate, args.amplitude_pp, args.cycles);
     options.lead_in_s = args.lead_in;
     options.lead_out_s = args.lead_out;
-    let signal = spec.signal(&options)?;
+    let signal = spec.signal(&options).map_err(flagged)?;
     let document = SignalDocument::new(&spec, &signal, args.unit, args.cycles);
     match args.format {
         Format::Csv => write_csv_columns(&SIGNAL_CSV_HEADERS, &document.csv_columns())?,

@@ -1,6 +1,7 @@
 //! `swayid simulate`: simulate the independent-channel loop driven by a PRTS
 //! and write the recording (stimulus and body sway) to stdout.
 
+use super::flags::flagged;
 use super::input::{parameter_value, SubjectArgs};
 use super::output::{write_csv_columns, write_json};
 use super::Format;
@@ -67,7 +68,7 @@ impl SimulateArgs {
         request.noise_sensor_rms = self.noise_sensor;
         request.seed = self.seed;
         request.skip_cycles = self.skip_cycles;
-        let model = model_by_name(&self.model)?;
+        let model = model_by_name(&self.model).map_err(flagged)?;
         for assignment in &self.params {
             let (id, value) = parameter_value(model, "--param", assignment)?;
             request.parameters.insert(id, value);
@@ -77,7 +78,7 @@ impl SimulateArgs {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
-    let SimulatedRecording { recording, time_s } = args.request()?.run()?;
+    let SimulatedRecording { recording, time_s } = args.request()?.run().map_err(flagged)?;
     match args.format {
         Format::Csv => {
             let stimulus = recording.stimulus.as_deref().unwrap_or_default();

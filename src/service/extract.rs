@@ -202,11 +202,17 @@ mod tests {
         );
         assert_eq!(
             field_of(r#"{"stimulus": []}"#),
-            (StatusCode::UNPROCESSABLE_ENTITY, Some("sample_rate_hz".into()))
+            (
+                StatusCode::UNPROCESSABLE_ENTITY,
+                Some("sample_rate_hz".into())
+            )
         );
         assert_eq!(
             field_of(r#"{"sample_rate_hz": 1, "stimulus": [], "subject": {"mass": 3}}"#),
-            (StatusCode::UNPROCESSABLE_ENTITY, Some("subject.mass".into()))
+            (
+                StatusCode::UNPROCESSABLE_ENTITY,
+                Some("subject.mass".into())
+            )
         );
         assert_eq!(
             field_of(r#"[100, [], null]"#),

@@ -15,8 +15,8 @@ use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
 use swayid_core::anthropometrics::Subject;
-use swayid_core::error::{nested, serde_field};
 use swayid_core::app::analysis::{fit_recording, RecordingFit};
+use swayid_core::error::{nested, serde_field};
 use swayid_core::fit::{FitOptions, FitReport};
 use swayid_core::model::{describe_all, model_by_name, Model, REFERENCE_BODY};
 
@@ -27,7 +27,10 @@ pub const DEFAULT_MODEL: &str = "ic";
 fn member<T: serde::de::DeserializeOwned>(name: &str, value: Value) -> Result<T, ApiError> {
     serde_path_to_error::deserialize(value).map_err(|e| {
         let message = e.inner().to_string();
-        let field = nested(name, &serde_field(&e.path().to_string(), &message).unwrap_or_default());
+        let field = nested(
+            name,
+            &serde_field(&e.path().to_string(), &message).unwrap_or_default(),
+        );
         ApiError::invalid(format!("{field}: {message}")).with_field(field)
     })
 }

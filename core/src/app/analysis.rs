@@ -5,10 +5,10 @@
 //! recording is fitted.
 
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
+use crate::error::{nested, ErrorKind, InputError};
 use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
-use crate::error::{nested, ErrorKind, InputError};
 use crate::recording::{Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
 use std::borrow::Cow;

@@ -5,13 +5,13 @@
 
 use crate::anthropometrics::{AnthropometricsError, Subject};
 use crate::error::{nested, InputError};
-use std::borrow::Cow;
 use crate::model::{model_by_name, UnknownModel};
 use crate::recording::Recording;
 use crate::simulate::{simulate, LoopParameters, NoiseOptions, SimulationError, Stimulus};
 use crate::units::AngleUnit;
 use prts::{PrtsError, PrtsSpec, SignalOptions};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 /// What to simulate. As JSON every field but `subject` has a default:

@@ -34,9 +34,9 @@
 //! defaults, the recording's own `subject`. For the condition: the file's
 //! entry, the subjects table, the recording's own `condition`, the defaults.
 
-use crate::error::InputError;
 use crate::anthropometrics::{BodySize, Subject};
 use crate::app::analysis::{fit_recording, AnalysisError, RecordingFit};
+use crate::error::InputError;
 use crate::fit::FitOptions;
 use crate::model::model_by_name;
 use crate::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};

@@ -4,8 +4,8 @@
 //! or was read but makes no sense (invalid) — the HTTP service maps these to
 //! 400 and 422.
 
-use crate::error::{serde_field, InputError};
 pub use crate::error::ErrorKind;
+use crate::error::{serde_field, InputError};
 use std::borrow::Cow;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -160,12 +160,15 @@ impl InputError for RecordingError {
         }
     }
 
-    /// Malformed (could not be read: HTTP 400) or invalid (read, but not
-    /// usable: HTTP 422).
+    /// Malformed (the JSON or CSV text cannot be parsed: HTTP 400) or
+    /// invalid (it parses, but a value has the wrong type, a field is
+    /// missing or unknown, or a value is out of range: HTTP 422). A CSV cell
+    /// that is not a number is a wrong type, as a string in a JSON series
+    /// is.
     fn kind(&self) -> ErrorKind {
         use RecordingError::*;
         match self {
-            JsonSyntax { .. } | CsvSyntax { .. } | CsvNotNumber { .. } => ErrorKind::Malformed,
+            JsonSyntax { .. } | CsvSyntax { .. } => ErrorKind::Malformed,
             _ => ErrorKind::Invalid,
         }
     }

@@ -328,7 +328,7 @@ fn csv_errors_are_precise() {
     )
     .unwrap_err();
     assert_eq!(e.field(), "response[1]");
-    assert_eq!(e.kind(), ErrorKind::Malformed);
+    assert_eq!(e.kind(), ErrorKind::Invalid);
     assert!(e.to_string().contains("line 3"), "{e}");
 
     let e = Recording::from_csv_str("stimulus,response\n1,2\n", &defaults).unwrap_err();

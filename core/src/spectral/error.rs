@@ -75,10 +75,21 @@ mod tests {
                 },
                 "f_max_hz",
             ),
-            (SpectralError::NotOddHarmonic { even_power_pct: 3.0 }, "stimulus"),
+            (
+                SpectralError::NotOddHarmonic {
+                    even_power_pct: 3.0,
+                },
+                "stimulus",
+            ),
             (SpectralError::StimulusWithoutPower, "stimulus"),
-            (SpectralError::PointsPerDecade { value: 0.0 }, "points_per_decade"),
-            (SpectralError::UnknownBinning { value: "x".into() }, "binning"),
+            (
+                SpectralError::PointsPerDecade { value: 0.0 },
+                "points_per_decade",
+            ),
+            (
+                SpectralError::UnknownBinning { value: "x".into() },
+                "binning",
+            ),
             (
                 SpectralError::Recording(RecordingError::NoSampleRate),
                 "sample_rate_hz",
@@ -93,6 +104,9 @@ mod tests {
             line: 3,
             message: "x".into(),
         });
-        assert_eq!((syntax.field(), syntax.kind()), ("csv".into(), ErrorKind::Malformed));
+        assert_eq!(
+            (syntax.field(), syntax.kind()),
+            ("csv".into(), ErrorKind::Malformed)
+        );
     }
 }

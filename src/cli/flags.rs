@@ -1,0 +1,133 @@
+//! The command line's names for the core's fields. The core names the field
+//! at fault in the JSON vocabulary of documents and requests
+//! (`sample_rate_hz`, `subject.mass_kg`, `parameters.Kp`); on the command line
+//! the same error names the flag that sets it (`--sample-rate`, `--mass`,
+//! `--param Kp`). One table, applied to the core's message, so that no
+//! message is written twice.
+
+use swayid_core::InputError;
+
+/// Field → flag, for fields a flag sets directly.
+const FIELD_FLAGS: [(&str, &str); 35] = [
+    ("sample_rate_hz", "--sample-rate"),
+    ("cycle_samples", "--cycle-samples"),
+    ("skip_cycles", "--skip"),
+    ("start_sample", "--start-sample"),
+    ("stimulus_lag_samples", "--stimulus-lag"),
+    ("stimulus_amplitude_pp", "--stimulus-amplitude-pp"),
+    ("prts", "--prts"),
+    ("unit", "--unit"),
+    ("response_from_markers.hip_height_m", "--hip-height"),
+    (
+        "response_from_markers.shoulder_height_m",
+        "--shoulder-height",
+    ),
+    ("response_from_markers.height_m", "--marker-body-height"),
+    ("subject", "--mass/--height"),
+    ("subject.mass_kg", "--mass"),
+    ("subject.height_m", "--height"),
+    ("subject.m_kg", "--m"),
+    ("subject.h_m", "--h"),
+    ("subject.J_kgm2", "--J"),
+    ("binning", "--binning"),
+    ("points_per_decade", "--points-per-decade"),
+    ("f_max_hz", "--f-max"),
+    ("band_hz", "--band"),
+    ("starts", "--starts"),
+    ("model", "--model"),
+    ("preset", "--preset"),
+    ("cycles", "--cycles"),
+    ("amplitude_pp", "--amplitude-pp"),
+    ("order", "--order"),
+    ("state_duration_s", "--state-duration"),
+    ("feedback", "--feedback"),
+    ("seed", "--seed"),
+    ("start_state", "--start-state"),
+    ("lead_in_s", "--lead-in"),
+    ("lead_out_s", "--lead-out"),
+    ("noise_torque_rms_nm", "--noise-torque"),
+    ("noise_sensor_rms", "--noise-sensor"),
+];
+
+/// Member → repeatable `ID=…` flag, for fields under a map of parameters
+/// (`fixed.Kp` → `--fix Kp`).
+const MAP_FLAGS: [(&str, &str); 4] = [
+    ("parameters", "--param"),
+    ("fixed", "--fix"),
+    ("bounds", "--bound"),
+    ("initial", "--initial"),
+];
+
+/// The flag that sets `field`, if one does.
+pub fn flag_for(field: &str) -> Option<String> {
+    if let Some((_, flag)) = FIELD_FLAGS.iter().find(|(f, _)| *f == field) {
+        return Some((*flag).to_string());
+    }
+    let (member, id) = field.split_once('.')?;
+    MAP_FLAGS
+        .iter()
+        .find(|(m, _)| *m == member)
+        .map(|(_, flag)| format!("{flag} {id}"))
+}
+
+/// The core's message with its leading field named by its flag instead:
+/// `sample_rate_hz: 0 is not allowed; …` → `--sample-rate: 0 is not
+/// allowed; …`. Messages about fields no flag sets (a series in the file,
+/// `response[17]`) stay as they are.
+pub fn flag_message(error: &dyn InputError) -> String {
+    let message = error.to_string();
+    let field = error.field();
+    match (flag_for(&field), message.strip_prefix(field.as_ref())) {
+        (Some(flag), Some(rest)) if rest.starts_with(':') => format!("{flag}{rest}"),
+        _ => message,
+    }
+}
+
+/// An input error of the core as a command-line error (for `map_err`).
+pub fn flagged<E: InputError>(error: E) -> anyhow::Error {
+    anyhow::Error::msg(flag_message(&error))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use swayid_core::anthropometrics::AnthropometricsError;
+    use swayid_core::app::analysis::AnalysisError;
+    use swayid_core::recording::RecordingError;
+
+    #[test]
+    fn fields_become_flags() {
+        assert_eq!(
+            flag_for("cycle_samples").as_deref(),
+            Some("--cycle-samples")
+        );
+        assert_eq!(flag_for("subject.mass_kg").as_deref(), Some("--mass"));
+        assert_eq!(flag_for("fixed.tau_d").as_deref(), Some("--fix tau_d"));
+        assert_eq!(flag_for("response[3]"), None);
+        assert_eq!(flag_for("stimulus"), None);
+    }
+
+    #[test]
+    fn messages_name_the_flag_once() {
+        let e = RecordingError::CycleTooShort { value: 2, min: 4 };
+        assert_eq!(
+            flag_message(&e),
+            "--cycle-samples: 2 is too short; a cycle needs at least 4 samples"
+        );
+        let e = AnalysisError::from(AnthropometricsError::OutOfRange {
+            field: "mass_kg",
+            value: -1.0,
+            allowed: "body mass must be a positive number of kg",
+        });
+        assert_eq!(
+            flag_message(&e),
+            "--mass: -1 is not allowed; body mass must be a positive number of kg"
+        );
+        let e = RecordingError::NotFinite {
+            series: "response",
+            index: 3,
+            value: f64::NAN,
+        };
+        assert_eq!(flag_message(&e), e.to_string());
+    }
+}
