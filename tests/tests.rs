@@ -11,6 +11,7 @@ mod cli_markers;
 mod cli_plot;
 mod cli_prts;
 mod cli_simulate;
+mod errors;
 mod golden;
 mod round_trip;
 mod sem_study;

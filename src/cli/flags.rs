@@ -5,6 +5,7 @@
 //! `--param Kp`). One table, applied to the core's message, so that no
 //! message is written twice.
 
+use swayid_core::recording::RecordingError;
 use swayid_core::InputError;
 
 /// Field → flag, for fields a flag sets directly.
@@ -88,12 +89,27 @@ pub fn flagged<E: InputError>(error: E) -> anyhow::Error {
     anyhow::Error::msg(flag_message(&error))
 }
 
+/// A recording error as a command-line error: an error in the file's text
+/// (its JSON or CSV) names the file's own field; any other names the flag
+/// that sets or overrides the field.
+pub fn flagged_recording(error: RecordingError) -> anyhow::Error {
+    use RecordingError::*;
+    match error {
+        JsonSyntax { .. }
+        | JsonShape { .. }
+        | CsvSyntax { .. }
+        | CsvMissingColumn { .. }
+        | CsvNotNumber { .. }
+        | CsvEmpty => anyhow::Error::new(error),
+        _ => flagged(error),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use swayid_core::anthropometrics::AnthropometricsError;
     use swayid_core::app::analysis::AnalysisError;
-    use swayid_core::recording::RecordingError;
 
     #[test]
     fn fields_become_flags() {
@@ -129,5 +145,18 @@ mod tests {
             value: f64::NAN,
         };
         assert_eq!(flag_message(&e), e.to_string());
+    }
+
+    #[test]
+    fn errors_in_the_file_name_the_file_field() {
+        let shape = RecordingError::JsonShape {
+            field: "subject".into(),
+            message: "unknown key".into(),
+        };
+        assert_eq!(flagged_recording(shape).to_string(), "subject: unknown key");
+        let short = RecordingError::CycleTooShort { value: 2, min: 4 };
+        assert!(flagged_recording(short)
+            .to_string()
+            .starts_with("--cycle-samples: "));
     }
 }

@@ -2,7 +2,7 @@
 //! subject, and the parsing of `ID=VALUE` parameter lists. One definition
 //! each, so that `frf`, `fit` and `simulate` accept the same spellings.
 
-use super::flags::flagged;
+use super::flags::{flagged, flagged_recording};
 use anyhow::{bail, Context};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -155,7 +155,7 @@ impl RecordingFieldArgs {
             &self.overrides(body_height_m),
             &self.columns(),
         )
-        .map_err(flagged)
+        .map_err(flagged_recording)
         .with_context(|| format!("reading {}", path.display()))
     }
 }
