@@ -15,10 +15,15 @@ info:
     radians. FRFs of sway angle over tilt angle are unitless.
 
     Errors are `application/problem+json` (RFC 9457) with the offending
-    `field` where one input is to blame: 400 malformed request, 404 unknown id
-    or path, 405 method not served, 413 body over the limit (64 MiB by
-    default), 415 unsupported content type, 422 semantically invalid input,
-    500 server fault. A failed request stores nothing.
+    `field` where one input is to blame: 400 a body that cannot be parsed at
+    all (JSON or CSV syntax, cut off) or a query string or path that is not
+    valid, 404 unknown id or path, 405 method not served, 413 body over the
+    limit (64 MiB by default), 415 unsupported content type, 422 a body that
+    parses but has wrong types, unknown or missing fields, values out of
+    range, or is a JSON array where an object is expected (the same for
+    recording, fit, group and simulation bodies), 500 server fault. A
+    misspelt subject key is 422 on `subject`, listing the two key sets a
+    subject may have. A failed request stores nothing.
 
     Limits (each a `swayid serve` flag): 408 when a request body does not
     arrive within `--body-timeout-s`; 414 for a path and query over 8 KiB;
@@ -459,7 +464,7 @@ paths:
       - { $ref: "#/components/parameters/GroupId" }
     post:
       summary: Fit a model to the group's averaged FRF and store the fit
-      description: "The fit of POST /v1/recordings/{id}/fits on the averaged FRF, with the VAF against the mean of the members' cycle-averaged series. The pendulum is `subject` when given, else the mean of the members' m, h and J (each member then needs a subject: 422 on `subject` naming the one without). The FRF options are the group's: binning, points_per_decade and f_max_hz are refused here (400)."
+      description: "The fit of POST /v1/recordings/{id}/fits on the averaged FRF, with the VAF against the mean of the members' cycle-averaged series. The pendulum is `subject` when given, else the mean of the members' m, h and J (each member then needs a subject: 422 on `subject` naming the one without). The FRF options are the group's: binning, points_per_decade and f_max_hz are refused here (422)."
       operationId: postGroupFit
       requestBody:
         required: true
@@ -652,7 +657,7 @@ components:
 
   responses:
     BadRequest:
-      description: Malformed request (syntax, types, missing or unknown fields or parameters, or an id in the path that is not valid).
+      description: A request body that cannot be parsed at all (JSON or CSV syntax, cut off, trailing data), or a query string or path that is not valid (types, missing or unknown parameters, an id that is not valid).
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
@@ -677,7 +682,7 @@ components:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
     Unprocessable:
-      description: Well-formed but semantically invalid input (e.g. too few cycles, stimulus not odd-harmonic, non-finite values).
+      description: A body that parses but cannot be used - wrong types, unknown or missing fields, a JSON array where an object is expected, values out of range (e.g. too few cycles, stimulus not odd-harmonic, non-finite values) - or query values out of range.
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }

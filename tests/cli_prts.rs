@@ -81,7 +81,7 @@ fn bad_parameters_fail_with_the_parameter_named() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("order: 9 is out of range; allowed: 2 to 7"),
+        err.contains("--order: 9 is out of range; allowed: 2 to 7"),
         "{err}"
     );
 
@@ -95,7 +95,7 @@ fn bad_parameters_fail_with_the_parameter_named() {
         "-1",
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("amplitude_pp: -1"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--amplitude-pp: -1"));
     assert!(out.stdout.is_empty(), "nothing is written on error");
 }
 

@@ -270,6 +270,7 @@ impl Subject {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BTreeMap;
 
     #[test]
     fn winter_example_by_hand() {
@@ -317,5 +318,51 @@ mod tests {
         .body()
         .unwrap_err();
         assert!(bad.to_string().starts_with("mass_kg: -1"));
+        use crate::error::{ErrorKind, InputError};
+        assert_eq!(
+            (bad.field(), bad.kind()),
+            ("mass_kg".into(), ErrorKind::Invalid)
+        );
+    }
+
+    #[test]
+    fn subject_keys_are_named_when_wrong() {
+        let message = |json: &str| {
+            serde_json::from_str::<Subject>(json)
+                .unwrap_err()
+                .to_string()
+        };
+        let misspelt = message(r#"{"mass": 75}"#);
+        assert!(
+            misspelt.starts_with(&format!(
+                "unknown key \"mass\"; a subject is {SUBJECT_KEY_SETS}"
+            )),
+            "{misspelt}"
+        );
+        let partial = message(r#"{"mass_kg": 75}"#);
+        assert!(
+            partial.starts_with(r#"the keys ["mass_kg"] are not a subject"#),
+            "{partial}"
+        );
+        let mixed = message(r#"{"mass_kg": 75, "height_m": 1.8, "m_kg": 70}"#);
+        assert!(
+            mixed.starts_with(r#"the keys ["mass_kg", "height_m", "m_kg"] are not a subject"#),
+            "{mixed}"
+        );
+        let twice = message(r#"{"mass_kg": 75, "mass_kg": 76, "height_m": 1.8}"#);
+        assert!(twice.starts_with(r#"duplicate key "mass_kg""#), "{twice}");
+        let typed = message(r#"{"mass_kg": "heavy", "height_m": 1.8}"#);
+        assert!(typed.starts_with("invalid type: string"), "{typed}");
+        // A batch config writes the subject as a TOML inline table.
+        let toml: Subject =
+            toml::from_str::<BTreeMap<String, Subject>>("s = { mass_kg = 75, height_m = 1.8 }")
+                .unwrap()["s"];
+        assert_eq!(
+            toml,
+            Subject::Size(BodySize {
+                mass_kg: 75.0,
+                height_m: 1.8
+            })
+        );
     }
 }

@@ -18,7 +18,6 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::{fit_group_frf, RecordingFit};
-use swayid_core::InputError;
 use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
     SubjectTable,
@@ -28,6 +27,7 @@ use swayid_core::fit::FitReport;
 use swayid_core::group::{group_average, GroupFrf};
 use swayid_core::model::{model_by_name, MODELS};
 use swayid_core::plot::{bode_svg, timeseries_svg};
+use swayid_core::InputError;
 
 #[derive(Debug, Args)]
 pub struct BatchArgs {

@@ -68,14 +68,16 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
                 .iter()
                 .map(|(name, recording)| (name.as_str(), recording.subject.as_ref()))
                 .collect();
-            Some(fit_group_frf(
-                &group,
-                &member_subjects,
-                args.subject.subject().as_ref(),
-                model,
-                &args.fit_options.options(model)?,
+            Some(
+                fit_group_frf(
+                    &group,
+                    &member_subjects,
+                    args.subject.subject().as_ref(),
+                    model,
+                    &args.fit_options.options(model)?,
+                )
+                .map_err(flagged)?,
             )
-            .map_err(flagged)?)
         }
         false => None,
     };

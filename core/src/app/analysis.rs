@@ -161,3 +161,67 @@ pub fn fit_group_frf(
     let body = group_body(members, subject)?;
     Ok(fit_group(group, model, &body, options)?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn analysis_errors_name_the_request_field() {
+        let cases: [(AnalysisError, &str, ErrorKind); 6] = [
+            (AnalysisError::NoSubject, "subject", ErrorKind::Invalid),
+            (
+                AnalysisError::MemberWithoutSubject { member: "a".into() },
+                "subject",
+                ErrorKind::Invalid,
+            ),
+            (
+                AnthropometricsError::OutOfRange {
+                    field: "height_m",
+                    value: 0.0,
+                    allowed: "height must be a positive number of m",
+                }
+                .into(),
+                "subject.height_m",
+                ErrorKind::Invalid,
+            ),
+            (
+                RecordingError::JsonSyntax {
+                    field: "recording".into(),
+                    message: "EOF".into(),
+                }
+                .into(),
+                "recording",
+                ErrorKind::Malformed,
+            ),
+            (
+                SpectralError::PointsPerDecade { value: 0.0 }.into(),
+                "points_per_decade",
+                ErrorKind::Invalid,
+            ),
+            (
+                GroupError::Empty.into(),
+                "recording_ids",
+                ErrorKind::Invalid,
+            ),
+        ];
+        for (error, field, kind) in cases {
+            assert_eq!(
+                (error.field(), error.kind()),
+                (field.into(), kind),
+                "{error}"
+            );
+        }
+        // The subject's message is given once, under its path.
+        let e = AnalysisError::from(AnthropometricsError::OutOfRange {
+            field: "height_m",
+            value: 0.0,
+            allowed: "height must be a positive number of m",
+        });
+        assert_eq!(
+            e.to_string(),
+            "subject.height_m: 0 is not allowed; height must be a positive number of m"
+        );
+        assert!(std::error::Error::source(&e).is_none());
+    }
+}

@@ -238,3 +238,68 @@ impl SimulationRequest {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::anthropometrics::BodySize;
+    use crate::error::ErrorKind;
+
+    fn request() -> SimulationRequest {
+        let mut request = SimulationRequest::new(Subject::Size(BodySize {
+            mass_kg: 75.0,
+            height_m: 1.8,
+        }));
+        request.cycles = 2;
+        request
+    }
+
+    fn refused(edit: impl FnOnce(&mut SimulationRequest)) -> SimulationRequestError {
+        let mut request = request();
+        edit(&mut request);
+        request.run().unwrap_err()
+    }
+
+    #[test]
+    fn simulation_errors_name_the_request_field_once() {
+        let e = refused(|r| r.preset = "prts80".into());
+        assert_eq!((e.field(), e.kind()), ("preset".into(), ErrorKind::Invalid));
+        assert_eq!(
+            e.to_string(),
+            r#"preset: unknown preset "prts80"; allowed: prts-80, prts-242"#
+        );
+        assert!(std::error::Error::source(&e).is_none());
+        assert_eq!(
+            refused(|r| r.sample_rate_hz = 0.0).field(),
+            "sample_rate_hz"
+        );
+        assert_eq!(refused(|r| r.cycles = 0).field(), "cycles");
+        assert_eq!(refused(|r| r.model = "pid".into()).field(), "model");
+        let e = refused(|r| {
+            r.parameters.insert("Kq".into(), 1.0);
+        });
+        assert_eq!(e.field(), "parameters.Kq");
+        let e = refused(|r| {
+            r.subject = Subject::Size(BodySize {
+                mass_kg: 0.0,
+                height_m: 1.8,
+            })
+        });
+        assert_eq!(e.field(), "subject.mass_kg");
+        assert!(
+            e.to_string()
+                .starts_with("subject.mass_kg: 0 is not allowed"),
+            "{e}"
+        );
+        // Kp far below m·g·h (≈ 700 N·m/rad here): the body falls over.
+        let e = refused(|r| {
+            r.parameters.insert("Kp".into(), 10.0);
+        });
+        assert_eq!(e.field(), "parameters");
+        assert_eq!(
+            e.to_string().matches("unstable closed loop").count(),
+            1,
+            "{e}"
+        );
+    }
+}
