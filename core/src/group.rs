@@ -62,7 +62,26 @@ pub enum GroupError {
     GridMismatch {
         reference: String,
         differing: Vec<String>,
-        reason: String,
+        reason: GridDifference,
+    },
+}
+
+/// How a member's frequency grid differs from the reference member's.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GridDifference {
+    #[error("{points} frequency points against {reference_points}")]
+    Points {
+        points: usize,
+        reference_points: usize,
+    },
+    #[error("{f_hz} Hz against {reference_f_hz} Hz")]
+    Frequency { f_hz: f64, reference_f_hz: f64 },
+    #[error("cycles of {cycle_samples} samples at {sample_rate_hz} Hz against {reference_cycle_samples} at {reference_sample_rate_hz} Hz")]
+    Cycles {
+        cycle_samples: usize,
+        sample_rate_hz: f64,
+        reference_cycle_samples: usize,
+        reference_sample_rate_hz: f64,
     },
 }
 
@@ -73,28 +92,29 @@ impl crate::error::InputError for GroupError {
 }
 
 /// Why `frf` is not on the grid of `reference`, if it is not.
-fn grid_difference(reference: &Frf, frf: &Frf) -> Option<String> {
+fn grid_difference(reference: &Frf, frf: &Frf) -> Option<GridDifference> {
     if reference.frequencies.len() != frf.frequencies.len() {
-        return Some(format!(
-            "{} frequency points against {}",
-            frf.frequencies.len(),
-            reference.frequencies.len()
-        ));
+        return Some(GridDifference::Points {
+            points: frf.frequencies.len(),
+            reference_points: reference.frequencies.len(),
+        });
     }
     for (a, b) in reference.frequencies.iter().zip(&frf.frequencies) {
         if (a.f_hz - b.f_hz).abs() > GRID_TOLERANCE * a.f_hz {
-            return Some(format!("{} Hz against {} Hz", b.f_hz, a.f_hz));
+            return Some(GridDifference::Frequency {
+                f_hz: b.f_hz,
+                reference_f_hz: a.f_hz,
+            });
         }
     }
     let (ra, rb) = (&reference.cycle_average, &frf.cycle_average);
     if ra.stimulus_rad.len() != rb.stimulus_rad.len() || ra.sample_rate_hz != rb.sample_rate_hz {
-        return Some(format!(
-            "cycles of {} samples at {} Hz against {} at {} Hz",
-            rb.stimulus_rad.len(),
-            rb.sample_rate_hz,
-            ra.stimulus_rad.len(),
-            ra.sample_rate_hz
-        ));
+        return Some(GridDifference::Cycles {
+            cycle_samples: rb.stimulus_rad.len(),
+            sample_rate_hz: rb.sample_rate_hz,
+            reference_cycle_samples: ra.stimulus_rad.len(),
+            reference_sample_rate_hz: ra.sample_rate_hz,
+        });
     }
     None
 }
@@ -125,11 +145,11 @@ pub fn group_average(label: &str, members: &[(&str, &Frf)]) -> Result<GroupFrf, 
             Some(name.to_string())
         })
         .collect();
-    if !differing.is_empty() {
+    if let Some(reason) = reason {
         return Err(GroupError::GridMismatch {
             reference: reference_name.to_string(),
             differing,
-            reason: reason.unwrap_or_default(),
+            reason,
         });
     }
     let n = members.len();
@@ -283,10 +303,20 @@ mod tests {
             GroupError::GridMismatch {
                 reference,
                 differing,
-                ..
+                reason,
             } => {
                 assert_eq!(reference, "a");
                 assert_eq!(differing, &vec!["b".to_string()]);
+                // The same 8-sample cycle at 16 Hz instead of 8 Hz: the
+                // fundamental is 2 Hz, not 1 Hz (same number of points).
+                assert_eq!(
+                    reason,
+                    &GridDifference::Frequency {
+                        f_hz: 2.0,
+                        reference_f_hz: 1.0
+                    }
+                );
+                assert_eq!(reason.to_string(), "2 Hz against 1 Hz");
             }
             other => panic!("{other:?}"),
         }
