@@ -97,6 +97,18 @@ pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     Ok(value)
 }
 
+/// Deserialises a request object already parsed (members taken out of a
+/// body by hand): 422 naming the member at fault, as [`parse_json`] names it.
+pub fn from_value<T: DeserializeOwned>(value: serde_json::Value) -> Result<T, ApiError> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let message = e.inner().to_string();
+        match error_field(e.path(), &message) {
+            Some(field) => ApiError::invalid(format!("{field}: {message}")).with_field(field),
+            None => ApiError::invalid(message),
+        }
+    })
+}
+
 /// A JSON request body (`Content-Type: application/json`), deserialised.
 pub struct JsonBody<T>(pub T);
 

@@ -5,7 +5,7 @@
 //! registry.
 
 use super::error::ApiError;
-use super::extract::{content_type, IdPath, QueryParams, RawBody, JSON};
+use super::extract::{content_type, from_value, IdPath, QueryParams, RawBody, JSON};
 use super::recordings::{created_response, json_response, subject_from_parts, to_json, FrfQuery};
 use super::AppState;
 use crate::store::{FitTarget, NewFit, StoredFit};
@@ -32,18 +32,6 @@ fn member<T: serde::de::DeserializeOwned>(name: &str, value: Value) -> Result<T,
             &serde_field(&e.path().to_string(), &message).unwrap_or_default(),
         );
         ApiError::invalid(format!("{field}: {message}")).with_field(field)
-    })
-}
-
-/// Deserialises the members of a request object at its top level, naming
-/// the member at fault.
-fn shaped<T: serde::de::DeserializeOwned>(value: Value) -> Result<T, ApiError> {
-    serde_path_to_error::deserialize(value).map_err(|e| {
-        let message = e.inner().to_string();
-        match serde_field(&e.path().to_string(), &message) {
-            Some(field) => ApiError::invalid(format!("{field}: {message}")).with_field(field),
-            None => ApiError::invalid(message),
-        }
     })
 }
 
@@ -86,8 +74,8 @@ impl FitRequest {
                 frf_members.insert(key.to_string(), v);
             }
         }
-        let frf = shaped(Value::Object(frf_members))?;
-        let options = shaped(Value::Object(object))?;
+        let frf = from_value(Value::Object(frf_members))?;
+        let options = from_value(Value::Object(object))?;
         Ok(FitRequest {
             model,
             subject,

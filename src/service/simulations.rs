@@ -2,7 +2,7 @@
 //! simulator, returned and, with `"store": true`, stored like a posted one.
 
 use super::error::ApiError;
-use super::extract::{content_type, parse_json, RawBody, JSON};
+use super::extract::{content_type, from_value, parse_json, RawBody, JSON};
 use super::recordings::{
     created_response, json_response, new_recording, to_json, StoredResource, SummaryResource,
 };
@@ -32,8 +32,7 @@ pub async fn post_simulation(
                     )
                 }
             };
-            let request: SimulationRequest =
-                parse_json(Value::Object(object).to_string().as_bytes())?;
+            let request: SimulationRequest = from_value(Value::Object(object))?;
             let simulated = request.run()?;
             let new = if store {
                 Some(new_recording(&simulated.recording)?)
