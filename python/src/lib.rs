@@ -18,14 +18,15 @@ use std::path::PathBuf;
 use std::time::Instant;
 use swayid_core::anthropometrics::{AnthropometricsError, Subject};
 use swayid_core::app::analysis::{fit_frf, fit_recording, AnalysisError};
-use swayid_core::app::signal_document::{choose_spec, prts_error_field, SignalDocument};
+use swayid_core::app::signal_document::{choose_spec, SignalDocument};
 use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
+use swayid_core::error::InputError;
 use swayid_core::fit::{FitError, FitOptions};
 use swayid_core::model::{model_by_name, UnknownModel};
 use swayid_core::recording::{
     CsvColumns, ErrorKind, Recording, RecordingError, RecordingFormat, RecordingOverrides,
 };
-use swayid_core::spectral::{frequency_response, Binning, FrfOptions};
+use swayid_core::spectral::{frequency_response, Binning, FrfOptions, SpectralError};
 use swayid_core::units::AngleUnit;
 
 /// Why a call failed: bad input (raised as `swayid.InputError` with the
@@ -79,53 +80,40 @@ impl From<Failure> for PyErr {
     }
 }
 
-impl From<RecordingError> for Failure {
-    fn from(error: RecordingError) -> Self {
-        input_error(error.field(), error.kind(), error.to_string())
-    }
+/// An input error of the core, raised with its field and kind (the same
+/// field HTTP names).
+fn from_input(error: &dyn InputError) -> Failure {
+    input_error(error.field().into_owned(), error.kind(), error.to_string())
 }
 
-impl From<AnalysisError> for Failure {
-    fn from(error: AnalysisError) -> Self {
-        input_error(error.field(), error.kind(), error.to_string())
-    }
+macro_rules! input_errors {
+    ($($error:ty),* $(,)?) => {
+        $(impl From<$error> for Failure {
+            fn from(error: $error) -> Self {
+                from_input(&error)
+            }
+        })*
+    };
 }
 
-impl From<FitError> for Failure {
-    fn from(error: FitError) -> Self {
-        input_error(error.field(), ErrorKind::Invalid, error.to_string())
-    }
-}
-
-impl From<UnknownModel> for Failure {
-    fn from(error: UnknownModel) -> Self {
-        input_error("model", ErrorKind::Invalid, error.to_string())
-    }
-}
+input_errors!(
+    RecordingError,
+    AnalysisError,
+    FitError,
+    UnknownModel,
+    prts::PrtsError,
+    SimulationRequestError,
+    SpectralError,
+);
 
 impl From<AnthropometricsError> for Failure {
+    /// A subject's own fields sit under `subject` in every request.
     fn from(error: AnthropometricsError) -> Self {
         input_error(
             format!("subject.{}", error.field()),
-            ErrorKind::Invalid,
+            error.kind(),
             error.to_string(),
         )
-    }
-}
-
-impl From<prts::PrtsError> for Failure {
-    fn from(error: prts::PrtsError) -> Self {
-        input_error(
-            prts_error_field(&error),
-            ErrorKind::Invalid,
-            error.to_string(),
-        )
-    }
-}
-
-impl From<SimulationRequestError> for Failure {
-    fn from(error: SimulationRequestError) -> Self {
-        input_error(error.field(), ErrorKind::Invalid, error.to_string())
     }
 }
 

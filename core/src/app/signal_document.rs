@@ -3,7 +3,7 @@
 //! use for CSV.
 
 use crate::units::AngleUnit;
-use prts::{PrtsError, PrtsSpec, Signal};
+use prts::{PrtsSpec, Signal};
 use serde::Serialize;
 
 /// CSV header of a signal table, in the order of [`SignalDocument::csv_columns`].
@@ -81,11 +81,4 @@ pub fn choose_spec(
         (None, Some(order), Some(d)) => Some(PrtsSpec::new(order, d)),
         _ => None,
     })
-}
-
-/// The request field a PRTS error is about, named as the HTTP query
-/// parameters and the Python keyword arguments name it (`order`,
-/// `sample_rate_hz`, `feedback`, …).
-pub fn prts_error_field(error: &PrtsError) -> &'static str {
-    error.field()
 }
