@@ -292,32 +292,6 @@ paths:
         "404": { $ref: "#/components/responses/NotFound" }
         "422": { $ref: "#/components/responses/Unprocessable" }
 
-  /v1/recordings/{id}/frf.svg:
-    parameters:
-      - { $ref: "#/components/parameters/RecordingId" }
-    get:
-      summary: Bode plot of a recording's FRF (SVG)
-      description: "Gain (log-log) with its 95 % band, phase (deg) with its band, and coherence, against frequency (Hz); the FRF of GET /v1/recordings/{id}/frf with the same query parameters."
-      operationId: getFrfSvg
-      parameters:
-        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
-        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
-        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist)." }
-      responses:
-        "414": { $ref: "#/components/responses/UriTooLong" }
-        "431": { $ref: "#/components/responses/HeadersTooLarge" }
-        "500": { $ref: "#/components/responses/InternalError" }
-        "503": { $ref: "#/components/responses/Unavailable" }
-        "504": { $ref: "#/components/responses/JobTimeout" }
-        "200":
-          description: "The plot."
-          content:
-            image/svg+xml:
-              schema: { type: string, description: "An SVG document." }
-        "400": { $ref: "#/components/responses/BadRequest" }
-        "404": { $ref: "#/components/responses/NotFound" }
-        "422": { $ref: "#/components/responses/Unprocessable" }
-
   /v1/recordings/{id}/fits:
     parameters:
       - { $ref: "#/components/parameters/RecordingId" }
@@ -439,26 +413,6 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
 
-  /v1/groups/{id}/frf.svg:
-    parameters:
-      - { $ref: "#/components/parameters/GroupId" }
-    get:
-      summary: Bode plot of a group's averaged FRF (SVG)
-      operationId: getGroupFrfSvg
-      responses:
-        "414": { $ref: "#/components/responses/UriTooLong" }
-        "431": { $ref: "#/components/responses/HeadersTooLarge" }
-        "500": { $ref: "#/components/responses/InternalError" }
-        "503": { $ref: "#/components/responses/Unavailable" }
-        "504": { $ref: "#/components/responses/JobTimeout" }
-        "200":
-          description: "The plot: gain, phase (deg) and mean coherence of the averaged FRF against frequency (Hz)."
-          content:
-            image/svg+xml:
-              schema: { type: string, description: "An SVG document." }
-        "400": { $ref: "#/components/responses/BadRequest" }
-        "404": { $ref: "#/components/responses/NotFound" }
-
   /v1/groups/{id}/fits:
     parameters:
       - { $ref: "#/components/parameters/GroupId" }
@@ -528,48 +482,6 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
 
-  /v1/fits/{id}/bode.svg:
-    parameters:
-      - { $ref: "#/components/parameters/FitId" }
-    get:
-      summary: Bode plot of a stored fit (SVG)
-      description: "The FRF the fit was fitted to (the recording's, with the fit request's FRF options, or the group's averaged FRF) with the stored fit's model curve overlaid and a table of the parameters ± SEM (with units), VAF and cost."
-      operationId: getFitBodeSvg
-      responses:
-        "414": { $ref: "#/components/responses/UriTooLong" }
-        "431": { $ref: "#/components/responses/HeadersTooLarge" }
-        "500": { $ref: "#/components/responses/InternalError" }
-        "503": { $ref: "#/components/responses/Unavailable" }
-        "504": { $ref: "#/components/responses/JobTimeout" }
-        "200":
-          description: "The plot."
-          content:
-            image/svg+xml:
-              schema: { type: string, description: "An SVG document." }
-        "400": { $ref: "#/components/responses/BadRequest" }
-        "404": { $ref: "#/components/responses/NotFound" }
-
-  /v1/fits/{id}/timeseries.svg:
-    parameters:
-      - { $ref: "#/components/parameters/FitId" }
-    get:
-      summary: Cycle-averaged stimulus and response with the fitted model's response (SVG)
-      description: "The comparison the VAF (eq. 6) scores, over one cycle (time in s, angles in deg); for a group fit the means of the members' cycle averages."
-      operationId: getFitTimeseriesSvg
-      responses:
-        "414": { $ref: "#/components/responses/UriTooLong" }
-        "431": { $ref: "#/components/responses/HeadersTooLarge" }
-        "500": { $ref: "#/components/responses/InternalError" }
-        "503": { $ref: "#/components/responses/Unavailable" }
-        "504": { $ref: "#/components/responses/JobTimeout" }
-        "200":
-          description: "The plot."
-          content:
-            image/svg+xml:
-              schema: { type: string, description: "An SVG document." }
-        "400": { $ref: "#/components/responses/BadRequest" }
-        "404": { $ref: "#/components/responses/NotFound" }
-
   /v1/models:
     get:
       summary: The model families with their parameters, units, defaults and bounds
@@ -634,8 +546,465 @@ paths:
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Unprocessable" }
 
+  /v1/recordings/{id}/frf.svg:
+    parameters:
+      - { $ref: "#/components/parameters/RecordingId" }
+    get:
+      summary: Bode plot of a recording's FRF (SVG)
+      description: "Gain (log-log) with its 95 % bars, phase (deg, ticks on multiples of 45°) with its bars, and coherence against frequency (Hz); the FRF of GET /v1/recordings/{id}/frf with the same FRF query parameters, shown up to f_max_hz when given, else up to the default fit band's 2.05 Hz."
+      operationId: getFrfSvg
+      parameters:
+        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
+        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/svg+xml:
+              schema: { type: string, description: "An SVG document (text drawn in DejaVu Sans)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/recordings/{id}/frf.png:
+    parameters:
+      - { $ref: "#/components/parameters/RecordingId" }
+    get:
+      summary: Bode plot of a recording's FRF (PNG)
+      description: "Gain (log-log) with its 95 % bars, phase (deg, ticks on multiples of 45°) with its bars, and coherence against frequency (Hz); the FRF of GET /v1/recordings/{id}/frf with the same FRF query parameters, shown up to f_max_hz when given, else up to the default fit band's 2.05 Hz."
+      operationId: getFrfPng
+      parameters:
+        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
+        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/png:
+              schema: { type: string, description: "A PNG image; pixels = size in px × dpi/96." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/recordings/{id}/frf.pdf:
+    parameters:
+      - { $ref: "#/components/parameters/RecordingId" }
+    get:
+      summary: Bode plot of a recording's FRF (PDF)
+      description: "Gain (log-log) with its 95 % bars, phase (deg, ticks on multiples of 45°) with its bars, and coherence against frequency (Hz); the FRF of GET /v1/recordings/{id}/frf with the same FRF query parameters, shown up to f_max_hz when given, else up to the default fit band's 2.05 Hz."
+      operationId: getFrfPdf
+      parameters:
+        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
+        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            application/pdf:
+              schema: { type: string, description: "A one-page PDF of the figure's size, the font embedded." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/groups/{id}/frf.svg:
+    parameters:
+      - { $ref: "#/components/parameters/GroupId" }
+    get:
+      summary: Bode plot of a group's averaged FRF (SVG)
+      description: "Gain, phase (deg) and mean coherence of the averaged FRF against frequency (Hz), with the members' spread (spread=sd or ci95) drawn as a labelled band."
+      operationId: getGroupFrfSvg
+      parameters:
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/svg+xml:
+              schema: { type: string, description: "An SVG document (text drawn in DejaVu Sans)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/groups/{id}/frf.png:
+    parameters:
+      - { $ref: "#/components/parameters/GroupId" }
+    get:
+      summary: Bode plot of a group's averaged FRF (PNG)
+      description: "Gain, phase (deg) and mean coherence of the averaged FRF against frequency (Hz), with the members' spread (spread=sd or ci95) drawn as a labelled band."
+      operationId: getGroupFrfPng
+      parameters:
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/png:
+              schema: { type: string, description: "A PNG image; pixels = size in px × dpi/96." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/groups/{id}/frf.pdf:
+    parameters:
+      - { $ref: "#/components/parameters/GroupId" }
+    get:
+      summary: Bode plot of a group's averaged FRF (PDF)
+      description: "Gain, phase (deg) and mean coherence of the averaged FRF against frequency (Hz), with the members' spread (spread=sd or ci95) drawn as a labelled band."
+      operationId: getGroupFrfPdf
+      parameters:
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            application/pdf:
+              schema: { type: string, description: "A one-page PDF of the figure's size, the font embedded." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/fits/{id}/bode.svg:
+    parameters:
+      - { $ref: "#/components/parameters/FitId" }
+    get:
+      summary: Bode plot of a stored fit (SVG)
+      description: "The FRF the fit was fitted to (the recording's, with the fit request's FRF options, or the group's averaged FRF with its spread) with the model curve, the fit band shaded, and a panel of the parameters ± SEM (eq. 7, to 2 significant figures of the SEM, with units; unidentified and at-bound parameters marked), VAF and the result's warnings. Shown over the fit band unless f_max says otherwise."
+      operationId: getFitBodeSvg
+      parameters:
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/svg+xml:
+              schema: { type: string, description: "An SVG document (text drawn in DejaVu Sans)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/fits/{id}/bode.png:
+    parameters:
+      - { $ref: "#/components/parameters/FitId" }
+    get:
+      summary: Bode plot of a stored fit (PNG)
+      description: "The FRF the fit was fitted to (the recording's, with the fit request's FRF options, or the group's averaged FRF with its spread) with the model curve, the fit band shaded, and a panel of the parameters ± SEM (eq. 7, to 2 significant figures of the SEM, with units; unidentified and at-bound parameters marked), VAF and the result's warnings. Shown over the fit band unless f_max says otherwise."
+      operationId: getFitBodePng
+      parameters:
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/png:
+              schema: { type: string, description: "A PNG image; pixels = size in px × dpi/96." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/fits/{id}/bode.pdf:
+    parameters:
+      - { $ref: "#/components/parameters/FitId" }
+    get:
+      summary: Bode plot of a stored fit (PDF)
+      description: "The FRF the fit was fitted to (the recording's, with the fit request's FRF options, or the group's averaged FRF with its spread) with the model curve, the fit band shaded, and a panel of the parameters ± SEM (eq. 7, to 2 significant figures of the SEM, with units; unidentified and at-bound parameters marked), VAF and the result's warnings. Shown over the fit band unless f_max says otherwise."
+      operationId: getFitBodePdf
+      parameters:
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            application/pdf:
+              schema: { type: string, description: "A one-page PDF of the figure's size, the font embedded." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/fits/{id}/timeseries.svg:
+    parameters:
+      - { $ref: "#/components/parameters/FitId" }
+    get:
+      summary: Cycle-averaged stimulus and response with the fitted model's response (SVG)
+      description: "The comparison the VAF (eq. 6) scores, over one cycle (time in s, angles in deg); for a group fit the means of the members' cycle averages."
+      operationId: getFitTimeseriesSvg
+      parameters:
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/svg+xml:
+              schema: { type: string, description: "An SVG document (text drawn in DejaVu Sans)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/fits/{id}/timeseries.png:
+    parameters:
+      - { $ref: "#/components/parameters/FitId" }
+    get:
+      summary: Cycle-averaged stimulus and response with the fitted model's response (PNG)
+      description: "The comparison the VAF (eq. 6) scores, over one cycle (time in s, angles in deg); for a group fit the means of the members' cycle averages."
+      operationId: getFitTimeseriesPng
+      parameters:
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/png:
+              schema: { type: string, description: "A PNG image; pixels = size in px × dpi/96." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/fits/{id}/timeseries.pdf:
+    parameters:
+      - { $ref: "#/components/parameters/FitId" }
+    get:
+      summary: Cycle-averaged stimulus and response with the fitted model's response (PDF)
+      description: "The comparison the VAF (eq. 6) scores, over one cycle (time in s, angles in deg); for a group fit the means of the members' cycle averages."
+      operationId: getFitTimeseriesPdf
+      parameters:
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            application/pdf:
+              schema: { type: string, description: "A one-page PDF of the figure's size, the font embedded." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/plots/bode.svg:
+    get:
+      summary: Bode plot of several recordings, groups and fits overlaid (SVG)
+      description: "One figure with a legend: every listed recording's FRF, group's mean (with spread) and fit (model curve, parameter panel), in the order recordings, groups, fits; 1 to 12 ids in all."
+      operationId: getOverlayBodeSvg
+      parameters:
+        - { name: fits, in: query, schema: { type: string }, description: "Comma-separated fit ids: each fit's model curve on the FRF it was fitted to, with its parameter panel." }
+        - { name: groups, in: query, schema: { type: string }, description: "Comma-separated group ids: each group's mean FRF with the spread as a band." }
+        - { name: recordings, in: query, schema: { type: string }, description: "Comma-separated recording ids: each recording's FRF (with the FRF query options)." }
+        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
+        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/svg+xml:
+              schema: { type: string, description: "An SVG document (text drawn in DejaVu Sans)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/plots/bode.png:
+    get:
+      summary: Bode plot of several recordings, groups and fits overlaid (PNG)
+      description: "One figure with a legend: every listed recording's FRF, group's mean (with spread) and fit (model curve, parameter panel), in the order recordings, groups, fits; 1 to 12 ids in all."
+      operationId: getOverlayBodePng
+      parameters:
+        - { name: fits, in: query, schema: { type: string }, description: "Comma-separated fit ids: each fit's model curve on the FRF it was fitted to, with its parameter panel." }
+        - { name: groups, in: query, schema: { type: string }, description: "Comma-separated group ids: each group's mean FRF with the spread as a band." }
+        - { name: recordings, in: query, schema: { type: string }, description: "Comma-separated recording ids: each recording's FRF (with the FRF query options)." }
+        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
+        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/png:
+              schema: { type: string, description: "A PNG image; pixels = size in px × dpi/96." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/plots/bode.pdf:
+    get:
+      summary: Bode plot of several recordings, groups and fits overlaid (PDF)
+      description: "One figure with a legend: every listed recording's FRF, group's mean (with spread) and fit (model curve, parameter panel), in the order recordings, groups, fits; 1 to 12 ids in all."
+      operationId: getOverlayBodePdf
+      parameters:
+        - { name: fits, in: query, schema: { type: string }, description: "Comma-separated fit ids: each fit's model curve on the FRF it was fitted to, with its parameter panel." }
+        - { name: groups, in: query, schema: { type: string }, description: "Comma-separated group ids: each group's mean FRF with the spread as a band." }
+        - { name: recordings, in: query, schema: { type: string }, description: "Comma-separated recording ids: each recording's FRF (with the FRF query options)." }
+        - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
+        - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FigureFMax" }
+        - { $ref: "#/components/parameters/FigureSpread" }
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            application/pdf:
+              schema: { type: string, description: "A one-page PDF of the figure's size, the font embedded." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
 components:
   parameters:
+    FigureSize:
+      name: size
+      in: query
+      schema: { type: string, pattern: "^[0-9.]+[xX×][0-9.]+(px|mm|cm|in)?$", default: "960x720" }
+      description: "Figure size WIDTHxHEIGHT in px (1/96 in) unless mm, cm or in follows, e.g. 180x120mm; 120 to 8000 px each side. Default 960x720 (Bode), 960x540 (time plot)."
+    FigureFontSize:
+      name: font_size
+      in: query
+      schema: { type: number, minimum: 4, maximum: 40, default: 10 }
+      description: "Size of tick labels and legend text in pt (titles are larger)."
+    FigureDpi:
+      name: dpi
+      in: query
+      schema: { type: number, minimum: 24, maximum: 1200, default: 96 }
+      description: "PNG resolution in dots per inch (pixels = size in px × dpi/96; at most 64 million pixels)."
+    FigureFMax:
+      name: f_max
+      in: query
+      schema: { type: string }
+      description: "Highest frequency shown, in Hz, or `all` for every point up to Nyquist. Default: the fit band when a fit is shown, else f_max_hz when given, else the default fit band (2.05 Hz)."
+    FigureSpread:
+      name: spread
+      in: query
+      schema: { type: string, enum: [sd, ci95], default: sd }
+      description: "A group's between-subject spread: sd (mean ± 1 SD) or ci95 (95 % confidence interval of the mean, Student's t with n − 1 degrees of freedom)."
     RecordingId:
       name: id
       in: path

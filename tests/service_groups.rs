@@ -171,7 +171,7 @@ async fn group_average_fit_plots_and_persistence() {
         "Frequency (Hz)",
         "Gain (BS/SS, unitless)",
         "Phase (deg)",
-        "Coherence γ² (unitless)",
+        "Coherence γ²",
     ];
     let mut svgs = Vec::new();
     for (path, template, wanted) in [
@@ -227,7 +227,7 @@ async fn group_average_fit_plots_and_persistence() {
                 "Time in cycle (s)",
                 "Support surface SS (deg)",
                 "Body sway BS (deg)",
-                "measured (cycle average)",
+                "measured BS (cycle average)",
                 "fitted model",
             ],
         );
@@ -235,6 +235,86 @@ async fn group_average_fit_plots_and_persistence() {
     }
     let (status, _, problem) = get(&server, "/v1/fits/nope/bode.svg").await;
     assert_eq!((status, problem["field"].as_str()), (404, Some("id")));
+
+    // PNG and PDF siblings, sized by the query.
+    let bytes = |path: String| {
+        let url = server.url(&path);
+        async move {
+            let response = crate::common::http::client().get(url).send().await.unwrap();
+            let status = response.status().as_u16();
+            let media = response.headers()["content-type"]
+                .to_str()
+                .unwrap()
+                .to_string();
+            (status, media, response.bytes().await.unwrap().to_vec())
+        }
+    };
+    let (status, media, png) =
+        bytes(format!("/v1/fits/{fit_id}/bode.png?size=480x360&dpi=192")).await;
+    assert_eq!((status, media.as_str()), (200, "image/png"));
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // IHDR: width and height, big-endian, after the 8-byte signature and 8 bytes of chunk header.
+    let dimension =
+        |at: usize| u32::from_be_bytes([png[at], png[at + 1], png[at + 2], png[at + 3]]);
+    assert_eq!((dimension(16), dimension(20)), (960, 720));
+    let (status, media, pdf) = bytes(format!("/v1/fits/{member_fit_id}/timeseries.pdf")).await;
+    assert_eq!((status, media.as_str()), (200, "application/pdf"));
+    assert!(pdf.starts_with(b"%PDF-"));
+    // Several results overlaid in one figure, with a legend entry each.
+    let (status, media, svg) = get_text(
+        &server,
+        &format!(
+            "/v1/plots/bode.svg?fits={member_fit_id}&groups={group_id}&recordings={}&spread=ci95",
+            ids[1]
+        ),
+    )
+    .await;
+    assert_eq!((status, media.as_str()), (200, "image/svg+xml"), "{svg}");
+    spec.check(
+        "GET",
+        "/v1/plots/bode.svg",
+        status,
+        &media,
+        &Value::String(svg.clone()),
+    );
+    let overlay = Svg::parse(&svg);
+    assert_has(
+        &overlay.texts,
+        &[
+            "eyes-closed",
+            "95 % CI of the mean (n = 3)",
+            "fit of recording",
+        ],
+    );
+    assert_eq!(
+        overlay.polygons.iter().filter(|c| *c == "spread").count(),
+        2
+    );
+    assert!(
+        overlay.collisions().is_empty(),
+        "{:?}",
+        overlay.collisions()
+    );
+    for (query, field) in [
+        ("size=10x10", "size"),
+        ("dpi=5000", "dpi"),
+        ("font_size=90", "font_size"),
+        ("f_max=-2", "f_max"),
+    ] {
+        let (status, _, problem) =
+            get(&server, &format!("/v1/fits/{fit_id}/bode.png?{query}")).await;
+        assert_eq!(
+            (status, problem["field"].as_str()),
+            (422, Some(field)),
+            "{query}: {problem}"
+        );
+    }
+    let (status, _, problem) = get(&server, "/v1/plots/bode.svg").await;
+    assert_eq!(
+        (status, problem["field"].as_str()),
+        (422, Some("fits")),
+        "{problem}"
+    );
 
     // A member cannot be deleted while the group uses it.
     let (status, media, problem) = delete(&server, &format!("/v1/recordings/{}", ids[1])).await;

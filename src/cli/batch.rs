@@ -26,7 +26,7 @@ use swayid_core::export::{optional_number, write_csv_records};
 use swayid_core::fit::FitReport;
 use swayid_core::group::{group_average, GroupFrf};
 use swayid_core::model::{model_by_name, MODELS};
-use swayid_core::plot::{bode_svg, timeseries_svg};
+use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure, SpreadKind};
 use swayid_core::InputError;
 
 #[derive(Debug, Args)]
@@ -256,16 +256,16 @@ fn analyse_one(dir: &Path, file: &str, config: &StudyConfig, subjects: &SubjectT
 }
 
 fn write_plots(out_dir: &Path, name: &str, result: &RecordingFit) -> anyhow::Result<()> {
-    let bode = bode_svg(
-        &result.frf.frequencies,
-        Some(&result.fit),
-        &format!("Fit of {name}"),
-    )?;
+    let bode = bode_svg(&Bode::new(
+        format!("Fit of {name}"),
+        vec![BodeSeries::frf("measured", result.frf.frequencies.clone()).with_fit(&result.fit)],
+    ))?;
     write_file(&out_dir.join(format!("{name}.bode.svg")), bode.as_bytes())?;
     let time = timeseries_svg(
         &result.frf.cycle_average,
         Some(&result.fit),
         &format!("Cycle average of {name}"),
+        Figure::TIMESERIES,
     )?;
     write_file(
         &out_dir.join(format!("{name}.timeseries.svg")),
@@ -427,16 +427,16 @@ fn write_groups(
                     })?,
                 )?;
                 if plots {
-                    let bode = bode_svg(
-                        &group.mean_points(),
-                        Some(&fit),
-                        &format!("Group {condition} (n = {})", names.len()),
-                    )?;
+                    let bode = bode_svg(&Bode::new(
+                        format!("Group {condition} (n = {})", names.len()),
+                        vec![BodeSeries::group("group mean", &group, SpreadKind::Sd).with_fit(&fit)],
+                    ))?;
                     write_file(&out_dir.join(format!("{stem}.bode.svg")), bode.as_bytes())?;
                     let time = timeseries_svg(
                         &group.cycle_average,
                         Some(&fit),
                         &format!("Group {condition}: mean cycle average"),
+                        Figure::TIMESERIES,
                     )?;
                     write_file(
                         &out_dir.join(format!("{stem}.timeseries.svg")),

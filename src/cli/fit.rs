@@ -1,9 +1,10 @@
 //! `swayid fit`: the independent-channel model (or another family) fitted to
 //! a recording's FRF, with SEM and VAF, to stdout.
 
+use super::figure::FigureArgs;
 use super::flags::flagged;
 use super::input::{FitOptionArgs, FrfOptionArgs, RecordingArgs, SubjectArgs};
-use super::output::{file_label, write_file, write_json};
+use super::output::{file_label, write_json};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::fmt::Write as _;
@@ -11,7 +12,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::app::analysis::fit_recording;
 use swayid_core::fit::FitReport;
-use swayid_core::plot::{bode_svg, timeseries_svg};
+use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FitFormat {
@@ -34,17 +35,27 @@ pub struct FitArgs {
     pub fit: FitOptionArgs,
     #[arg(long, value_enum, default_value_t = FitFormat::Table)]
     pub format: FitFormat,
-    /// Also write the Bode plot with the fitted model and its parameters as
-    /// SVG to this file.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also write the Bode plot with the fitted model and its parameters to
+    /// this file (SVG, PNG or PDF by its extension), over the fit band.
+    #[arg(long, value_name = "FILE.svg|png|pdf")]
     pub plot: Option<PathBuf>,
     /// Also write the cycle-averaged stimulus and response with the fitted
-    /// model's response (the VAF comparison) as SVG to this file.
-    #[arg(long = "timeseries-plot", value_name = "FILE.svg")]
+    /// model's response (the VAF comparison) to this file (SVG, PNG or PDF).
+    #[arg(long = "timeseries-plot", value_name = "FILE.svg|png|pdf")]
     pub timeseries_plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
+    let bode_figure = args.figure.figure(Figure::BODE)?;
+    let time_figure = args.figure.figure(Figure::TIMESERIES)?;
+    if let Some(path) = &args.plot {
+        args.figure.check(path, "--plot")?;
+    }
+    if let Some(path) = &args.timeseries_plot {
+        args.figure.check(path, "--timeseries-plot")?;
+    }
     let recording = args
         .input
         .fields
@@ -63,20 +74,24 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     .with_context(|| format!("fitting {}", args.input.recording.display()))?;
     let name = file_label(&args.input.recording);
     if let Some(path) = &args.plot {
-        let svg = bode_svg(
-            &result.frf.frequencies,
-            Some(&result.fit),
-            &format!("Fit of {name}"),
-        )?;
-        write_file(path, svg.as_bytes())?;
+        let bode = Bode {
+            figure: bode_figure,
+            ..Bode::new(
+                format!("Fit of {name}"),
+                vec![BodeSeries::frf("measured", result.frf.frequencies.clone())
+                    .with_fit(&result.fit)],
+            )
+        };
+        args.figure.write(path, &bode_svg(&bode)?, "--plot")?;
     }
     if let Some(path) = &args.timeseries_plot {
         let svg = timeseries_svg(
             &result.frf.cycle_average,
             Some(&result.fit),
             &format!("Cycle average of {name}"),
+            time_figure,
         )?;
-        write_file(path, svg.as_bytes())?;
+        args.figure.write(path, &svg, "--timeseries-plot")?;
     }
     match args.format {
         FitFormat::Json => write_json(&result.fit)?,

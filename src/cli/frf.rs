@@ -1,15 +1,16 @@
 //! `swayid frf`: the frequency response of a recording (CSV or JSON file),
 //! with coherence, 95 % bands and the nonlinearity check, to stdout.
 
+use super::figure::FigureArgs;
 use super::flags::flagged;
 use super::input::{FrfOptionArgs, RecordingArgs};
-use super::output::{file_label, write_csv_columns, write_file, write_json};
+use super::output::{file_label, write_csv_columns, write_json};
 use super::Format;
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swayid_core::plot::bode_svg;
+use swayid_core::plot::{bode_svg, Bode, BodeSeries, Figure, FrequencyRange};
 use swayid_core::spectral::frequency_response;
 
 #[derive(Debug, Args)]
@@ -22,12 +23,20 @@ pub struct FrfArgs {
     /// bands, PSDs); json: the canonical FRF document.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     pub format: Format,
-    /// Also write the Bode plot (gain, phase, coherence) as SVG to this file.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also write the Bode plot (gain, phase, coherence) to this file, as
+    /// SVG, PNG or PDF by its extension; up to --f-max when given, else the
+    /// default fit band.
+    #[arg(long, value_name = "FILE.svg|png|pdf")]
     pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 pub fn run(args: FrfArgs) -> anyhow::Result<ExitCode> {
+    let figure = args.figure.figure(Figure::BODE)?;
+    if let Some(path) = &args.plot {
+        args.figure.check(path, "--plot")?;
+    }
     let recording = args.input.load()?;
     let frf = frequency_response(&recording, &args.frf.options()?)
         .map_err(flagged)
@@ -46,7 +55,18 @@ pub fn run(args: FrfArgs) -> anyhow::Result<ExitCode> {
     );
     if let Some(path) = &args.plot {
         let title = format!("FRF of {}", file_label(&args.input.recording));
-        write_file(path, bode_svg(&frf.frequencies, None, &title)?.as_bytes())?;
+        let options = args.frf.options()?;
+        let bode = Bode {
+            range: options
+                .f_max_hz
+                .map_or(FrequencyRange::Default, FrequencyRange::UpTo),
+            figure,
+            ..Bode::new(
+                title,
+                vec![BodeSeries::frf("measured", frf.frequencies.clone())],
+            )
+        };
+        args.figure.write(path, &bode_svg(&bode)?, "--plot")?;
     }
     match args.format {
         Format::Json => write_json(&frf)?,

@@ -2,9 +2,10 @@
 //! mean coherence, spread across subjects) and, with --fit, the model fitted
 //! to it with the subjects' mean body; JSON to stdout.
 
+use super::figure::FigureArgs;
 use super::flags::flagged;
 use super::input::{FitOptionArgs, FrfOptionArgs, RecordingFieldArgs, SubjectArgs};
-use super::output::{file_label, write_file, write_json};
+use super::output::{file_label, write_json};
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
@@ -12,7 +13,7 @@ use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::fit_group_frf;
 use swayid_core::group::group_average;
-use swayid_core::plot::{bode_svg, timeseries_svg};
+use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure, SpreadKind};
 use swayid_core::spectral::frequency_response;
 
 #[derive(Debug, Args)]
@@ -36,15 +37,33 @@ pub struct GroupArgs {
     pub subject: SubjectArgs,
     #[command(flatten)]
     pub fit_options: FitOptionArgs,
-    /// Also write the group's Bode plot (with the fit, if any) as SVG.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also write the group's Bode plot (with the fit, if any, and the
+    /// members' spread as a band) to this file: SVG, PNG or PDF by its extension.
+    #[arg(long, value_name = "FILE.svg|png|pdf")]
     pub plot: Option<PathBuf>,
-    /// With --fit: also write the mean cycle average with the model's response as SVG.
-    #[arg(long = "timeseries-plot", value_name = "FILE.svg", requires = "fit")]
+    /// With --fit: also write the mean cycle average with the model's response (SVG, PNG or PDF).
+    #[arg(
+        long = "timeseries-plot",
+        value_name = "FILE.svg|png|pdf",
+        requires = "fit"
+    )]
     pub timeseries_plot: Option<PathBuf>,
+    /// The between-subject spread drawn as a band: `sd` (±1 SD) or `ci95` (95 % CI of the mean).
+    #[arg(long, default_value = "sd", value_parser = ["sd", "ci95"])]
+    pub spread: String,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
+    let bode_figure = args.figure.figure(Figure::BODE)?;
+    let time_figure = args.figure.figure(Figure::TIMESERIES)?;
+    if let Some(path) = &args.plot {
+        args.figure.check(path, "--plot")?;
+    }
+    if let Some(path) = &args.timeseries_plot {
+        args.figure.check(path, "--timeseries-plot")?;
+    }
     let options = args.frf.options()?;
     let mut recordings = Vec::with_capacity(args.recordings.len());
     let mut frfs = Vec::with_capacity(args.recordings.len());
@@ -83,16 +102,20 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
     };
     let title = format!("Group {} (n = {})", args.label, names.len());
     if let Some(path) = &args.plot {
-        write_file(
-            path,
-            bode_svg(&group.mean_points(), fit.as_ref(), &title)?.as_bytes(),
-        )?;
+        let kind = SpreadKind::parse(&args.spread).unwrap_or(SpreadKind::Sd);
+        let mut series = BodeSeries::group("group mean", &group, kind);
+        if let Some(fit) = &fit {
+            series = series.with_fit(fit);
+        }
+        let bode = Bode {
+            figure: bode_figure,
+            ..Bode::new(title.clone(), vec![series])
+        };
+        args.figure.write(path, &bode_svg(&bode)?, "--plot")?;
     }
     if let (Some(path), Some(fit)) = (&args.timeseries_plot, &fit) {
-        write_file(
-            path,
-            timeseries_svg(&group.cycle_average, Some(fit), &title)?.as_bytes(),
-        )?;
+        let svg = timeseries_svg(&group.cycle_average, Some(fit), &title, time_figure)?;
+        args.figure.write(path, &svg, "--timeseries-plot")?;
     }
     write_json(&serde_json::json!({ "group": group, "fit": fit }))?;
     Ok(ExitCode::SUCCESS)

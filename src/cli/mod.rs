@@ -5,12 +5,14 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
 
 pub mod batch;
+pub mod figure;
 pub mod fit;
 pub mod flags;
 pub mod frf;
 pub mod group;
 pub mod input;
 pub mod output;
+pub mod plot;
 pub mod prts;
 pub mod serve;
 pub mod simulate;
@@ -33,7 +35,7 @@ pub enum Command {
     /// Generate a pseudorandom ternary sequence (PRTS) perturbation signal.
     Prts(prts::PrtsArgs),
     /// Frequency response (FRF), coherence and 95 % bands of a recording.
-    Frf(frf::FrfArgs),
+    Frf(Box<frf::FrfArgs>),
     /// Fit the independent-channel model to a recording's FRF: parameters
     /// with SEM, cost and VAF.
     Fit(Box<fit::FitArgs>),
@@ -46,6 +48,9 @@ pub enum Command {
     /// Simulate the independent-channel balance loop driven by a PRTS tilt and
     /// write the recording (time, stimulus, response).
     Simulate(simulate::SimulateArgs),
+    /// Draw one Bode figure of several FRF, fit or group JSON files, overlaid
+    /// with a legend, as SVG, PNG or PDF.
+    Plot(plot::PlotArgs),
     /// Run the HTTP service (JSON API described by openapi.yaml) on a SQLite database.
     Serve(serve::ServeArgs),
 }
@@ -60,11 +65,12 @@ pub enum Format {
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Prts(args) => prts::run(args),
-        Command::Frf(args) => frf::run(args),
+        Command::Frf(args) => frf::run(*args),
         Command::Fit(args) => fit::run(*args),
         Command::Simulate(args) => simulate::run(args),
         Command::Batch(args) => batch::run(args),
         Command::Group(args) => group::run(*args),
+        Command::Plot(args) => plot::run(args),
         Command::Serve(args) => serve::run(args),
     }
 }

@@ -173,9 +173,9 @@ pub struct Route {
     pub path: &'static str,
 }
 
-type Handler = MethodRouter<AppState>;
+pub(crate) type Handler = MethodRouter<AppState>;
 
-fn endpoint<H, T>(method: Method, path: &'static str, handler: H) -> (Route, Handler)
+pub(crate) fn endpoint<H, T>(method: Method, path: &'static str, handler: H) -> (Route, Handler)
 where
     H: axum::handler::Handler<T, AppState>,
     T: 'static,
@@ -187,7 +187,7 @@ where
 
 /// The route table: the single list of what the service serves.
 fn table() -> Vec<(Route, Handler)> {
-    vec![
+    let mut table = vec![
         endpoint(Method::GET, "/healthz", healthz),
         endpoint(Method::GET, "/readyz", readyz),
         endpoint(Method::GET, "/openapi.yaml", openapi),
@@ -205,33 +205,23 @@ fn table() -> Vec<(Route, Handler)> {
             recordings::delete_recording,
         ),
         endpoint(Method::GET, "/v1/recordings/{id}/frf", recordings::get_frf),
-        endpoint(
-            Method::GET,
-            "/v1/recordings/{id}/frf.svg",
-            plots::recording_frf_svg,
-        ),
         endpoint(Method::POST, "/v1/recordings/{id}/fits", fits::post_fit),
         endpoint(Method::GET, "/v1/recordings/{id}/fits", fits::list_fits),
         endpoint(Method::POST, "/v1/groups", groups::post_group),
         endpoint(Method::GET, "/v1/groups/{id}", groups::get_group),
         endpoint(Method::DELETE, "/v1/groups/{id}", groups::delete_group),
-        endpoint(Method::GET, "/v1/groups/{id}/frf.svg", plots::group_frf_svg),
         endpoint(Method::POST, "/v1/groups/{id}/fits", groups::post_group_fit),
         endpoint(Method::GET, "/v1/groups/{id}/fits", groups::list_group_fits),
         endpoint(Method::GET, "/v1/fits/{id}", fits::get_fit),
-        endpoint(Method::GET, "/v1/fits/{id}/bode.svg", plots::fit_bode_svg),
-        endpoint(
-            Method::GET,
-            "/v1/fits/{id}/timeseries.svg",
-            plots::fit_timeseries_svg,
-        ),
         endpoint(Method::GET, "/v1/models", fits::list_models),
         endpoint(
             Method::POST,
             "/v1/simulations",
             simulations::post_simulation,
         ),
-    ]
+    ];
+    table.extend(plots::routes());
+    table
 }
 
 /// Every served (method, path), from the route table.

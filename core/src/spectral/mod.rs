@@ -92,7 +92,7 @@ pub struct Frf {
 }
 
 /// One FRF point (one harmonic, or a group of them averaged).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct FrfPoint {
     /// Frequency in Hz (mean of the member harmonics).
     pub f_hz: f64,
