@@ -38,6 +38,7 @@ pub mod prts;
 pub mod recordings;
 pub mod server;
 pub mod simulations;
+pub mod web;
 
 pub use error::ApiError;
 
@@ -245,6 +246,7 @@ pub fn router(state: AppState) -> Router {
     };
     // Layers listed innermost first.
     router
+        .merge(web::router())
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(CatchPanicLayer::custom(limits::panic_response))

@@ -323,7 +323,7 @@ impl Line {
 
 /// `value ± sem` with the SEM to 2 significant figures and the value to the
 /// same decimal place.
-pub(crate) fn with_sem(value: f64, sem: f64) -> (String, String) {
+pub fn with_sem(value: f64, sem: f64) -> (String, String) {
     if sem <= 0.0 || !sem.is_finite() || !value.is_finite() {
         return (significant(value, 3), significant(sem, 2));
     }
@@ -339,7 +339,7 @@ pub(crate) fn with_sem(value: f64, sem: f64) -> (String, String) {
 }
 
 /// `value` to `digits` significant figures.
-pub(crate) fn significant(value: f64, digits: i32) -> String {
+pub fn significant(value: f64, digits: i32) -> String {
     if value == 0.0 || !value.is_finite() {
         return super::ticks::label(value, 0);
     }
