@@ -4,6 +4,7 @@
 
 mod common;
 
+mod browser;
 mod cli_batch;
 mod cli_fit;
 mod cli_frf;

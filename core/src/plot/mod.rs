@@ -18,7 +18,9 @@ mod render;
 mod ticks;
 mod timeseries;
 
-pub use bode::{bode_svg, significant, with_sem, Bode, BodeSeries, FrequencyRange, Spread, SpreadKind};
+pub use bode::{
+    bode_svg, significant, with_sem, Bode, BodeSeries, FrequencyRange, Spread, SpreadKind,
+};
 pub use render::{render, Format};
 pub use timeseries::timeseries_svg;
 

@@ -62,7 +62,13 @@ impl Answer {
 const MAX_ANSWER_BYTES: usize = 64 * 1024 * 1024;
 
 /// Sends one request through the service's own router.
-async fn call(state: &AppState, method: Method, uri: &str, media: Option<&str>, body: Vec<u8>) -> Answer {
+async fn call(
+    state: &AppState,
+    method: Method,
+    uri: &str,
+    media: Option<&str>,
+    body: Vec<u8>,
+) -> Answer {
     let mut request = Request::builder().method(method).uri(uri);
     if let Some(media) = media {
         request = request.header(header::CONTENT_TYPE, media);
@@ -110,10 +116,21 @@ impl FormState {
 }
 
 async fn index(State(state): State<AppState>) -> Response {
-    index_with(&state, StatusCode::OK, FormState::default(), FormState::default()).await
+    index_with(
+        &state,
+        StatusCode::OK,
+        FormState::default(),
+        FormState::default(),
+    )
+    .await
 }
 
-async fn index_with(state: &AppState, status: StatusCode, upload: FormState, group: FormState) -> Response {
+async fn index_with(
+    state: &AppState,
+    status: StatusCode,
+    upload: FormState,
+    group: FormState,
+) -> Response {
     let list = get_json(state, "/v1/recordings?limit=500").await;
     page(status, pages::index(&list.body, &upload, &group))
 }
@@ -142,36 +159,65 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
                 let name = field.name().unwrap_or("").to_string();
                 let file_name = field.file_name().map(str::to_string);
                 match field.bytes().await {
-                    Ok(bytes) if name == "file" => file = Some((file_name.unwrap_or_default(), bytes.to_vec())),
+                    Ok(bytes) if name == "file" => {
+                        file = Some((file_name.unwrap_or_default(), bytes.to_vec()))
+                    }
                     Ok(bytes) => {
                         let text = String::from_utf8_lossy(&bytes).trim().to_string();
                         form.values.insert(name, Value::String(text));
                     }
                     Err(e) => {
-                        form.error = Some(("file".into(), format!("the upload could not be read: {e}")));
-                        return index_with(&state, StatusCode::BAD_REQUEST, form, FormState::default()).await;
+                        form.error =
+                            Some(("file".into(), format!("the upload could not be read: {e}")));
+                        return index_with(
+                            &state,
+                            StatusCode::BAD_REQUEST,
+                            form,
+                            FormState::default(),
+                        )
+                        .await;
                     }
                 }
             }
             Ok(None) => break,
             Err(e) => {
                 form.error = Some(("file".into(), format!("the upload could not be read: {e}")));
-                return index_with(&state, StatusCode::BAD_REQUEST, form, FormState::default()).await;
+                return index_with(&state, StatusCode::BAD_REQUEST, form, FormState::default())
+                    .await;
             }
         }
     }
     let Some((file_name, bytes)) = file.filter(|(_, b)| !b.is_empty()) else {
-        form.error = Some(("file".into(), "choose a recording file (CSV or JSON)".into()));
-        return index_with(&state, StatusCode::UNPROCESSABLE_ENTITY, form, FormState::default()).await;
+        form.error = Some((
+            "file".into(),
+            "choose a recording file (CSV or JSON)".into(),
+        ));
+        return index_with(
+            &state,
+            StatusCode::UNPROCESSABLE_ENTITY,
+            form,
+            FormState::default(),
+        )
+        .await;
     };
     let is_json = file_name.to_ascii_lowercase().ends_with(".json")
         || bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
     let answer = if is_json {
         match json_upload(&form, &bytes) {
-            Ok(body) => call(&state, Method::POST, "/v1/recordings", Some("application/json"), body).await,
+            Ok(body) => {
+                call(
+                    &state,
+                    Method::POST,
+                    "/v1/recordings",
+                    Some("application/json"),
+                    body,
+                )
+                .await
+            }
             Err(error) => {
                 form.error = Some(error);
-                return index_with(&state, StatusCode::BAD_REQUEST, form, FormState::default()).await;
+                return index_with(&state, StatusCode::BAD_REQUEST, form, FormState::default())
+                    .await;
             }
         }
     } else {
@@ -181,7 +227,14 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
             .filter(|(_, v)| !v.is_empty())
             .collect();
         let query = serde_urlencoded::to_string(query).unwrap_or_default();
-        call(&state, Method::POST, &format!("/v1/recordings?{query}"), Some("text/csv"), bytes).await
+        call(
+            &state,
+            Method::POST,
+            &format!("/v1/recordings?{query}"),
+            Some("text/csv"),
+            bytes,
+        )
+        .await
     };
     if answer.ok() {
         let id = answer.body["id"].as_str().unwrap_or("");
@@ -206,8 +259,12 @@ fn json_upload(form: &FormState, bytes: &[u8]) -> Result<Vec<u8>, (String, Strin
     let (mass, height) = (form.value("mass_kg"), form.value("height_m"));
     if !mass.is_empty() || !height.is_empty() {
         let number = |name: &str, text: &str| {
-            text.parse::<f64>()
-                .map_err(|_| (name.to_string(), format!("{name}: {text:?} is not a number")))
+            text.parse::<f64>().map_err(|_| {
+                (
+                    name.to_string(),
+                    format!("{name}: {text:?} is not a number"),
+                )
+            })
         };
         object.insert(
             "subject".into(),
@@ -221,14 +278,25 @@ async fn recording(State(state): State<AppState>, Path(id): Path<String>) -> Res
     recording_with(&state, &id, StatusCode::OK, FormState::default()).await
 }
 
-async fn recording_with(state: &AppState, id: &str, status: StatusCode, form: FormState) -> Response {
+async fn recording_with(
+    state: &AppState,
+    id: &str,
+    status: StatusCode,
+    form: FormState,
+) -> Response {
     let stored = get_json(state, &format!("/v1/recordings/{id}")).await;
     if !stored.ok() {
-        return page(stored.status, pages::problem("Recording", &stored.problem().1));
+        return page(
+            stored.status,
+            pages::problem("Recording", &stored.problem().1),
+        );
     }
     let fits = get_json(state, &format!("/v1/recordings/{id}/fits")).await;
     let models = get_json(state, "/v1/models").await;
-    page(status, pages::recording(id, &stored.body, &fits.body, &models.body, &form))
+    page(
+        status,
+        pages::recording(id, &stored.body, &fits.body, &models.body, &form),
+    )
 }
 
 /// A fit form's fields as a FitRequest (the JSON the API reads), or the
@@ -264,7 +332,10 @@ fn fit_request(form: &FormState) -> Result<Value, (String, String)> {
     let mut bounds = Map::new();
     for (id, range) in pairs("bounds") {
         let Some((lo, hi)) = range.split_once("..") else {
-            return Err(("bounds".into(), format!("{id}: write ID=LOW..HIGH, e.g. Kp=100..3000 (got {range:?})")));
+            return Err((
+                "bounds".into(),
+                format!("{id}: write ID=LOW..HIGH, e.g. Kp=100..3000 (got {range:?})"),
+            ));
         };
         bounds.insert(id, json!([number("bounds", lo)?, number("bounds", hi)?]));
     }
@@ -273,8 +344,16 @@ fn fit_request(form: &FormState) -> Result<Value, (String, String)> {
     }
     let (lo, hi) = (form.value("band_lo_hz"), form.value("band_hi_hz"));
     if !lo.is_empty() || !hi.is_empty() {
-        let lo = if lo.is_empty() { 0.05 } else { number("band_hz", lo)? };
-        let hi = if hi.is_empty() { 2.05 } else { number("band_hz", hi)? };
+        let lo = if lo.is_empty() {
+            0.05
+        } else {
+            number("band_hz", lo)?
+        };
+        let hi = if hi.is_empty() {
+            2.05
+        } else {
+            number("band_hz", hi)?
+        };
         request.insert("band_hz".into(), json!([lo, hi]));
     }
     let (mass, height) = (form.value("mass_kg"), form.value("height_m"));
@@ -289,13 +368,20 @@ fn fit_request(form: &FormState) -> Result<Value, (String, String)> {
 
 fn form_state(fields: Vec<(String, String)>) -> FormState {
     FormState {
-        values: fields.into_iter().map(|(k, v)| (k, Value::String(v))).collect(),
+        values: fields
+            .into_iter()
+            .map(|(k, v)| (k, Value::String(v)))
+            .collect(),
         error: None,
     }
 }
 
 /// Posts a fit form to `api` and opens the fit, or shows the form again.
-async fn post_fit_form(state: &AppState, api: &str, fields: Vec<(String, String)>) -> Result<String, (StatusCode, FormState)> {
+async fn post_fit_form(
+    state: &AppState,
+    api: &str,
+    fields: Vec<(String, String)>,
+) -> Result<String, (StatusCode, FormState)> {
     let mut form = form_state(fields);
     let request = match fit_request(&form) {
         Ok(request) => request,
@@ -304,15 +390,29 @@ async fn post_fit_form(state: &AppState, api: &str, fields: Vec<(String, String)
             return Err((StatusCode::BAD_REQUEST, form));
         }
     };
-    let answer = call(state, Method::POST, api, Some("application/json"), request.to_string().into_bytes()).await;
+    let answer = call(
+        state,
+        Method::POST,
+        api,
+        Some("application/json"),
+        request.to_string().into_bytes(),
+    )
+    .await;
     if answer.ok() {
-        return Ok(format!("/ui/fits/{}", answer.body["id"].as_str().unwrap_or("")));
+        return Ok(format!(
+            "/ui/fits/{}",
+            answer.body["id"].as_str().unwrap_or("")
+        ));
     }
     form.error = Some(answer.problem());
     Err((answer.status, form))
 }
 
-async fn fit_recording(State(state): State<AppState>, Path(id): Path<String>, Form(fields): Form<Vec<(String, String)>>) -> Response {
+async fn fit_recording(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(fields): Form<Vec<(String, String)>>,
+) -> Response {
     match post_fit_form(&state, &format!("/v1/recordings/{id}/fits"), fields).await {
         Ok(location) => Redirect::to(&location).into_response(),
         Err((status, form)) => recording_with(&state, &id, status, form).await,
@@ -327,15 +427,27 @@ async fn fit(State(state): State<AppState>, Path(id): Path<String>) -> Response 
     page(StatusCode::OK, pages::fit(&id, &stored.body))
 }
 
-async fn create_group(State(state): State<AppState>, Form(fields): Form<Vec<(String, String)>>) -> Response {
-    let ids: Vec<&str> = fields.iter().filter(|(k, _)| k == "recording_ids").map(|(_, v)| v.as_str()).collect();
-    let label = fields.iter().find(|(k, _)| k == "label").map_or("", |(_, v)| v.as_str());
+async fn create_group(
+    State(state): State<AppState>,
+    Form(fields): Form<Vec<(String, String)>>,
+) -> Response {
+    let ids: Vec<&str> = fields
+        .iter()
+        .filter(|(k, _)| k == "recording_ids")
+        .map(|(_, v)| v.as_str())
+        .collect();
+    let label = fields
+        .iter()
+        .find(|(k, _)| k == "label")
+        .map_or("", |(_, v)| v.as_str());
     let answer = call(
         &state,
         Method::POST,
         "/v1/groups",
         Some("application/json"),
-        json!({ "recording_ids": ids, "label": label }).to_string().into_bytes(),
+        json!({ "recording_ids": ids, "label": label })
+            .to_string()
+            .into_bytes(),
     )
     .await;
     if answer.ok() {
@@ -358,10 +470,17 @@ async fn group_with(state: &AppState, id: &str, status: StatusCode, form: FormSt
     }
     let fits = get_json(state, &format!("/v1/groups/{id}/fits")).await;
     let models = get_json(state, "/v1/models").await;
-    page(status, pages::group(id, &stored.body, &fits.body, &models.body, &form))
+    page(
+        status,
+        pages::group(id, &stored.body, &fits.body, &models.body, &form),
+    )
 }
 
-async fn fit_group(State(state): State<AppState>, Path(id): Path<String>, Form(fields): Form<Vec<(String, String)>>) -> Response {
+async fn fit_group(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Form(fields): Form<Vec<(String, String)>>,
+) -> Response {
     match post_fit_form(&state, &format!("/v1/groups/{id}/fits"), fields).await {
         Ok(location) => Redirect::to(&location).into_response(),
         Err((status, form)) => group_with(&state, &id, status, form).await,
@@ -374,12 +493,19 @@ fn csv_response(result: csv::Result<()>, bytes: Vec<u8>, name: &str) -> Response
             StatusCode::OK,
             [
                 (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
-                (header::CONTENT_DISPOSITION, format!("attachment; filename=\"{name}\"")),
+                (
+                    header::CONTENT_DISPOSITION,
+                    format!("attachment; filename=\"{name}\""),
+                ),
             ],
             bytes,
         )
             .into_response(),
-        Err(e) => (StatusCode::INTERNAL_SERVER_ERROR, format!("writing CSV: {e}")).into_response(),
+        Err(e) => (
+            StatusCode::INTERNAL_SERVER_ERROR,
+            format!("writing CSV: {e}"),
+        )
+            .into_response(),
     }
 }
 
@@ -390,10 +516,18 @@ fn frf_csv(answer: &Answer, extra: &[&'static str], name: &str) -> Response {
     }
     let mut headers = vec!["f_hz", "re", "im", "gain", "phase_deg", "coherence"];
     headers.extend_from_slice(extra);
-    let points = answer.body["frequencies"].as_array().cloned().unwrap_or_default();
+    let points = answer.body["frequencies"]
+        .as_array()
+        .cloned()
+        .unwrap_or_default();
     let columns: Vec<Vec<f64>> = headers
         .iter()
-        .map(|h| points.iter().map(|p| p[*h].as_f64().unwrap_or(f64::NAN)).collect())
+        .map(|h| {
+            points
+                .iter()
+                .map(|p| p[*h].as_f64().unwrap_or(f64::NAN))
+                .collect()
+        })
         .collect();
     let refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
     let mut bytes = Vec::new();
@@ -408,7 +542,11 @@ async fn recording_frf_csv(State(state): State<AppState>, Path(id): Path<String>
 
 async fn group_frf_csv(State(state): State<AppState>, Path(id): Path<String>) -> Response {
     let answer = get_json(&state, &format!("/v1/groups/{id}")).await;
-    frf_csv(&answer, &["gain_sd", "phase_sd_deg", "coherence_sd"], "group_frf.csv")
+    frf_csv(
+        &answer,
+        &["gain_sd", "phase_sd_deg", "coherence_sd"],
+        "group_frf.csv",
+    )
 }
 
 async fn fit_parameters_csv(State(state): State<AppState>, Path(id): Path<String>) -> Response {
@@ -416,14 +554,28 @@ async fn fit_parameters_csv(State(state): State<AppState>, Path(id): Path<String
     if !answer.ok() {
         return page(answer.status, pages::problem("Fit", &answer.problem().1));
     }
-    let parameters = answer.body["parameters"].as_object().cloned().unwrap_or_default();
+    let parameters = answer.body["parameters"]
+        .as_object()
+        .cloned()
+        .unwrap_or_default();
     let text = |v: &Value| match v {
         Value::Null => String::new(),
-        Value::Number(n) => n.as_f64().map_or_else(String::new, swayid_core::export::number),
+        Value::Number(n) => n
+            .as_f64()
+            .map_or_else(String::new, swayid_core::export::number),
         Value::String(s) => s.clone(),
         other => other.to_string(),
     };
-    let columns = ["value", "sem", "sem_residual", "unit", "fixed", "at_bound", "lower", "upper"];
+    let columns = [
+        "value",
+        "sem",
+        "sem_residual",
+        "unit",
+        "fixed",
+        "at_bound",
+        "lower",
+        "upper",
+    ];
     let rows = parameters.iter().map(|(pid, p)| {
         std::iter::once(pid.clone())
             .chain(columns.iter().map(|c| text(&p[*c])))

@@ -36,7 +36,10 @@ fn layout(title: &str, body: Markup) -> Markup {
 }
 
 pub fn problem(what: &str, detail: &str) -> Markup {
-    layout(what, html! { p.error role="alert" { (detail) } p { a href="/" { "Back to the recordings" } } })
+    layout(
+        what,
+        html! { p.error role="alert" { (detail) } p { a href="/" { "Back to the recordings" } } },
+    )
 }
 
 /// Whether the API's error `field` belongs to one of `names` (a path such
@@ -67,8 +70,22 @@ fn form_error(form: &FormState, known: &[&str]) -> Markup {
 }
 
 fn input(form: &FormState, name: &str, label: &str, hint: &str, errors: &[&str]) -> Markup {
-    let id = format!("f-{name}");
-    let invalid = form.error.as_ref().is_some_and(|(f, _)| names_field(f, errors));
+    input_with_id(form, &format!("f-{name}"), name, label, hint, errors)
+}
+
+fn input_with_id(
+    form: &FormState,
+    id: &str,
+    name: &str,
+    label: &str,
+    hint: &str,
+    errors: &[&str],
+) -> Markup {
+    let id = id.to_string();
+    let invalid = form
+        .error
+        .as_ref()
+        .is_some_and(|(f, _)| names_field(f, errors));
     html! {
         div.row {
             label for=(id) { (label) }
@@ -96,87 +113,108 @@ fn downloads(links: &[(&str, String)]) -> Markup {
 }
 
 const UPLOAD_FIELDS: [&str; 14] = [
-    "file", "label", "condition", "mass_kg", "height_m", "subject", "sample_rate_hz", "unit", "time_column",
-    "stimulus_column", "response_column", "cycle_samples", "preset", "prts",
+    "file",
+    "label",
+    "condition",
+    "mass_kg",
+    "height_m",
+    "subject",
+    "sample_rate_hz",
+    "unit",
+    "time_column",
+    "stimulus_column",
+    "response_column",
+    "cycle_samples",
+    "preset",
+    "prts",
 ];
 
 pub fn index(list: &Value, upload: &FormState, group: &FormState) -> Markup {
     let items = list["items"].as_array().cloned().unwrap_or_default();
-    layout("swayid", html! {
-        h2 { "Upload a trial" }
-        form method="post" action="/ui/recordings" enctype="multipart/form-data" aria-label="Upload a trial" {
-            (form_error(upload, &UPLOAD_FIELDS))
-            div.row {
-                label for="f-file" { "Recording file (CSV or JSON)" }
-                input id="f-file" type="file" name="file" accept=".csv,.json,.txt,text/csv,application/json"
-                    aria-describedby="f-file-error";
-                (field_error(upload, "f-file", &["file", "body", "recording", "samples", "stimulus", "response", "time"]))
-            }
-            (input(upload, "label", "Label", "e.g. S01 eyes closed", &["label"]))
-            (input(upload, "condition", "Condition", "e.g. eyes-closed", &["condition"]))
-            fieldset {
-                legend { "Subject" }
-                (input(upload, "mass_kg", "Body mass (kg)", "75", &["mass_kg", "subject"]))
-                (input(upload, "height_m", "Height (m)", "1.80", &["height_m"]))
-            }
-            fieldset {
-                legend { "CSV columns and sampling (CSV files only)" }
-                (input(upload, "sample_rate_hz", "Sample rate (Hz)", "from the time column", &["sample_rate_hz"]))
+    layout(
+        "swayid",
+        html! {
+            h2 { "Upload a trial" }
+            form method="post" action="/ui/recordings" enctype="multipart/form-data" aria-label="Upload a trial" {
+                (form_error(upload, &UPLOAD_FIELDS))
                 div.row {
-                    label for="f-unit" { "Angle unit" }
-                    select id="f-unit" name="unit" {
-                        option value="deg" selected[upload.value("unit") != "rad"] { "degrees" }
-                        option value="rad" selected[upload.value("unit") == "rad"] { "radians" }
-                    }
-                    (field_error(upload, "f-unit", &["unit"]))
+                    label for="f-file" { "Recording file (CSV or JSON)" }
+                    input id="f-file" type="file" name="file" accept=".csv,.json,.txt,text/csv,application/json"
+                        aria-describedby="f-file-error";
+                    (field_error(upload, "f-file", &["file", "body", "recording", "samples", "stimulus", "response", "time"]))
                 }
-                (input(upload, "time_column", "Time column", "time", &["time_column"]))
-                (input(upload, "stimulus_column", "Stimulus (SS) column", "stimulus", &["stimulus_column"]))
-                (input(upload, "response_column", "Response (BS) column", "response", &["response_column"]))
-                (input(upload, "preset", "PRTS preset", "e.g. prts-80", &["preset", "prts"]))
-                (input(upload, "cycle_samples", "Samples per cycle", "e.g. 2000", &["cycle_samples"]))
+                (input(upload, "label", "Label", "e.g. S01 eyes closed", &["label"]))
+                (input(upload, "condition", "Condition", "e.g. eyes-closed", &["condition"]))
+                fieldset {
+                    legend { "Subject" }
+                    (input(upload, "mass_kg", "Body mass (kg)", "75", &["mass_kg", "subject"]))
+                    (input(upload, "height_m", "Height (m)", "1.80", &["height_m"]))
+                }
+                fieldset {
+                    legend { "CSV columns and sampling (CSV files only)" }
+                    (input(upload, "sample_rate_hz", "Sample rate (Hz)", "from the time column", &["sample_rate_hz"]))
+                    div.row {
+                        label for="f-unit" { "Angle unit" }
+                        select id="f-unit" name="unit" {
+                            option value="deg" selected[upload.value("unit") != "rad"] { "degrees" }
+                            option value="rad" selected[upload.value("unit") == "rad"] { "radians" }
+                        }
+                        (field_error(upload, "f-unit", &["unit"]))
+                    }
+                    (input(upload, "time_column", "Time column", "time", &["time_column"]))
+                    (input(upload, "stimulus_column", "Stimulus (SS) column", "stimulus", &["stimulus_column"]))
+                    (input(upload, "response_column", "Response (BS) column", "response", &["response_column"]))
+                    (input(upload, "preset", "PRTS preset", "e.g. prts-80", &["preset", "prts"]))
+                    (input(upload, "cycle_samples", "Samples per cycle", "e.g. 2000", &["cycle_samples"]))
+                }
+                button type="submit" { "Upload" }
             }
-            button type="submit" { "Upload" }
-        }
-        h2 { "Recordings" }
-        @if items.is_empty() {
-            p { "No recordings yet." }
-        } @else {
-            form method="post" action="/ui/groups" aria-label="Build a group" {
-                table {
-                    thead { tr { th { "Group" } th { "Label" } th { "Condition" } th { "Uploaded" } th { "Cycles" } th { "Warnings" } } }
-                    tbody {
-                        @for r in &items {
-                            @let id = r["id"].as_str().unwrap_or("");
-                            @let name = r["label"].as_str().unwrap_or(id);
-                            tr {
-                                td { input type="checkbox" name="recording_ids" value=(id) id=(format!("g-{id}")) aria-label=(format!("Add {name} to the group")); }
-                                td { a href=(format!("/ui/recordings/{id}")) { (name) } }
-                                td { (r["condition"].as_str().unwrap_or("")) }
-                                td { (r["created_at"].as_str().unwrap_or("")) }
-                                td { (r["summary"]["cycles_analysed"]) }
-                                td { (warnings_list(r)) (warnings_list(&r["summary"])) }
+            h2 { "Recordings" }
+            @if items.is_empty() {
+                p { "No recordings yet." }
+            } @else {
+                form method="post" action="/ui/groups" aria-label="Build a group" {
+                    table {
+                        thead { tr { th { "Group" } th { "Label" } th { "Condition" } th { "Uploaded" } th { "Cycles" } th { "Warnings" } } }
+                        tbody {
+                            @for r in &items {
+                                @let id = r["id"].as_str().unwrap_or("");
+                                @let name = r["label"].as_str().unwrap_or(id);
+                                tr {
+                                    td { input type="checkbox" name="recording_ids" value=(id) id=(format!("g-{id}")) aria-label=(format!("Add {name} to the group")); }
+                                    td { a href=(format!("/ui/recordings/{id}")) { (name) } }
+                                    td { (r["condition"].as_str().unwrap_or("")) }
+                                    td { (r["created_at"].as_str().unwrap_or("")) }
+                                    td { (r["summary"]["cycles_analysed"]) }
+                                    td { (warnings_list(r)) (warnings_list(&r["summary"])) }
+                                }
                             }
                         }
                     }
+                    h2 { "Build a group from the selected recordings" }
+                    (form_error(group, &["label", "recording_ids"]))
+                    (input_with_id(group, "g-label", "label", "Group label", "e.g. eyes-closed", &["label", "recording_ids"]))
+                    button type="submit" { "Build group" }
                 }
-                h2 { "Build a group from the selected recordings" }
-                (form_error(group, &["label"]))
-                (input(group, "label", "Group label", "e.g. eyes-closed", &["label"]))
-                button type="submit" { "Build group" }
             }
-        }
-    })
+        },
+    )
 }
 
 fn model_names(models: &Value) -> Vec<String> {
     models["models"]
         .as_array()
-        .map(|m| m.iter().filter_map(|m| m["name"].as_str().map(str::to_string)).collect())
+        .map(|m| {
+            m.iter()
+                .filter_map(|m| m["name"].as_str().map(str::to_string))
+                .collect()
+        })
         .unwrap_or_else(|| vec!["ic".to_string()])
 }
 
-const FIT_FIELDS: [&str; 8] = ["model", "fixed", "bounds", "band_hz", "mass_kg", "height_m", "subject", "initial"];
+const FIT_FIELDS: [&str; 8] = [
+    "model", "fixed", "bounds", "band_hz", "mass_kg", "height_m", "subject", "initial",
+];
 
 fn fit_form(action: &str, models: &Value, form: &FormState) -> Markup {
     html! {
@@ -231,34 +269,51 @@ fn fits_table(fits: &Value) -> Markup {
 }
 
 fn figure_links(base: &str) -> Vec<(&'static str, String)> {
-    vec![("SVG", format!("{base}.svg")), ("PNG", format!("{base}.png")), ("PDF", format!("{base}.pdf"))]
+    vec![
+        ("SVG", format!("{base}.svg")),
+        ("PNG", format!("{base}.png")),
+        ("PDF", format!("{base}.pdf")),
+    ]
 }
 
-pub fn recording(id: &str, stored: &Value, fits: &Value, models: &Value, form: &FormState) -> Markup {
+pub fn recording(
+    id: &str,
+    stored: &Value,
+    fits: &Value,
+    models: &Value,
+    form: &FormState,
+) -> Markup {
     let name = stored["label"].as_str().unwrap_or(id);
     let s = &stored["summary"];
     let frf = format!("/v1/recordings/{id}/frf");
-    let mut links = vec![("FRF JSON", frf.clone()), ("FRF CSV", format!("/ui/recordings/{id}/frf.csv")), ("recording JSON", format!("/v1/recordings/{id}"))];
+    let mut links = vec![
+        ("FRF JSON", frf.clone()),
+        ("FRF CSV", format!("/ui/recordings/{id}/frf.csv")),
+        ("recording JSON", format!("/v1/recordings/{id}")),
+    ];
     links.extend(figure_links(&frf));
-    layout(&format!("Recording {name}"), html! {
-        dl {
-            dt { "Condition" } dd { (stored["condition"].as_str().unwrap_or("—")) }
-            dt { "Uploaded" } dd { (stored["created_at"].as_str().unwrap_or("")) }
-            dt { "Samples" } dd { (s["samples"]) " at " (s["sample_rate_hz"]) " Hz (" (s["duration_s"]) " s)" }
-            dt { "Cycles analysed" } dd { (s["cycles_analysed"]) " of " (s["cycles_found"]) }
-            dt { "Even-harmonic response power" } dd data-value=(s["even_harmonic_power_pct"]) {
-                (s["even_harmonic_power_pct"].as_f64().map_or(String::new(), |v| format!("{v:.2} %")))
+    layout(
+        &format!("Recording {name}"),
+        html! {
+            dl {
+                dt { "Condition" } dd { (stored["condition"].as_str().unwrap_or("—")) }
+                dt { "Uploaded" } dd { (stored["created_at"].as_str().unwrap_or("")) }
+                dt { "Samples" } dd { (s["samples"]) " at " (s["sample_rate_hz"]) " Hz (" (s["duration_s"]) " s)" }
+                dt { "Cycles analysed" } dd { (s["cycles_analysed"]) " of " (s["cycles_found"]) }
+                dt { "Even-harmonic response power" } dd data-value=(s["even_harmonic_power_pct"]) {
+                    (s["even_harmonic_power_pct"].as_f64().map_or(String::new(), |v| format!("{v:.2} %")))
+                }
             }
-        }
-        (warnings_list(stored)) (warnings_list(s))
-        h2 { "FRF" }
-        img.figure id="frf-plot" src=(format!("{frf}.svg")) alt=(format!("Bode plot of the FRF of {name}: gain, phase and coherence against frequency"));
-        (downloads(&links))
-        h2 { "Run a fit" }
-        (fit_form(&format!("/ui/recordings/{id}/fits"), models, form))
-        h2 { "Fits" }
-        (fits_table(fits))
-    })
+            (warnings_list(stored)) (warnings_list(s))
+            h2 { "FRF" }
+            img.figure id="frf-plot" src=(format!("{frf}.svg")) alt=(format!("Bode plot of the FRF of {name}: gain, phase and coherence against frequency"));
+            (downloads(&links))
+            h2 { "Run a fit" }
+            (fit_form(&format!("/ui/recordings/{id}/fits"), models, form))
+            h2 { "Fits" }
+            (fits_table(fits))
+        },
+    )
 }
 
 /// A parameter's value and SEM at the SEM's precision.
@@ -298,48 +353,92 @@ pub fn fit(id: &str, stored: &Value) -> Markup {
         (_, Some(g)) => html! { "group " a href=(format!("/ui/groups/{g}")) { (g) } },
         _ => html! {},
     };
-    let parameters = stored["parameters"].as_object().cloned().unwrap_or_default();
+    let parameters = stored["parameters"]
+        .as_object()
+        .cloned()
+        .unwrap_or_default();
     let base = format!("/v1/fits/{id}");
-    let mut links = vec![("JSON", base.clone()), ("parameters CSV", format!("/ui/fits/{id}/parameters.csv"))];
-    links.extend(figure_links(&format!("{base}/bode")).into_iter().map(|(k, v)| (match k { "SVG" => "Bode SVG", "PNG" => "Bode PNG", _ => "Bode PDF" }, v)));
-    links.extend(figure_links(&format!("{base}/timeseries")).into_iter().map(|(k, v)| (match k { "SVG" => "time SVG", "PNG" => "time PNG", _ => "time PDF" }, v)));
+    let mut links = vec![
+        ("JSON", base.clone()),
+        ("parameters CSV", format!("/ui/fits/{id}/parameters.csv")),
+    ];
+    links.extend(
+        figure_links(&format!("{base}/bode"))
+            .into_iter()
+            .map(|(k, v)| {
+                (
+                    match k {
+                        "SVG" => "Bode SVG",
+                        "PNG" => "Bode PNG",
+                        _ => "Bode PDF",
+                    },
+                    v,
+                )
+            }),
+    );
+    links.extend(
+        figure_links(&format!("{base}/timeseries"))
+            .into_iter()
+            .map(|(k, v)| {
+                (
+                    match k {
+                        "SVG" => "time SVG",
+                        "PNG" => "time PNG",
+                        _ => "time PDF",
+                    },
+                    v,
+                )
+            }),
+    );
     let vaf = stored["vaf_pct"].as_f64();
-    layout(&format!("Fit of the {} model", stored["model"].as_str().unwrap_or("")), html! {
-        p { "Fitted to " (target) ", band " (stored["band_hz"][0]) "–" (stored["band_hz"][1]) " Hz (" (stored["frequencies_used"]) " frequencies)." }
-        p { "VAF: " strong id="vaf" data-value=(stored["vaf_pct"]) { (vaf.map_or("not available".to_string(), |v| format!("{v:.1} %"))) } }
-        table id="parameters" {
-            caption { "Parameters, value ± SEM (eq. 7 of the method paper)" }
-            thead { tr { th { "Parameter" } th { "Value" } th { "SEM" } th { "Unit" } th { "Flags" } } }
-            tbody { @for (pid, p) in &parameters { (parameter_row(pid, p)) } }
-        }
-        @if let Some(note) = stored["sem_note"].as_str() { p.warning { "⚠ " (note) } }
-        (warnings_list(stored))
-        h2 { "Bode plot" }
-        img.figure id="bode-plot" src=(format!("{base}/bode.svg")) alt="Bode plot of the FRF with the fitted model's curve and parameters";
-        h2 { "Time series" }
-        img.figure id="timeseries-plot" src=(format!("{base}/timeseries.svg")) alt="Cycle-averaged stimulus and response with the fitted model's response";
-        (downloads(&links))
-    })
+    layout(
+        &format!(
+            "Fit of the {} model",
+            stored["model"].as_str().unwrap_or("")
+        ),
+        html! {
+            p { "Fitted to " (target) ", band " (stored["band_hz"][0]) "–" (stored["band_hz"][1]) " Hz (" (stored["frequencies_used"]) " frequencies)." }
+            p { "VAF: " strong id="vaf" data-value=(stored["vaf_pct"]) { (vaf.map_or("not available".to_string(), |v| format!("{v:.1} %"))) } }
+            table id="parameters" {
+                caption { "Parameters, value ± SEM (eq. 7 of the method paper)" }
+                thead { tr { th { "Parameter" } th { "Value" } th { "SEM" } th { "Unit" } th { "Flags" } } }
+                tbody { @for (pid, p) in &parameters { (parameter_row(pid, p)) } }
+            }
+            @if let Some(note) = stored["sem_note"].as_str() { p.warning { "⚠ " (note) } }
+            (warnings_list(stored))
+            h2 { "Bode plot" }
+            img.figure id="bode-plot" src=(format!("{base}/bode.svg")) alt="Bode plot of the FRF with the fitted model's curve and parameters";
+            h2 { "Time series" }
+            img.figure id="timeseries-plot" src=(format!("{base}/timeseries.svg")) alt="Cycle-averaged stimulus and response with the fitted model's response";
+            (downloads(&links))
+        },
+    )
 }
 
 pub fn group(id: &str, stored: &Value, fits: &Value, models: &Value, form: &FormState) -> Markup {
     let label = stored["label"].as_str().unwrap_or(id);
     let members = stored["members"].as_array().cloned().unwrap_or_default();
     let base = format!("/v1/groups/{id}/frf");
-    let mut links = vec![("group JSON", format!("/v1/groups/{id}")), ("FRF CSV", format!("/ui/groups/{id}/frf.csv"))];
+    let mut links = vec![
+        ("group JSON", format!("/v1/groups/{id}")),
+        ("FRF CSV", format!("/ui/groups/{id}/frf.csv")),
+    ];
     links.extend(figure_links(&base));
-    layout(&format!("Group {label}"), html! {
-        p { (members.len()) " members: "
-            @for m in &members { @let mid = m.as_str().unwrap_or(""); a href=(format!("/ui/recordings/{mid}")) { (mid) } " " }
-        }
-        (warnings_list(stored))
-        h2 { "Averaged FRF (±1 SD between subjects)" }
-        img.figure id="group-plot" src=(format!("{base}.svg")) alt=(format!("Bode plot of the averaged FRF of group {label} with the between-subject spread"));
-        p { "95 % CI of the mean instead: " a href=(format!("{base}.svg?spread=ci95")) { "SVG" } }
-        (downloads(&links))
-        h2 { "Fit the averaged FRF" }
-        (fit_form(&format!("/ui/groups/{id}/fits"), models, form))
-        h2 { "Fits" }
-        (fits_table(fits))
-    })
+    layout(
+        &format!("Group {label}"),
+        html! {
+            p { (members.len()) @if members.len() == 1 { " member: " } @else { " members: " }
+                @for m in &members { @let mid = m.as_str().unwrap_or(""); a href=(format!("/ui/recordings/{mid}")) { (mid) } " " }
+            }
+            (warnings_list(stored))
+            h2 { "Averaged FRF (±1 SD between subjects)" }
+            img.figure id="group-plot" src=(format!("{base}.svg")) alt=(format!("Bode plot of the averaged FRF of group {label} with the between-subject spread"));
+            p { "95 % CI of the mean instead: " a href=(format!("{base}.svg?spread=ci95")) { "SVG" } }
+            (downloads(&links))
+            h2 { "Fit the averaged FRF" }
+            (fit_form(&format!("/ui/groups/{id}/fits"), models, form))
+            h2 { "Fits" }
+            (fits_table(fits))
+        },
+    )
 }
