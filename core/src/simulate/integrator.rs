@@ -1,0 +1,230 @@
+//! The RK4 integration of the loop, sample by sample, with the exact
+//! lumped delay (see the module doc of [`super`] for the scheme): no
+//! stability check here, only the fall check during the run.
+
+use super::noise::pink_noise;
+use super::{
+    invalid, LoopParameters, NoiseOptions, Simulation, SimulationError, FALL_ANGLE_RAD,
+    KINK_TOLERANCE, MAX_INTEGRATION_STEPS, MAX_STEP_S,
+};
+use crate::anthropometrics::Body;
+
+/// The piecewise-linear interpolant of samples at interval `dt`: 0 before the
+/// first sample, the last value after the last. `segment` forces the segment
+/// (for the end of a step, which belongs to the step's segment).
+struct PiecewiseLinear<'a> {
+    samples: &'a [f64],
+    dt: f64,
+}
+
+impl PiecewiseLinear<'_> {
+    fn at(&self, t: f64, segment: Option<usize>) -> (f64, f64) {
+        if self.samples.is_empty() || (segment.is_none() && t < 0.0) {
+            return (0.0, 0.0);
+        }
+        let i = segment.unwrap_or((t / self.dt).floor() as usize);
+        if i + 1 >= self.samples.len() {
+            return (self.samples[self.samples.len() - 1], 0.0);
+        }
+        let slope = (self.samples[i + 1] - self.samples[i]) / self.dt;
+        (self.samples[i] + slope * (t - i as f64 * self.dt), slope)
+    }
+}
+
+
+/// The integration itself, without the stability check.
+pub(super) fn integrate(
+    stimulus_rad: &[f64],
+    sample_rate_hz: f64,
+    params: &LoopParameters,
+    body: &Body,
+    noise: &NoiseOptions,
+) -> Result<Simulation, SimulationError> {
+    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+        return Err(invalid(
+            "sample_rate_hz",
+            format!("{sample_rate_hz} is not a positive number of Hz"),
+        ));
+    }
+    if let Some(i) = stimulus_rad.iter().position(|v| !v.is_finite()) {
+        return Err(invalid(
+            "stimulus",
+            format!("sample {i} is not a finite number"),
+        ));
+    }
+    for (field, v) in [
+        ("noise.torque_rms_nm", noise.torque_rms_nm),
+        ("noise.sensor_rms_rad", noise.sensor_rms_rad),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(invalid(field, format!("{v} must be a non-negative number")));
+        }
+    }
+    let n = stimulus_rad.len();
+    let dt = 1.0 / sample_rate_hz;
+    let substeps_f = (dt / MAX_STEP_S.min(params.tau_d)).ceil().max(1.0);
+    let steps = substeps_f * n as f64;
+    if !steps.is_finite() || steps > MAX_INTEGRATION_STEPS as f64 {
+        return Err(invalid(
+            "stimulus",
+            format!(
+                "{n} samples at {sample_rate_hz} Hz need {steps:.3e} integration steps of at most {MAX_STEP_S} s (and at most tau_d), more than the {MAX_INTEGRATION_STEPS} allowed (about 5.5 h of simulated time); simulate fewer cycles"
+            ),
+        ));
+    }
+    let substeps = substeps_f as usize;
+    let h = dt / substeps as f64;
+    let scaled = |rms: f64, stream: u64| -> Vec<f64> {
+        if rms == 0.0 {
+            vec![0.0; n]
+        } else {
+            pink_noise(n, noise.seed, stream)
+                .into_iter()
+                .map(|v| v * rms)
+                .collect()
+        }
+    };
+    let torque_noise = scaled(noise.torque_rms_nm, 1);
+    let sensor_noise = scaled(noise.sensor_rms_rad, 2);
+    let stimulus = PiecewiseLinear {
+        samples: stimulus_rad,
+        dt,
+    };
+    let torque_noise = PiecewiseLinear {
+        samples: &torque_noise,
+        dt,
+    };
+    let sensor_noise = PiecewiseLinear {
+        samples: &sensor_noise,
+        dt,
+    };
+
+    let LoopParameters {
+        wp,
+        kp,
+        kd,
+        tau_d,
+        tau_f,
+        kf,
+        kpas,
+        bpas,
+    } = *params;
+    let (j, mgh) = (body.j_kgm2, body.gravity_stiffness());
+    // The state part Kp(θ − y) + Kd(θ̇ − ẏ) of the controller output, at every step.
+    let mut history: Vec<f64> = Vec::with_capacity(n * substeps + 1);
+    let delayed_state = |history: &[f64], t: f64| -> f64 {
+        if t <= 0.0 {
+            return 0.0;
+        }
+        let position = t / h;
+        let i = position.floor() as usize;
+        if i + 1 >= history.len() {
+            return history.last().copied().unwrap_or(0.0);
+        }
+        let fraction = position - i as f64;
+        history[i] + fraction * (history[i + 1] - history[i])
+    };
+    // The delayed inputs (stimulus and sensor noise at t − τd) are piecewise
+    // linear with kinks at τd + k·dt. Their segment is chosen per RK4 step
+    // rather than from t, and a step that straddles a kink is split there:
+    // otherwise the jump in the delayed stimulus velocity (Kd·Wp·SṠ) enters
+    // through one stage at the wrong side (RK4 weights the end points 1/6),
+    // which acts like a delay shorter by up to h/6 and biases the loop's
+    // phase by 2πf·h/6 (first order in h; 2e-3 rad at 2 Hz for h = 1 ms).
+    // `None`: before the stimulus starts, the delayed inputs are 0.
+    let delayed_segment = |t: f64| -> Option<usize> {
+        let position = (t - tau_d) / dt;
+        (position >= -KINK_TOLERANCE).then(|| (position + KINK_TOLERANCE).floor() as usize)
+    };
+    // Derivatives of (θ, θ̇, y) and the controller's state part at time t,
+    // with the segments of the current and the delayed inputs.
+    let rhs = |history: &[f64],
+               t: f64,
+               x: [f64; 3],
+               segment: Option<usize>,
+               delayed: Option<usize>|
+     -> ([f64; 3], f64) {
+        let [theta, omega, y] = x;
+        let td = t - tau_d;
+        let ((ss_d, ss_rate_d), (ns_d, ns_rate_d)) = match delayed {
+            Some(i) => (stimulus.at(td, Some(i)), sensor_noise.at(td, Some(i))),
+            None => ((0.0, 0.0), (0.0, 0.0)),
+        };
+        let input_part = kp * (ns_d - wp * ss_d) + kd * (ns_rate_d - wp * ss_rate_d);
+        let active = -(delayed_state(history, td) + input_part);
+        let (ss, ss_rate) = stimulus.at(t, segment);
+        let passive = -(kpas * (theta - ss) + bpas * (omega - ss_rate));
+        let torque = active + passive + torque_noise.at(t, segment).0;
+        let y_rate = (kf * torque - y) / tau_f;
+        let derivative = [omega, (mgh * theta + torque) / j, y_rate];
+        (derivative, kp * (theta - y) + kd * (omega - y_rate))
+    };
+    // One classical RK4 step from a to b, inside one segment of each input.
+    let rk4 = |history: &[f64], a: f64, b: f64, x: [f64; 3], segment: Option<usize>| {
+        let step = b - a;
+        let delayed = delayed_segment(0.5 * (a + b));
+        let f = |t: f64, x: [f64; 3]| rhs(history, t, x, segment, delayed).0;
+        let along = |k: [f64; 3], scale: f64| {
+            [
+                x[0] + scale * k[0],
+                x[1] + scale * k[1],
+                x[2] + scale * k[2],
+            ]
+        };
+        let k1 = f(a, x);
+        let k2 = f(a + 0.5 * step, along(k1, 0.5 * step));
+        let k3 = f(a + 0.5 * step, along(k2, 0.5 * step));
+        let k4 = f(b, along(k3, step));
+        let mut next = x;
+        for i in 0..3 {
+            next[i] += step / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        next
+    };
+
+    let mut x = [0.0; 3];
+    let mut response = Vec::with_capacity(n);
+    history.push(rhs(&history, 0.0, x, Some(0), delayed_segment(0.0)).1);
+    for sample in 0..n {
+        response.push(x[0]);
+        if sample + 1 == n {
+            break;
+        }
+        for sub in 0..substeps {
+            let t = sample as f64 * dt + sub as f64 * h;
+            let seg = Some(sample);
+            // The first kink of the delayed inputs after t, if inside the step.
+            let next_kink = ((t - tau_d) / dt + KINK_TOLERANCE).floor().max(-1.0) + 1.0;
+            let kink = tau_d + next_kink * dt;
+            x = if kink < t + h - KINK_TOLERANCE * dt {
+                let middle = rk4(&history, t, kink, x, seg);
+                rk4(&history, kink, t + h, middle, seg)
+            } else {
+                rk4(&history, t, t + h, x, seg)
+            };
+            let next_segment = if sub + 1 == substeps {
+                Some(sample + 1)
+            } else {
+                seg
+            };
+            let state_part = rhs(&history, t + h, x, next_segment, delayed_segment(t + h)).1;
+            history.push(state_part);
+        }
+        if x[0].is_nan() || x[0].abs() > FALL_ANGLE_RAD {
+            return Err(SimulationError::Unstable(format!(
+                "the body angle left ±{FALL_ANGLE_RAD} rad at t = {:.3} s",
+                (sample + 1) as f64 * dt
+            )));
+        }
+    }
+    Ok(Simulation {
+        sample_rate_hz,
+        time_s: (0..n).map(|i| i as f64 * dt).collect(),
+        stimulus_rad: stimulus_rad.to_vec(),
+        response_rad: response,
+        cycle_samples: None,
+        cycles: None,
+        substeps,
+    })
+}
+

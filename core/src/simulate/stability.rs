@@ -1,0 +1,108 @@
+//! Stability of the closed loop before any integration: the characteristic
+//! quasi-polynomial of eq. 3's loop (its denominator times
+//! (J s² − mgh)(τf s + 1)) is checked for roots in the right half-plane by
+//! the argument principle along the imaginary axis.
+
+use super::{LoopParameters, SimulationError};
+use crate::anthropometrics::Body;
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+/// The coefficients of C(s) = Σ aₖsᵏ + e^(−sτd) Σ bₖsᵏ, the loop's
+/// characteristic quasi-polynomial: eq. 3's denominator times
+/// (J s² − mgh)(τf s + 1).
+fn characteristic(params: &LoopParameters, body: &Body) -> ([f64; 4], [f64; 4]) {
+    let LoopParameters {
+        kp,
+        kd,
+        tau_f,
+        kf,
+        kpas,
+        bpas,
+        ..
+    } = *params;
+    let (j, mgh) = (body.j_kgm2, body.gravity_stiffness());
+    let a = [
+        -mgh + kpas,
+        -mgh * tau_f + kpas * tau_f + bpas,
+        j + bpas * tau_f,
+        j * tau_f,
+    ];
+    let b = [
+        kp + kf * kp * mgh,
+        kp * tau_f + kd + kf * kd * mgh,
+        kd * tau_f - kf * kp * j,
+        -kf * kd * j,
+    ];
+    (a, b)
+}
+
+/// The number of roots of the characteristic equation with positive real
+/// part (0: asymptotically stable), by the argument principle along the
+/// imaginary axis. Errors for marginal and neutral-unstable loops.
+pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, SimulationError> {
+    let (a, b) = characteristic(params, body);
+    let tau = params.tau_d;
+    let eval = |w: f64| -> Complex64 {
+        let s = Complex64::new(0.0, w);
+        let delay = (-s * tau).exp();
+        let mut power = Complex64::new(1.0, 0.0);
+        let mut sum = Complex64::new(0.0, 0.0);
+        for k in 0..4 {
+            sum += power * (a[k] + b[k] * delay);
+            power *= s;
+        }
+        sum
+    };
+    let principal = a[3] - b[3].abs();
+    if principal.is_nan() || principal <= 0.0 {
+        return Err(SimulationError::Unstable(format!(
+            "Kf·Kd/tau_f = {:.3} ≥ 1: the delayed torque feedback dominates at high frequencies (neutral-type instability)",
+            -b[3] / a[3]
+        )));
+    }
+    let c0 = eval(0.0);
+    if c0.re == 0.0 {
+        return Err(SimulationError::Unstable(
+            "a root at s = 0 (marginally stable)".into(),
+        ));
+    }
+    // Beyond w_max the lower-order terms change C by under 1 % of the s³ terms.
+    let mut w_max = 10.0 / tau;
+    for k in 0..3 {
+        let ratio = 100.0 * (a[k].abs() + b[k].abs()) / principal;
+        w_max = w_max.max(ratio.powf(1.0 / (3 - k) as f64));
+    }
+    let phase0 = c0.arg();
+    let mut phase = phase0;
+    let (mut w, mut previous) = (0.0, c0);
+    let mut step = w_max * 1e-9;
+    let max_step = 0.3 / tau;
+    while w < w_max {
+        let next = (w + step).min(w_max);
+        let value = eval(next);
+        if value.norm() == 0.0 {
+            return Err(SimulationError::Unstable(format!(
+                "a root on the imaginary axis at {:.4} Hz (marginally stable)",
+                next / (2.0 * PI)
+            )));
+        }
+        let increment = (value * previous.conj()).arg();
+        if increment.abs() > 0.3 && step > w_max * 1e-15 {
+            step /= 2.0;
+            continue;
+        }
+        phase += increment;
+        w = next;
+        previous = value;
+        if increment.abs() < 0.05 {
+            step *= 1.5;
+        }
+        step = step.min(max_step);
+    }
+    // The s³ terms' own bounded wiggle, arg(a₃ + b₃e^(−iωτ)), is not a root.
+    let wiggle = (a[3] + b[3] * Complex64::new(0.0, -w_max * tau).exp()).arg();
+    let roots = ((1.5 * PI - (phase - phase0 - wiggle)) / PI).round();
+    Ok(roots.max(0.0) as usize)
+}
+

@@ -1,0 +1,265 @@
+//! Tests of the simulator against the frequency-domain steady state, the
+//! characteristic roots and the fit.
+
+use super::integrator::integrate;
+use super::*;
+use realfft::RealFftPlanner;
+use std::f64::consts::PI;
+use crate::fit::vaf::{periodic_response, variance_accounted_for};
+use crate::model::ic::Ic;
+use crate::model::ic_passive::IcPassive;
+use crate::model::REFERENCE_BODY;
+
+const PASMA: [f64; 6] = [0.8, 944.0, 314.0, 0.097, 17.4, 0.0018];
+
+fn stimulus(signal: &prts::Signal) -> Stimulus<'_> {
+    Stimulus {
+        samples_rad: &signal.position,
+        sample_rate_hz: 100.0,
+        cycle_samples: Some(signal.cycle_samples),
+    }
+}
+
+fn prts80(cycles: usize) -> prts::Signal {
+    let spec = prts::PrtsSpec::preset("prts-80").unwrap();
+    spec.signal(&prts::SignalOptions::new(
+        100.0,
+        1.0_f64.to_radians(),
+        cycles,
+    ))
+    .unwrap()
+}
+
+/// After the transient, each noise-free cycle is the frequency-domain
+/// periodic steady state (H applied to the stimulus's DFT).
+fn check_steady_state(model: &dyn Model, p: &[f64]) {
+    let body = REFERENCE_BODY;
+    let signal = prts80(3);
+    let params = LoopParameters::from_model(model, p).unwrap();
+    let run = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let cycle = signal.cycle_samples;
+    assert_eq!((run.cycle_samples, run.cycles), (Some(2000), Some(3)));
+    let expected = periodic_response(&signal.position[..cycle], 100.0, |f| {
+        model.frequency_response(f, p, &body)
+    })
+    .unwrap();
+    let last = &run.response_rad[2 * cycle..3 * cycle];
+    let vaf = variance_accounted_for(last, &expected).unwrap();
+    assert!(vaf > 99.99, "{}: VAF {vaf}", model.name());
+    eprintln!("{}: steady-state VAF {vaf}", model.name());
+}
+
+#[test]
+fn a_simulation_beyond_the_step_limit_is_refused_before_any_work() {
+    // 4 Hz sampling with τd = 0.097 s needs ceil(0.25 / 0.001) = 250 steps
+    // per sample; 100 000 samples (7 h) are 2.5e7 steps > 2e7.
+    let samples = vec![0.0; 100_000];
+    let stimulus = Stimulus {
+        samples_rad: &samples,
+        sample_rate_hz: 4.0,
+        cycle_samples: None,
+    };
+    let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    match simulate(
+        &stimulus,
+        &params,
+        &REFERENCE_BODY,
+        &NoiseOptions::default(),
+    ) {
+        Err(SimulationError::Invalid { field, reason }) => {
+            assert_eq!(field, "stimulus");
+            assert!(reason.contains("2.500e7 integration steps"), "{reason}");
+        }
+        other => panic!(
+            "expected the step limit, got {:?}",
+            other.map(|r| r.substeps)
+        ),
+    }
+}
+
+#[test]
+fn noise_free_run_matches_frequency_domain_steady_state() {
+    check_steady_state(&Ic, &PASMA);
+    check_steady_state(
+        &IcPassive,
+        &[0.6, 1200.0, 350.0, 0.13, 30.0, 0.001, 250.0, 15.0],
+    );
+}
+
+/// After the transient, the DFT ratio of a noise-free run at the excited
+/// harmonics is H·sinc²(f/fs): the sampled stimulus is the PRTS exactly
+/// (piecewise linear between samples), whose continuous spectrum is the
+/// samples' DFT times sinc²(f/fs) (first-order hold), while H's aliases
+/// at f ± fs are negligible. What is left is the integrator's error;
+/// before the delayed inputs' kinks were honoured it was a phase lead of
+/// 2πf·h/6 (2.1e-3 rad at 2 Hz, h = 1 ms).
+#[test]
+fn steady_state_frf_is_the_model_times_the_hold_response() {
+    let body = REFERENCE_BODY;
+    let signal = prts80(6);
+    let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    let run = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let n = signal.cycle_samples;
+    let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
+    let spectrum = |x: &[f64]| {
+        let mut input = x.to_vec();
+        let mut output = fft.make_output_vec();
+        fft.process(&mut input, &mut output).unwrap();
+        output
+    };
+    let (x, y) = (
+        spectrum(&signal.position[5 * n..]),
+        spectrum(&run.response_rad[5 * n..]),
+    );
+    let mut worst: f64 = 0.0;
+    for k in (1..=41).step_by(2) {
+        let f = k as f64 / signal.period_s;
+        let u = PI * f / 100.0;
+        let hold = (u.sin() / u).powi(2);
+        let expected = Ic.frequency_response(f, &PASMA, &body) * hold;
+        worst = worst.max((y[k] / x[k] / expected).ln().norm());
+    }
+    assert!(worst < 3e-4, "largest log error {worst:e}");
+}
+
+#[test]
+fn unstable_parameters_are_reported() {
+    let body = REFERENCE_BODY;
+    let stable = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    assert_eq!(unstable_roots(&stable, &body).unwrap(), 0);
+    // Kp below mgh (610.7) and no force feedback: C(0) = Kp − mgh < 0, and
+    // gravity wins with one real root s > 0.
+    let weak = LoopParameters {
+        kp: 400.0,
+        kf: 0.0,
+        ..stable
+    };
+    assert_eq!(unstable_roots(&weak, &body).unwrap(), 1);
+    // A long delay with little damping: an oscillatory pair.
+    let slow = LoopParameters {
+        tau_d: 0.35,
+        kd: 60.0,
+        kp: 1500.0,
+        ..stable
+    };
+    assert_eq!(unstable_roots(&slow, &body).unwrap(), 2);
+    let signal = prts80(2);
+    for params in [weak, slow] {
+        let error =
+            simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap_err();
+        assert!(matches!(error, SimulationError::Unstable(_)), "{error}");
+        // Independent route: integrating anyway, the body falls.
+        let fall = integrate(
+            &signal.position,
+            100.0,
+            &params,
+            &body,
+            &NoiseOptions::default(),
+        )
+        .unwrap_err();
+        assert!(fall.to_string().contains("left ±1 rad"), "{fall}");
+    }
+    let neutral = LoopParameters { kf: 0.06, ..stable };
+    assert!(unstable_roots(&neutral, &body)
+        .unwrap_err()
+        .to_string()
+        .contains("neutral"));
+}
+
+#[test]
+fn pink_noise_has_a_one_over_f_spectrum_and_is_seeded() {
+    let n = 4096;
+    let noise = pink_noise(n, 5, 1);
+    assert_eq!(noise, pink_noise(n, 5, 1));
+    assert_ne!(noise, pink_noise(n, 5, 2));
+    let rms = (noise.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+    assert!((rms - 1.0).abs() < 1e-12);
+    // Power in octave bands is constant for 1/f noise: compare two octaves.
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(n);
+    let mut input = noise.clone();
+    let mut spectrum = fft.make_output_vec();
+    fft.process(&mut input, &mut spectrum).unwrap();
+    let band =
+        |lo: usize, hi: usize| spectrum[lo..hi].iter().map(|x| x.norm_sqr()).sum::<f64>();
+    let ratio = band(64, 128) / band(512, 1024);
+    assert!((ratio - 1.0).abs() < 0.2, "octave power ratio {ratio}");
+}
+
+#[test]
+fn noisy_run_is_deterministic_and_differs_from_clean() {
+    let body = REFERENCE_BODY;
+    let signal = prts80(1);
+    let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    let noise = NoiseOptions {
+        torque_rms_nm: 0.5,
+        sensor_rms_rad: 1e-4,
+        seed: 1,
+    };
+    let a = simulate(&stimulus(&signal), &params, &body, &noise).unwrap();
+    let b = simulate(&stimulus(&signal), &params, &body, &noise).unwrap();
+    let bits = |s: &Simulation| {
+        s.response_rad
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    let clean = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    assert_ne!(bits(&a), bits(&clean));
+    assert_eq!(a.substeps, 10);
+}
+
+/// Simulated noise-free run → ratio of the last cycle's DFTs at the
+/// excited harmonics → fit: the simulation's parameters come back.
+#[test]
+fn simulated_frf_fits_back_to_its_parameters() {
+    use crate::fit::{fit, FitOptions, FrfData, FrfSample};
+    let body = REFERENCE_BODY;
+    let signal = prts80(2);
+    let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    let run = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let n = signal.cycle_samples;
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(n);
+    let mut spectra = [&signal.position[n..2 * n], &run.response_rad[n..2 * n]].map(|x| {
+        let mut input = x.to_vec();
+        let mut output = fft.make_output_vec();
+        fft.process(&mut input, &mut output).unwrap();
+        output
+    });
+    let [stimulus_spectrum, response_spectrum] = &mut spectra;
+    let points = signal
+        .excited_frequencies_hz
+        .iter()
+        .filter(|&&f| f <= 2.05 + 1e-9)
+        .map(|&f| {
+            let k = (f * signal.period_s).round() as usize;
+            FrfSample {
+                f_hz: f,
+                h: response_spectrum[k] / stimulus_spectrum[k],
+                coherence: 1.0,
+            }
+        })
+        .collect();
+    let report = fit(
+        &Ic,
+        &body,
+        &FrfData { points },
+        None,
+        &FitOptions::default(),
+    )
+    .unwrap();
+    // Not exact: sampled series of a continuous loop alias (the PL input's
+    // spectrum falls as 1/f², so ~(2 Hz/100 Hz)² ≈ 4e-4 at the band's top),
+    // which moves the estimates by 1e-4–2e-3 relative.
+    for (estimate, truth) in report.parameters.0.iter().zip(PASMA) {
+        let relative = (estimate.value - truth).abs() / truth;
+        assert!(
+            relative < 1e-2,
+            "{}: {} vs {truth}",
+            estimate.id,
+            estimate.value
+        );
+    }
+}
