@@ -27,7 +27,7 @@ fn spectral(c: &mut Criterion) {
     group.finish();
 }
 
-use swayid_core::fit::{fit, CycleAverage, FitOptions, FrfData};
+use swayid_core::fit::{fit, fit_with_vaf, CycleAverage, FitOptions, FrfData};
 use swayid_core::model::ic::Ic;
 use swayid_core::model::{Model, REFERENCE_BODY};
 use swayid_core::recording::Recording;
@@ -38,14 +38,14 @@ fn fit_ic(c: &mut Criterion) {
     let data = noisy_ic_frf((1..=40).map(|k| (0.05 * k as f64, 0.9 - 0.01 * k as f64)));
     let defaults = FitOptions::default();
     c.bench_function("fit ic, 40 frequencies, default multi-start", |b| {
-        b.iter(|| fit(&Ic, &REFERENCE_BODY, black_box(&data), None, &defaults).unwrap())
+        b.iter(|| fit(&Ic, &REFERENCE_BODY, black_box(&data), &defaults).unwrap())
     });
     let single = FitOptions {
         starts: 1,
         ..FitOptions::default()
     };
     c.bench_function("fit ic, 40 frequencies, one start", |b| {
-        b.iter(|| fit(&Ic, &REFERENCE_BODY, black_box(&data), None, &single).unwrap())
+        b.iter(|| fit(&Ic, &REFERENCE_BODY, black_box(&data), &single).unwrap())
     });
 }
 
@@ -82,14 +82,7 @@ fn fit_recording_ic(c: &mut Criterion) {
         let (data, cycle) = simulated_frf(fs);
         group.bench_function(format!("{fs} Hz"), |b| {
             b.iter(|| {
-                fit(
-                    &Ic,
-                    &REFERENCE_BODY,
-                    black_box(&data),
-                    Some(&cycle),
-                    &defaults,
-                )
-                .unwrap()
+                fit_with_vaf(&Ic, &REFERENCE_BODY, black_box(&data), &cycle, &defaults).unwrap()
             })
         });
     }

@@ -65,7 +65,7 @@ struct FittedModel<'a> {
 impl<'a> FittedModel<'a> {
     fn of(report: &'a FitReport) -> Result<Self, PlotError> {
         Ok(FittedModel {
-            model: model_by_name(report.model)?,
+            model: model_by_name(&report.model)?,
             values: report.values(),
             report,
         })
@@ -82,7 +82,7 @@ fn parameter_lines(report: &FitReport) -> Vec<String> {
     let mut lines = vec![format!("Model: {}", report.model)];
     for p in &report.parameters.0 {
         // "1" marks a unitless parameter; nothing is printed for it.
-        let unit = if p.unit == "1" { "" } else { p.unit };
+        let unit = if p.unit == "1" { "" } else { &p.unit };
         let value = match (p.fixed, p.sem) {
             (true, _) => format!("{} = {} {unit} (fixed)", p.id, significant(p.value)),
             (false, Some(sem)) => format!(

@@ -275,7 +275,7 @@ fn write_plots(out_dir: &Path, name: &str, result: &RecordingFit) -> anyhow::Res
 
 /// Parameter identifiers of every model used, in model-listing order.
 fn parameter_columns<'a>(fits: impl Iterator<Item = &'a FitReport>) -> Vec<&'static str> {
-    let used: Vec<&str> = fits.map(|f| f.model).collect();
+    let used: Vec<&str> = fits.map(|f| f.model.as_str()).collect();
     let mut ids: Vec<&'static str> = Vec::new();
     for model in MODELS.iter().filter(|m| used.contains(&m.name())) {
         for spec in model.parameters() {

@@ -114,7 +114,7 @@ fn table(report: &FitReport) -> String {
             p.rel_sem
                 .map_or_else(|| "—".to_string(), |r| format!("{:.1} %", 100.0 * r)),
             number(p.sem_residual),
-            if p.unit.is_empty() { "1" } else { p.unit },
+            if p.unit.is_empty() { "1" } else { &p.unit },
             note
         );
     }

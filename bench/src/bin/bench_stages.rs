@@ -26,7 +26,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 use swayid_core::app::analysis::fit_recording;
-use swayid_core::fit::{fit, starts::halton, FitOptions, FrfData};
+use swayid_core::fit::{fit, fit_with_vaf, starts::halton, FitOptions, FrfData};
 use swayid_core::model::ic::Ic;
 use swayid_core::model::{describe, REFERENCE_BODY};
 use swayid_core::recording::Recording;
@@ -92,10 +92,10 @@ fn stages(files: &[String], budget_s: f64) -> anyhow::Result<Value> {
             ));
         });
         let data = FrfData::from_frf(&frf);
-        let report = fit(&Ic, &body, &data, Some(&frf.cycle_average), &fit_options)?;
+        let report = fit_with_vaf(&Ic, &body, &data, &frf.cycle_average, &fit_options)?;
         let (t_fit, n_fit) = median_seconds(3, budget_s, || {
             black_box(
-                fit(&Ic, &body, &data, Some(&frf.cycle_average), &fit_options).expect("fits"),
+                fit_with_vaf(&Ic, &body, &data, &frf.cycle_average, &fit_options).expect("fits"),
             );
         });
         let (t_e2e, n_e2e) = median_seconds(3, budget_s, || {
@@ -139,7 +139,7 @@ fn stages(files: &[String], budget_s: f64) -> anyhow::Result<Value> {
             "runs": {"prts": n_prts, "frf": n_frf, "fit": n_fit, "end_to_end": n_e2e},
             "frf": frf.frequencies.iter().map(|p| [p.f_hz, p.re, p.im, p.coherence]).collect::<Vec<_>>(),
             "fit": {
-                "ids": report.parameters.0.iter().map(|p| p.id).collect::<Vec<_>>(),
+                "ids": report.parameters.0.iter().map(|p| p.id.as_str()).collect::<Vec<_>>(),
                 "values": report.values(),
                 "sem": report.parameters.0.iter().map(|p| p.sem).collect::<Vec<_>>(),
                 "cost": report.cost,
@@ -267,11 +267,9 @@ fn scale(out_dir: &Path, budget_s: f64) -> anyhow::Result<Value> {
     let mut n_points = Vec::new();
     for n in [6usize, 11, 21, 41, 81, 161, 321] {
         let data = synthetic_frf(n);
-        let report = fit(&Ic, &REFERENCE_BODY, &data, None, &FitOptions::default())?;
+        let report = fit(&Ic, &REFERENCE_BODY, &data, &FitOptions::default())?;
         let (t, runs) = median_seconds(3, budget_s, || {
-            black_box(
-                fit(&Ic, &REFERENCE_BODY, &data, None, &FitOptions::default()).expect("fits"),
-            );
+            black_box(fit(&Ic, &REFERENCE_BODY, &data, &FitOptions::default()).expect("fits"));
         });
         by_frequencies.push(json!({
             "frequencies": n, "starts": report.starts, "median_s": t, "runs": runs,
@@ -288,9 +286,9 @@ fn scale(out_dir: &Path, budget_s: f64) -> anyhow::Result<Value> {
             starts,
             ..FitOptions::default()
         };
-        let report = fit(&Ic, &REFERENCE_BODY, &data, None, &options)?;
+        let report = fit(&Ic, &REFERENCE_BODY, &data, &options)?;
         let (t, runs) = median_seconds(3, budget_s, || {
-            black_box(fit(&Ic, &REFERENCE_BODY, &data, None, &options).expect("fits"));
+            black_box(fit(&Ic, &REFERENCE_BODY, &data, &options).expect("fits"));
         });
         by_starts.push(json!({
             "frequencies": 21, "starts": starts, "median_s": t, "runs": runs,

@@ -6,7 +6,7 @@
 
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
 use crate::error::{nested, ErrorKind, InputError};
-use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
+use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
 use crate::recording::{Recording, RecordingError};
@@ -99,11 +99,11 @@ pub fn fit_frf(
     options: &FitOptions,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
-    Ok(fit(
+    Ok(fit_with_vaf(
         model,
         &body,
         &FrfData::from_frf(frf),
-        Some(&frf.cycle_average),
+        &frf.cycle_average,
         options,
     )?)
 }

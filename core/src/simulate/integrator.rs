@@ -31,7 +31,6 @@ impl PiecewiseLinear<'_> {
     }
 }
 
-
 /// The integration itself, without the stability check.
 pub(super) fn integrate(
     stimulus_rad: &[f64],
@@ -227,4 +226,3 @@ pub(super) fn integrate(
         substeps,
     })
 }
-

@@ -203,7 +203,6 @@ pub struct Stimulus<'a> {
     pub cycle_samples: Option<usize>,
 }
 
-
 /// Simulates the loop driven by `stimulus`, starting at rest.
 pub fn simulate(
     stimulus: &Stimulus,
@@ -237,7 +236,6 @@ pub fn simulate(
     run.cycles = stimulus.cycle_samples.map(|c| run.response_rad.len() / c);
     Ok(run)
 }
-
 
 #[cfg(test)]
 mod tests;

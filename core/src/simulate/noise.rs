@@ -45,4 +45,3 @@ pub fn pink_noise(len: usize, seed: u64, stream: u64) -> Vec<f64> {
     }
     pink
 }
-

@@ -105,4 +105,3 @@ pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, Sim
     let roots = ((1.5 * PI - (phase - phase0 - wiggle)) / PI).round();
     Ok(roots.max(0.0) as usize)
 }
-

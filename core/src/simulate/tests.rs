@@ -3,12 +3,12 @@
 
 use super::integrator::integrate;
 use super::*;
-use realfft::RealFftPlanner;
-use std::f64::consts::PI;
 use crate::fit::vaf::{periodic_response, variance_accounted_for};
 use crate::model::ic::Ic;
 use crate::model::ic_passive::IcPassive;
 use crate::model::REFERENCE_BODY;
+use realfft::RealFftPlanner;
+use std::f64::consts::PI;
 
 const PASMA: [f64; 6] = [0.8, 944.0, 314.0, 0.097, 17.4, 0.0018];
 
@@ -180,8 +180,7 @@ fn pink_noise_has_a_one_over_f_spectrum_and_is_seeded() {
     let mut input = noise.clone();
     let mut spectrum = fft.make_output_vec();
     fft.process(&mut input, &mut spectrum).unwrap();
-    let band =
-        |lo: usize, hi: usize| spectrum[lo..hi].iter().map(|x| x.norm_sqr()).sum::<f64>();
+    let band = |lo: usize, hi: usize| spectrum[lo..hi].iter().map(|x| x.norm_sqr()).sum::<f64>();
     let ratio = band(64, 128) / band(512, 1024);
     assert!((ratio - 1.0).abs() < 0.2, "octave power ratio {ratio}");
 }
@@ -242,14 +241,7 @@ fn simulated_frf_fits_back_to_its_parameters() {
             }
         })
         .collect();
-    let report = fit(
-        &Ic,
-        &body,
-        &FrfData { points },
-        None,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let report = fit(&Ic, &body, &FrfData { points }, &FitOptions::default()).unwrap();
     // Not exact: sampled series of a continuous loop alias (the PL input's
     // spectrum falls as 1/f², so ~(2 Hz/100 Hz)² ≈ 4e-4 at the band's top),
     // which moves the estimates by 1e-4–2e-3 relative.

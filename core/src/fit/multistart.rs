@@ -1,0 +1,125 @@
+//! The multi-start search: the bounded Levenberg–Marquardt solver run from
+//! the initial values and then from each point of the Halton design, one
+//! start after another; the lowest finite sum of squares wins, ties going to
+//! the earliest start (so the result is the same bit for bit on every run).
+
+use super::residual::LogError;
+use super::setup::ParameterSetup;
+use super::solver::BoundedLevenbergMarquardt;
+use super::{starts, FitError, FitOptions};
+use argmin::core::{Executor, State};
+use nalgebra::DVector;
+
+/// The outcome of one start.
+struct StartResult {
+    x: Vec<f64>,
+    sum_of_squares: f64,
+    iterations: u64,
+    evaluations: u64,
+    jacobian_evaluations: u64,
+    termination: String,
+}
+
+/// The best of the starts, with the work summed over all of them.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Optimum {
+    /// Every parameter (fixed ones at their values) at the optimum.
+    pub p: Vec<f64>,
+    /// Index of the start that found it (0: the initial values).
+    pub best_start: usize,
+    pub termination: String,
+    pub starts_run: usize,
+    pub iterations: u64,
+    pub evaluations: u64,
+    pub jacobian_evaluations: u64,
+}
+
+fn run_start(
+    problem: LogError<'_>,
+    start: Vec<f64>,
+    max_iterations: u64,
+) -> Result<StartResult, FitError> {
+    let n = start.len();
+    let solver = BoundedLevenbergMarquardt::new(DVector::zeros(n), DVector::from_element(n, 1.0));
+    let result = Executor::new(problem, solver)
+        .configure(|state| {
+            state
+                .param(DVector::from_vec(start))
+                .max_iters(max_iterations)
+        })
+        .timer(false)
+        .run()
+        .map_err(|e| FitError::Solver(e.to_string()))?;
+    let state = result.state();
+    // The solver only moves to points that lower the cost, so the current
+    // point is the best one.
+    let x = state
+        .get_param()
+        .ok_or_else(|| FitError::Solver("no result".into()))?
+        .as_slice()
+        .to_vec();
+    let termination = match result.solver().exit_reason() {
+        Some(reason) => format!("converged: {reason}"),
+        None => state
+            .get_termination_reason()
+            .map_or("not terminated".into(), |r| r.text().to_owned()),
+    };
+    let counts = &result.problem().counts;
+    Ok(StartResult {
+        x,
+        sum_of_squares: state.get_cost(),
+        iterations: state.get_iter(),
+        evaluations: counts.get("operator_count").copied().unwrap_or(0),
+        jacobian_evaluations: counts.get("jacobian_count").copied().unwrap_or(0),
+        termination,
+    })
+}
+
+/// Every start of `options` on `problem`; with no free parameter, the
+/// fixed values themselves.
+pub(crate) fn multi_start(
+    problem: &LogError<'_>,
+    setup: &ParameterSetup,
+    options: &FitOptions,
+) -> Result<Optimum, FitError> {
+    if setup.free.is_empty() {
+        return Ok(Optimum {
+            p: setup.template.clone(),
+            best_start: 0,
+            termination: "every parameter fixed: nothing to fit".to_owned(),
+            starts_run: 0,
+            iterations: 0,
+            evaluations: 0,
+            jacobian_evaluations: 0,
+        });
+    }
+    let mut best: Option<(usize, StartResult)> = None;
+    let (mut iterations, mut evaluations, mut jacobian_evaluations) = (0, 0, 0);
+    let mut start_points = vec![problem.normalised(&setup.initial)];
+    start_points.extend(starts::halton(setup.free.len(), options.starts - 1));
+    let starts_run = start_points.len();
+    for (index, start) in start_points.into_iter().enumerate() {
+        let outcome = run_start(problem.clone(), start, options.max_iterations)?;
+        iterations += outcome.iterations;
+        evaluations += outcome.evaluations;
+        jacobian_evaluations += outcome.jacobian_evaluations;
+        let better = match &best {
+            None => outcome.sum_of_squares.is_finite(),
+            Some((_, current)) => outcome.sum_of_squares < current.sum_of_squares,
+        };
+        if better {
+            best = Some((index, outcome));
+        }
+    }
+    let (best_start, outcome) =
+        best.ok_or_else(|| FitError::Solver("the log error is not finite at any start".into()))?;
+    Ok(Optimum {
+        p: problem.parameters(&outcome.x),
+        best_start,
+        termination: outcome.termination,
+        starts_run,
+        iterations,
+        evaluations,
+        jacobian_evaluations,
+    })
+}

@@ -1,0 +1,117 @@
+//! Parameter set-up of a fit: the model's default bounds and starts for the
+//! subject, then the caller's bounds, initial values and fixed values, each
+//! checked against the model's parameters.
+
+use super::{invalid, FitError, FitOptions};
+use crate::anthropometrics::Body;
+use crate::model::Model;
+use std::collections::BTreeMap;
+
+/// Bounds, first start and fixed values of every parameter, in model order
+/// and in the parameters' units.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ParameterSetup {
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    /// The first start (the defaults or the caller's initial values).
+    pub initial: Vec<f64>,
+    /// The first start with the fixed parameters at their fixed values: the
+    /// vector whose free entries the solver overwrites.
+    pub template: Vec<f64>,
+    pub fixed: Vec<bool>,
+    /// Indices of the free (estimated) parameters, in model order.
+    pub free: Vec<usize>,
+}
+
+/// The entries of `map` with their parameter index, or the first unknown id.
+fn check_ids<'a, V>(
+    model: &dyn Model,
+    field: &'static str,
+    map: &'a BTreeMap<String, V>,
+) -> Result<Vec<(usize, &'a V)>, FitError> {
+    map.iter()
+        .map(|(id, v)| {
+            model
+                .parameter_index(id)
+                .map(|i| (i, v))
+                .ok_or_else(|| FitError::UnknownParameter {
+                    field,
+                    id: id.clone(),
+                    model: model.name(),
+                    allowed: model
+                        .parameters()
+                        .iter()
+                        .map(|p| p.id)
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                })
+        })
+        .collect()
+}
+
+/// The defaults for `body`, overridden by `options`' bounds, initial and
+/// fixed values.
+pub(crate) fn set_up(
+    model: &dyn Model,
+    body: &Body,
+    options: &FitOptions,
+) -> Result<ParameterSetup, FitError> {
+    let specs = model.parameters();
+    let (mut lower, mut upper): (Vec<f64>, Vec<f64>) =
+        specs.iter().map(|spec| spec.bounds_for(body)).unzip();
+    for (i, &(lo, hi)) in check_ids(model, "bounds", &options.bounds)? {
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(invalid(
+                format!("bounds.{}", specs[i].id),
+                format!("[{lo}, {hi}] must be finite with lower < upper"),
+            ));
+        }
+        lower[i] = lo;
+        upper[i] = hi;
+    }
+    let mut initial: Vec<f64> = specs.iter().map(|s| s.initial_for(body)).collect();
+    let overridden: Vec<usize> = check_ids(model, "initial", &options.initial)?
+        .into_iter()
+        .map(|(i, v)| {
+            initial[i] = *v;
+            i
+        })
+        .collect();
+    for i in 0..specs.len() {
+        if overridden.contains(&i) {
+            if !(lower[i] <= initial[i] && initial[i] <= upper[i]) {
+                return Err(invalid(
+                    format!("initial.{}", specs[i].id),
+                    format!(
+                        "{} is outside the bounds [{}, {}]",
+                        initial[i], lower[i], upper[i]
+                    ),
+                ));
+            }
+        } else {
+            // A default start outside overridden bounds moves onto the nearest bound.
+            initial[i] = initial[i].clamp(lower[i], upper[i]);
+        }
+    }
+    let mut template = initial.clone();
+    let mut fixed = vec![false; specs.len()];
+    for (i, &value) in check_ids(model, "fixed", &options.fixed)? {
+        if !value.is_finite() {
+            return Err(invalid(
+                format!("fixed.{}", specs[i].id),
+                format!("{value} is not a finite number"),
+            ));
+        }
+        template[i] = value;
+        fixed[i] = true;
+    }
+    let free = (0..specs.len()).filter(|&i| !fixed[i]).collect();
+    Ok(ParameterSetup {
+        lower,
+        upper,
+        initial,
+        template,
+        fixed,
+        free,
+    })
+}
