@@ -946,12 +946,12 @@ components:
       properties:
         model: { type: string, default: ic, description: "Model family (see GET /v1/models)." }
         subject: { $ref: "#/components/schemas/Subject" }
-        fixed: { type: object, additionalProperties: { type: number }, description: "Parameters held at a value." }
+        fixed: { type: object, additionalProperties: { type: number }, description: "Parameters held at a value, in the parameter's unit; finite, within the bounds in effect, and never ≤ 0 for a delay or time constant or < 0 for a gain." }
         bounds: { $ref: "#/components/schemas/ParameterBounds" }
         initial: { type: object, additionalProperties: { type: number }, description: "Initial values of the first start." }
         band_hz: { type: array, items: { type: number }, minItems: 2, maxItems: 2, default: [0.05, 2.05], description: "Inclusive frequency band of the fit, in Hz." }
-        starts: { type: integer, minimum: 1, default: 12, description: "Multi-start count: literature defaults + a Halton design over the bounds." }
-        max_iterations: { type: integer, minimum: 1, default: 200, description: "Iteration limit of each start." }
+        starts: { type: integer, minimum: 1, maximum: 1000, default: 12, description: "Multi-start count (1–1000): literature defaults + a Halton design over the bounds, generated as the starts run." }
+        max_iterations: { type: integer, minimum: 1, maximum: 10000, default: 200, description: "Iteration limit of each start (1–10 000)." }
         binning: { type: string, enum: [none, peterka, log], default: none, description: "FRF binning the fit uses." }
         points_per_decade: { type: number, minimum: 1, maximum: 1000, default: 10, description: "With binning=log (alone it selects log)." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency, in Hz." }

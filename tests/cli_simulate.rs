@@ -49,7 +49,7 @@ fn json_recording_and_errors() {
     assert_eq!(doc["subject"]["J_kgm2"], 66.0);
     assert_eq!(doc["response"].as_array().unwrap().len(), 2000);
     let out = swayid(&[
-        "simulate", "--cycles", "1", "--mass", "75", "--height", "1.8", "--param", "Kp=300",
+        "simulate", "--cycles", "1", "--mass", "75", "--height", "1.8", "--param", "Kp=400",
         "--param", "Kf=0",
     ]);
     assert_eq!(out.status.code(), Some(2));

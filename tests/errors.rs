@@ -89,7 +89,7 @@ fn messages_do_not_repeat_themselves() {
     let stderr = refused(
         &dir,
         &[
-            "simulate", "--mass", "75", "--height", "1.8", "--param", "Kp=10",
+            "simulate", "--mass", "75", "--height", "1.8", "--param", "Kp=500",
         ],
     );
     assert_eq!(
@@ -139,7 +139,7 @@ async fn the_service_names_the_json_field_of_the_same_errors() {
     let (_, _, problem, _) = post(
         &server,
         "/v1/simulations",
-        &json!({"subject": subject, "parameters": {"Kp": 10.0}}),
+        &json!({"subject": subject, "parameters": {"Kp": 500.0}}),
     )
     .await;
     let detail = problem["detail"].as_str().unwrap();

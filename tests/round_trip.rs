@@ -24,6 +24,7 @@
 use crate::common::cli::{package_root, run_ok};
 use crate::common::fixtures::{simulated_recording, IC_IDS as IDS, PASMA};
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::cancel::Cancel;
 use swayid_core::fit::{FitOptions, FitReport};
 use swayid_core::model::ic::Ic;
 use swayid_core::recording::Recording;
@@ -49,6 +50,7 @@ fn fit_of(truth: &[f64]) -> FitReport {
         &Ic,
         None,
         &FitOptions::default(),
+        &Cancel::never(),
     )
     .unwrap()
     .fit
@@ -138,6 +140,7 @@ fn cli_simulate_piped_into_fit_gives_the_library_result() {
         &Ic,
         None,
         &FitOptions::default(),
+        &Cancel::never(),
     )
     .unwrap()
     .fit;

@@ -9,6 +9,7 @@
 
 use crate::common::fixtures::{simulated_recording, PASMA};
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::cancel::Cancel;
 use swayid_core::fit::{starts, FitOptions, FitReport, DEFAULT_STARTS};
 use swayid_core::model::ic::Ic;
 use swayid_core::model::{Model, REFERENCE_BODY};
@@ -46,7 +47,15 @@ struct Trial {
 fn trial(seed: u64, single_starts: bool) -> Trial {
     let recording = recording(&PASMA, seed);
     let options = FitOptions::default();
-    let result = fit_recording(&recording, &FrfOptions::default(), &Ic, None, &options).unwrap();
+    let result = fit_recording(
+        &recording,
+        &FrfOptions::default(),
+        &Ic,
+        None,
+        &options,
+        &Cancel::never(),
+    )
+    .unwrap();
     let (lo, hi) = options.band_hz;
     let coherence = result
         .frf
@@ -74,8 +83,15 @@ fn trial(seed: u64, single_starts: bool) -> Trial {
                         .insert(spec.id.into(), lo + design[start - 1][k] * (hi - lo));
                 }
             }
-            let single =
-                fit_recording(&recording, &FrfOptions::default(), &Ic, None, &alone).unwrap();
+            let single = fit_recording(
+                &recording,
+                &FrfOptions::default(),
+                &Ic,
+                None,
+                &alone,
+                &Cancel::never(),
+            )
+            .unwrap();
             if single.fit.cost <= best * (1.0 + 1e-6) {
                 count += 1;
                 default_at_best |= start == 0;

@@ -207,7 +207,7 @@ async fn bad_fit_and_simulation_requests_are_problems_and_store_nothing() {
     let simulation_cases = [
         (json!({"cycles": 1}), 422, "subject"),
         (
-            json!({"subject": subject, "parameters": {"Kp": 300.0, "Kf": 0.0}}),
+            json!({"subject": subject, "parameters": {"Kp": 400.0, "Kf": 0.0}}),
             422,
             "parameters",
         ),

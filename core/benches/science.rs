@@ -4,6 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex64;
+use swayid_core::cancel::Cancel;
 #[path = "support/synthetic.rs"]
 mod synthetic;
 
@@ -38,14 +39,32 @@ fn fit_ic(c: &mut Criterion) {
     let data = noisy_ic_frf((1..=40).map(|k| (0.05 * k as f64, 0.9 - 0.01 * k as f64)));
     let defaults = FitOptions::default();
     c.bench_function("fit ic, 40 frequencies, default multi-start", |b| {
-        b.iter(|| fit(&Ic, &REFERENCE_BODY, black_box(&data), &defaults).unwrap())
+        b.iter(|| {
+            fit(
+                &Ic,
+                &REFERENCE_BODY,
+                black_box(&data),
+                &defaults,
+                &Cancel::never(),
+            )
+            .unwrap()
+        })
     });
     let single = FitOptions {
         starts: 1,
         ..FitOptions::default()
     };
     c.bench_function("fit ic, 40 frequencies, one start", |b| {
-        b.iter(|| fit(&Ic, &REFERENCE_BODY, black_box(&data), &single).unwrap())
+        b.iter(|| {
+            fit(
+                &Ic,
+                &REFERENCE_BODY,
+                black_box(&data),
+                &single,
+                &Cancel::never(),
+            )
+            .unwrap()
+        })
     });
 }
 
@@ -68,7 +87,14 @@ fn simulated_frf(fs: f64) -> (FrfData, CycleAverage) {
         seed: 3,
     };
     let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
-    let run = simulate(&stimulus, &params, &REFERENCE_BODY, &noise).unwrap();
+    let run = simulate(
+        &stimulus,
+        &params,
+        &REFERENCE_BODY,
+        &noise,
+        &Cancel::never(),
+    )
+    .unwrap();
     let mut recording = Recording::new(fs, run.stimulus_rad, run.response_rad);
     recording.cycle_samples = Some(signal.cycle_samples);
     let frf = frequency_response(&recording, &FrfOptions::default()).unwrap();
@@ -82,7 +108,15 @@ fn fit_recording_ic(c: &mut Criterion) {
         let (data, cycle) = simulated_frf(fs);
         group.bench_function(format!("{fs} Hz"), |b| {
             b.iter(|| {
-                fit_with_vaf(&Ic, &REFERENCE_BODY, black_box(&data), &cycle, &defaults).unwrap()
+                fit_with_vaf(
+                    &Ic,
+                    &REFERENCE_BODY,
+                    black_box(&data),
+                    &cycle,
+                    &defaults,
+                    &Cancel::never(),
+                )
+                .unwrap()
             })
         });
     }

@@ -8,6 +8,7 @@
 //! phases about the mean phase (each deviation taken within ±180°).
 
 use crate::anthropometrics::Body;
+use crate::cancel::Cancel;
 use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::model::Model;
 use crate::spectral::{unwrap_phase_deg, CycleAverage, Frf, FrfPoint};
@@ -237,9 +238,10 @@ pub fn fit_group(
     model: &dyn Model,
     body: &Body,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, FitError> {
     let data = FrfData::from_points(group.frequencies.iter().map(|p| &p.mean));
-    fit_with_vaf(model, body, &data, &group.cycle_average, options)
+    fit_with_vaf(model, body, &data, &group.cycle_average, options, cancel)
 }
 
 #[cfg(test)]

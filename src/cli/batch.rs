@@ -22,6 +22,7 @@ use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
     SubjectTable,
 };
+use swayid_core::cancel::Cancel;
 use swayid_core::export::{optional_number, write_csv_records};
 use swayid_core::fit::FitReport;
 use swayid_core::group::{group_average, GroupFrf};
@@ -241,7 +242,7 @@ fn analyse_one(dir: &Path, file: &str, config: &StudyConfig, subjects: &SubjectT
             }
         }
     };
-    match analyse_file(file, &text, &settings) {
+    match analyse_file(file, &text, &settings, &Cancel::never()) {
         Ok(analysis) => Outcome {
             file: file.into(),
             condition: analysis.condition.clone(),
@@ -412,7 +413,14 @@ fn write_groups(
                 .map(|(name, a)| (*name, a.subject.as_ref()))
                 .collect();
             let (model, options) = config.group_fit_settings()?;
-            let fit = fit_group_frf(&group, &subjects, None, model_by_name(&model)?, &options)?;
+            let fit = fit_group_frf(
+                &group,
+                &subjects,
+                None,
+                model_by_name(&model)?,
+                &options,
+                &Cancel::never(),
+            )?;
             Ok((group, fit))
         })();
         let names: Vec<&str> = members.iter().map(|(n, _)| *n).collect();

@@ -10,6 +10,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::cancel::Cancel;
 use swayid_core::fit::FitReport;
 use swayid_core::plot::{bode_svg, timeseries_svg};
 
@@ -58,6 +59,7 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
         model,
         subject.as_ref(),
         &options,
+        &Cancel::never(),
     )
     .map_err(flagged)
     .with_context(|| format!("fitting {}", args.input.recording.display()))?;

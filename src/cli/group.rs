@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::fit_group_frf;
+use swayid_core::cancel::Cancel;
 use swayid_core::group::group_average;
 use swayid_core::plot::{bode_svg, timeseries_svg};
 use swayid_core::spectral::frequency_response;
@@ -75,6 +76,7 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
                     args.subject.subject().as_ref(),
                     model,
                     &args.fit_options.options(model)?,
+                    &Cancel::never(),
                 )
                 .map_err(flagged)?,
             )

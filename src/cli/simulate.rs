@@ -8,6 +8,7 @@ use super::Format;
 use clap::Args;
 use std::process::ExitCode;
 use swayid_core::app::simulation::{SimulatedRecording, SimulationRequest};
+use swayid_core::cancel::Cancel;
 use swayid_core::model::model_by_name;
 use swayid_core::units::AngleUnit;
 
@@ -78,7 +79,8 @@ impl SimulateArgs {
 }
 
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
-    let SimulatedRecording { recording, time_s } = args.request()?.run().map_err(flagged)?;
+    let SimulatedRecording { recording, time_s } =
+        args.request()?.run(&Cancel::never()).map_err(flagged)?;
     match args.format {
         Format::Csv => {
             let stimulus = recording.stimulus.as_deref().unwrap_or_default();

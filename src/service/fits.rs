@@ -137,7 +137,7 @@ pub async fn post_fit(
     content_type(&headers, &[JSON])?;
     let recording = state.recording(recording_id.clone()).await?;
     let new = state
-        .heavy(move |_| {
+        .heavy(move |cancel| {
             let request = FitRequest::parse(&bytes)?;
             let model = model_by_name(&request.model)?;
             let RecordingFit { fit: report, .. } = fit_recording(
@@ -146,6 +146,7 @@ pub async fn post_fit(
                 model,
                 request.subject.as_ref(),
                 &request.options,
+                cancel,
             )?;
             new_fit(FitTarget::Recording(recording_id), model, &request, &report)
         })

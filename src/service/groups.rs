@@ -259,7 +259,7 @@ pub async fn post_group_fit(
     let model = model_by_name(&request.model)?;
     let group = load_group(&state, group_id).await?;
     let new = state
-        .heavy(move |_| {
+        .heavy(move |cancel| {
             let members: Vec<(&str, Option<&Subject>)> =
                 named(&group.stored.recording_ids, &group.members)
                     .into_iter()
@@ -271,6 +271,7 @@ pub async fn post_group_fit(
                 request.subject.as_ref(),
                 model,
                 &request.options,
+                cancel,
             )?;
             new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
         })

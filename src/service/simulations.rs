@@ -21,7 +21,7 @@ pub async fn post_simulation(
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let (store, new, document) = state
-        .heavy(move |_| {
+        .heavy(move |cancel| {
             let mut object: serde_json::Map<String, Value> = parse_json(&bytes)?;
             let store = match object.remove("store") {
                 None => false,
@@ -33,7 +33,7 @@ pub async fn post_simulation(
                 }
             };
             let request: SimulationRequest = from_value(Value::Object(object))?;
-            let simulated = request.run()?;
+            let simulated = request.run(cancel)?;
             let new = if store {
                 Some(new_recording(&simulated.recording)?)
             } else {

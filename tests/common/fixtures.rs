@@ -3,6 +3,7 @@
 
 use serde_json::Value;
 use swayid_core::anthropometrics::Subject;
+use swayid_core::cancel::Cancel;
 use swayid_core::model::ic::Ic;
 use swayid_core::model::REFERENCE_BODY;
 use swayid_core::recording::Recording;
@@ -82,6 +83,7 @@ pub fn simulated_recording(truth: &[f64], noise: &NoiseOptions) -> Recording {
         &LoopParameters::from_model(&Ic, truth).unwrap(),
         &body,
         noise,
+        &Cancel::never(),
     )
     .unwrap();
     let mut recording = Recording::new(100.0, run.stimulus_rad, run.response_rad);

@@ -26,6 +26,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::cancel::Cancel;
 use swayid_core::fit::{fit, fit_with_vaf, starts::halton, FitOptions, FrfData};
 use swayid_core::model::ic::Ic;
 use swayid_core::model::{describe, REFERENCE_BODY};
@@ -92,17 +93,40 @@ fn stages(files: &[String], budget_s: f64) -> anyhow::Result<Value> {
             ));
         });
         let data = FrfData::from_frf(&frf);
-        let report = fit_with_vaf(&Ic, &body, &data, &frf.cycle_average, &fit_options)?;
+        let report = fit_with_vaf(
+            &Ic,
+            &body,
+            &data,
+            &frf.cycle_average,
+            &fit_options,
+            &Cancel::never(),
+        )?;
         let (t_fit, n_fit) = median_seconds(3, budget_s, || {
             black_box(
-                fit_with_vaf(&Ic, &body, &data, &frf.cycle_average, &fit_options).expect("fits"),
+                fit_with_vaf(
+                    &Ic,
+                    &body,
+                    &data,
+                    &frf.cycle_average,
+                    &fit_options,
+                    &Cancel::never(),
+                )
+                .expect("fits"),
             );
         });
         let (t_e2e, n_e2e) = median_seconds(3, budget_s, || {
             let text = std::fs::read_to_string(file).expect("readable");
             let recording = Recording::parse_json_str(&text).expect("parses");
             black_box(
-                fit_recording(&recording, &frf_options, &Ic, None, &fit_options).expect("fits"),
+                fit_recording(
+                    &recording,
+                    &frf_options,
+                    &Ic,
+                    None,
+                    &fit_options,
+                    &Cancel::never(),
+                )
+                .expect("fits"),
             );
         });
 
@@ -267,9 +291,24 @@ fn scale(out_dir: &Path, budget_s: f64) -> anyhow::Result<Value> {
     let mut n_points = Vec::new();
     for n in [6usize, 11, 21, 41, 81, 161, 321] {
         let data = synthetic_frf(n);
-        let report = fit(&Ic, &REFERENCE_BODY, &data, &FitOptions::default())?;
+        let report = fit(
+            &Ic,
+            &REFERENCE_BODY,
+            &data,
+            &FitOptions::default(),
+            &Cancel::never(),
+        )?;
         let (t, runs) = median_seconds(3, budget_s, || {
-            black_box(fit(&Ic, &REFERENCE_BODY, &data, &FitOptions::default()).expect("fits"));
+            black_box(
+                fit(
+                    &Ic,
+                    &REFERENCE_BODY,
+                    &data,
+                    &FitOptions::default(),
+                    &Cancel::never(),
+                )
+                .expect("fits"),
+            );
         });
         by_frequencies.push(json!({
             "frequencies": n, "starts": report.starts, "median_s": t, "runs": runs,
@@ -286,9 +325,9 @@ fn scale(out_dir: &Path, budget_s: f64) -> anyhow::Result<Value> {
             starts,
             ..FitOptions::default()
         };
-        let report = fit(&Ic, &REFERENCE_BODY, &data, &options)?;
+        let report = fit(&Ic, &REFERENCE_BODY, &data, &options, &Cancel::never())?;
         let (t, runs) = median_seconds(3, budget_s, || {
-            black_box(fit(&Ic, &REFERENCE_BODY, &data, &options).expect("fits"));
+            black_box(fit(&Ic, &REFERENCE_BODY, &data, &options, &Cancel::never()).expect("fits"));
         });
         by_starts.push(json!({
             "frequencies": 21, "starts": starts, "median_s": t, "runs": runs,
@@ -365,6 +404,7 @@ fn peak_rss(file: &str) -> anyhow::Result<Value> {
         &Ic,
         None,
         &FitOptions::default(),
+        &Cancel::never(),
     )?;
     Ok(json!({
         "file": file,

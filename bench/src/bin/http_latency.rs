@@ -54,7 +54,10 @@ async fn main() {
     request.cycles = 6;
     request.noise_torque_rms_nm = 2.0;
     request.seed = 7;
-    let recording = request.run().expect("simulation").recording;
+    let recording = request
+        .run(&swayid_core::cancel::Cancel::never())
+        .expect("simulation")
+        .recording;
     let body = serde_json::to_vec(&recording).expect("JSON");
     println!(
         "recording: {} samples × 2 at {} Hz, {:.1} MB of JSON; {iterations} iterations after {warmup} warm-up",

@@ -5,6 +5,7 @@
 //! recording is fitted.
 
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
+use crate::cancel::Cancel;
 use crate::error::{nested, ErrorKind, InputError};
 use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
@@ -78,6 +79,7 @@ pub fn fit_recording(
     model: &dyn Model,
     subject: Option<&Subject>,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<RecordingFit, AnalysisError> {
     let subject = subject
         .or(recording.subject.as_ref())
@@ -85,7 +87,7 @@ pub fn fit_recording(
     // The subject is checked before the spectra are computed.
     subject.body()?;
     let frf = frequency_response(recording, frf_options)?;
-    let fit = fit_frf(&frf, model, subject, options)?;
+    let fit = fit_frf(&frf, model, subject, options, cancel)?;
     Ok(RecordingFit { frf, fit })
 }
 
@@ -97,6 +99,7 @@ pub fn fit_frf(
     model: &dyn Model,
     subject: &Subject,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
     Ok(fit_with_vaf(
@@ -105,6 +108,7 @@ pub fn fit_frf(
         &FrfData::from_frf(frf),
         &frf.cycle_average,
         options,
+        cancel,
     )?)
 }
 
@@ -157,9 +161,10 @@ pub fn fit_group_frf(
     subject: Option<&Subject>,
     model: &dyn Model,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, AnalysisError> {
     let body = group_body(members, subject)?;
-    Ok(fit_group(group, model, &body, options)?)
+    Ok(fit_group(group, model, &body, options, cancel)?)
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@
 //! itself is [`crate::simulate::simulate`].
 
 use crate::anthropometrics::{AnthropometricsError, Subject};
+use crate::cancel::Cancel;
 use crate::error::{nested, InputError};
 use crate::model::{model_by_name, UnknownModel};
 use crate::recording::Recording;
@@ -144,6 +145,9 @@ impl InputError for SimulationRequestError {
                 }
             }
             SimulationRequestError::Simulation(SimulationError::Unstable(_)) => "parameters".into(),
+            SimulationRequestError::Simulation(SimulationError::Cancelled(_)) => {
+                "simulation".into()
+            }
         }
     }
 }
@@ -179,7 +183,7 @@ impl SimulationRequest {
 
     /// Simulates the loop and returns the recording (series in `unit`, the
     /// PRTS spec, cycle length and subject filled in).
-    pub fn run(&self) -> Result<SimulatedRecording, SimulationRequestError> {
+    pub fn run(&self, cancel: &Cancel) -> Result<SimulatedRecording, SimulationRequestError> {
         let body = self.subject.body()?;
         let model = model_by_name(&self.model)?;
         let mut p: Vec<f64> = model
@@ -198,7 +202,7 @@ impl SimulationRequest {
             })?;
             p[index] = *value;
         }
-        let params = LoopParameters::from_model(model, &p)?;
+        let params = LoopParameters::for_simulation(model, &p, &body)?;
         let spec = match &self.prts {
             Some(spec) => spec.clone(),
             None => PrtsSpec::preset(&self.preset)?,
@@ -219,7 +223,7 @@ impl SimulationRequest {
             sample_rate_hz: self.sample_rate_hz,
             cycle_samples: Some(signal.cycle_samples),
         };
-        let run = simulate(&stimulus, &params, &body, &noise)?;
+        let run = simulate(&stimulus, &params, &body, &noise, cancel)?;
         let mut recording = Recording::new(
             run.sample_rate_hz,
             self.unit.from_radians(&run.stimulus_rad),
@@ -257,7 +261,7 @@ mod tests {
     fn refused(edit: impl FnOnce(&mut SimulationRequest)) -> SimulationRequestError {
         let mut request = request();
         edit(&mut request);
-        request.run().unwrap_err()
+        request.run(&Cancel::never()).unwrap_err()
     }
 
     #[test]

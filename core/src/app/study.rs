@@ -36,6 +36,7 @@
 
 use crate::anthropometrics::{BodySize, Subject};
 use crate::app::analysis::{fit_recording, AnalysisError, RecordingFit};
+use crate::cancel::Cancel;
 use crate::error::InputError;
 use crate::fit::FitOptions;
 use crate::model::model_by_name;
@@ -313,6 +314,7 @@ pub fn analyse_file(
     file_name: &str,
     text: &str,
     settings: &Settings,
+    cancel: &Cancel,
 ) -> Result<FileAnalysis, AnalysisError> {
     let format = RecordingFormat::detect(file_name, text);
     let mut overrides = settings.recording.clone();
@@ -336,6 +338,7 @@ pub fn analyse_file(
         model,
         settings.subject.as_ref(),
         &settings.fit,
+        cancel,
     )?;
     let condition = settings
         .condition_override

@@ -15,6 +15,7 @@
 //! ([`vaf`]) and the report's assembly ([`report`] holds its types).
 
 use crate::anthropometrics::Body;
+use crate::cancel::{Cancel, Cancelled};
 use crate::model::Model;
 use num_complex::Complex64;
 use std::collections::BTreeMap;
@@ -84,6 +85,12 @@ pub const DEFAULT_BAND_HZ: (f64, f64) = (0.05, 2.05);
 pub const DEFAULT_STARTS: usize = 12;
 /// Default iteration limit of each start.
 pub const DEFAULT_MAX_ITERATIONS: u64 = 200;
+/// Most starts one fit may ask for (≈70 µs each on a 21-point band: about
+/// 0.1 s of CPU at the limit, from the bench's per-start figure).
+pub const MAX_STARTS: usize = 1000;
+/// Most solver iterations per start (each a model evaluation at every band
+/// frequency and one Cholesky solve of at most 8 × 8).
+pub const MAX_ITERATIONS: u64 = 10_000;
 
 /// How to fit. Parameter maps are keyed by identifier (`Kp`, `tau_d`, …);
 /// values in the parameter's unit. As JSON every field is optional:
@@ -94,15 +101,19 @@ pub const DEFAULT_MAX_ITERATIONS: u64 = 200;
 pub struct FitOptions {
     /// Inclusive frequency band, Hz.
     pub band_hz: (f64, f64),
-    /// Number of starts (≥ 1): the first is the initial values, the rest a
-    /// Halton design over the bounds.
+    /// Number of starts, 1 to [`MAX_STARTS`]: the first is the initial
+    /// values, the rest a Halton design over the bounds.
     pub starts: usize,
+    /// Solver iterations per start, 1 to [`MAX_ITERATIONS`].
     pub max_iterations: u64,
-    /// Parameters held at a value instead of estimated.
+    /// Parameters held at a value instead of estimated; each within its
+    /// bounds (the defaults, or those given in `bounds`).
     pub fixed: BTreeMap<String, f64>,
-    /// Bounds (lower, upper) replacing the defaults.
+    /// Bounds (lower, upper) replacing the defaults; a bound may not cross
+    /// zero where the model's own range does not (no delay or time constant
+    /// ≤ 0, no negative gain).
     pub bounds: BTreeMap<String, (f64, f64)>,
-    /// Initial values replacing the defaults (first start).
+    /// Initial values replacing the defaults (first start), within the bounds.
     pub initial: BTreeMap<String, f64>,
 }
 
@@ -132,6 +143,9 @@ pub enum FitError {
     },
     #[error("fit: {0}")]
     Solver(String),
+    /// The fit's [`Cancel`] was set (time budget or client gone).
+    #[error("fit: {0}")]
+    Cancelled(#[from] Cancelled),
 }
 
 impl crate::error::InputError for FitError {
@@ -140,8 +154,15 @@ impl crate::error::InputError for FitError {
         match self {
             FitError::Invalid { field, .. } => field.as_str().into(),
             FitError::UnknownParameter { field, id, .. } => format!("{field}.{id}").into(),
-            FitError::Solver(_) => "fit".into(),
+            FitError::Solver(_) | FitError::Cancelled(_) => "fit".into(),
         }
+    }
+}
+
+impl FitError {
+    /// The work was stopped by its [`Cancel`], not refused.
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, FitError::Cancelled(_))
     }
 }
 
@@ -159,8 +180,9 @@ pub fn fit(
     body: &Body,
     data: &FrfData,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, FitError> {
-    let fitted = fit_points(model, body, data, options)?;
+    let fitted = fit_points(model, body, data, options, cancel)?;
     Ok(fitted.report(None))
 }
 
@@ -172,8 +194,9 @@ pub fn fit_with_vaf(
     data: &FrfData,
     cycle: &CycleAverage,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, FitError> {
-    let fitted = fit_points(model, body, data, options)?;
+    let fitted = fit_points(model, body, data, options, cancel)?;
     let vaf = model_vaf(model, &fitted.body, &fitted.optimum.p, cycle)?;
     Ok(fitted.report(Some(vaf)))
 }
@@ -199,14 +222,13 @@ fn fit_points<'a>(
     body: &Body,
     data: &'a FrfData,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<Fitted<'a>, FitError> {
     let body = body
         .validated()
         .map_err(|e| invalid("subject", e.to_string()))?;
     check_band(options.band_hz)?;
-    if options.starts == 0 {
-        return Err(invalid("starts", "0; at least 1 start is needed"));
-    }
+    check_work(options)?;
     check_frf(data)?;
     let setup = setup::set_up(model, &body, options)?;
     let in_band = select_band(data, options.band_hz, setup.free.len())?;
@@ -225,7 +247,7 @@ fn fit_points<'a>(
             "every coherence in the band is 0, so every residual has zero weight",
         ));
     }
-    let optimum = multistart::multi_start(&problem, &setup, options)?;
+    let optimum = multistart::multi_start(&problem, &setup, options, cancel)?;
     let uncertainty = uncertainty::uncertainty(&problem, &optimum.p)?;
     Ok(Fitted {
         model,
@@ -249,6 +271,27 @@ fn check_band((low, high): (f64, f64)) -> Result<(), FitError> {
             format!("[{low}, {high}] must satisfy 0 ≤ low < high"),
         ))
     }
+}
+
+/// The work a fit may ask for: `starts` and `max_iterations` within their
+/// documented ranges, checked before anything is allocated.
+fn check_work(options: &FitOptions) -> Result<(), FitError> {
+    if !(1..=MAX_STARTS).contains(&options.starts) {
+        return Err(invalid(
+            "starts",
+            format!("{}; allowed: 1 to {MAX_STARTS} starts", options.starts),
+        ));
+    }
+    if !(1..=MAX_ITERATIONS).contains(&options.max_iterations) {
+        return Err(invalid(
+            "max_iterations",
+            format!(
+                "{}; allowed: 1 to {MAX_ITERATIONS} iterations per start",
+                options.max_iterations
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Every point has a positive frequency, a finite non-zero H and γ² in [0, 1].

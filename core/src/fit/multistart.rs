@@ -7,6 +7,7 @@ use super::residual::LogError;
 use super::setup::ParameterSetup;
 use super::solver::BoundedLevenbergMarquardt;
 use super::{starts, FitError, FitOptions};
+use crate::cancel::Cancel;
 use argmin::core::{Executor, State};
 use nalgebra::DVector;
 
@@ -38,9 +39,11 @@ fn run_start(
     problem: LogError<'_>,
     start: Vec<f64>,
     max_iterations: u64,
+    cancel: &Cancel,
 ) -> Result<StartResult, FitError> {
     let n = start.len();
-    let solver = BoundedLevenbergMarquardt::new(DVector::zeros(n), DVector::from_element(n, 1.0));
+    let solver = BoundedLevenbergMarquardt::new(DVector::zeros(n), DVector::from_element(n, 1.0))
+        .with_cancel(cancel.clone());
     let result = Executor::new(problem, solver)
         .configure(|state| {
             state
@@ -50,6 +53,8 @@ fn run_start(
         .timer(false)
         .run()
         .map_err(|e| FitError::Solver(e.to_string()))?;
+    // The solver stops at its next iteration once the flag is set.
+    cancel.check()?;
     let state = result.state();
     // The solver only moves to points that lower the cost, so the current
     // point is the best one.
@@ -81,6 +86,7 @@ pub(crate) fn multi_start(
     problem: &LogError<'_>,
     setup: &ParameterSetup,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<Optimum, FitError> {
     if setup.free.is_empty() {
         return Ok(Optimum {
@@ -95,11 +101,15 @@ pub(crate) fn multi_start(
     }
     let mut best: Option<(usize, StartResult)> = None;
     let (mut iterations, mut evaluations, mut jacobian_evaluations) = (0, 0, 0);
-    let mut start_points = vec![problem.normalised(&setup.initial)];
-    start_points.extend(starts::halton(setup.free.len(), options.starts - 1));
-    let starts_run = start_points.len();
-    for (index, start) in start_points.into_iter().enumerate() {
-        let outcome = run_start(problem.clone(), start, options.max_iterations)?;
+    // The initial values, then the Halton design, generated one by one.
+    let start_points = std::iter::once(problem.normalised(&setup.initial))
+        .chain(starts::halton_points(setup.free.len()))
+        .take(options.starts);
+    let mut starts_run = 0;
+    for (index, start) in start_points.enumerate() {
+        cancel.check()?;
+        starts_run += 1;
+        let outcome = run_start(problem.clone(), start, options.max_iterations, cancel)?;
         iterations += outcome.iterations;
         evaluations += outcome.evaluations;
         jacobian_evaluations += outcome.jacobian_evaluations;

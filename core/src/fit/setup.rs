@@ -4,7 +4,7 @@
 
 use super::{invalid, FitError, FitOptions};
 use crate::anthropometrics::Body;
-use crate::model::Model;
+use crate::model::{Model, ParameterSpec};
 use std::collections::BTreeMap;
 
 /// Bounds, first start and fixed values of every parameter, in model order
@@ -49,6 +49,27 @@ fn check_ids<'a, V>(
         .collect()
 }
 
+/// A caller's value may not cross zero where the model's documented range
+/// does not: a parameter whose default range is positive (a delay, a time
+/// constant) stays positive, a non-negative one (a gain) non-negative.
+fn check_domain(spec: &ParameterSpec, field: &str, value: f64) -> Result<(), FitError> {
+    let (allowed, rule) = if spec.lower > 0.0 {
+        (value > 0.0, "> 0")
+    } else if spec.lower >= 0.0 {
+        (value >= 0.0, "≥ 0")
+    } else {
+        (true, "")
+    };
+    if allowed {
+        Ok(())
+    } else {
+        Err(invalid(
+            format!("{field}.{}", spec.id),
+            format!("{value} {}; {} must be {rule}", spec.unit, spec.id),
+        ))
+    }
+}
+
 /// The defaults for `body`, overridden by `options`' bounds, initial and
 /// fixed values.
 pub(crate) fn set_up(
@@ -66,6 +87,7 @@ pub(crate) fn set_up(
                 format!("[{lo}, {hi}] must be finite with lower < upper"),
             ));
         }
+        check_domain(&specs[i], "bounds", lo)?;
         lower[i] = lo;
         upper[i] = hi;
     }
@@ -100,6 +122,16 @@ pub(crate) fn set_up(
             return Err(invalid(
                 format!("fixed.{}", specs[i].id),
                 format!("{value} is not a finite number"),
+            ));
+        }
+        check_domain(&specs[i], "fixed", value)?;
+        if !(lower[i] <= value && value <= upper[i]) {
+            return Err(invalid(
+                format!("fixed.{}", specs[i].id),
+                format!(
+                    "{value} is outside the bounds [{}, {}] {}",
+                    lower[i], upper[i], specs[i].unit
+                ),
             ));
         }
         template[i] = value;

@@ -13,6 +13,7 @@
 //! Jacobian ([`Jacobian`]) as nalgebra vectors and matrices. The argmin cost
 //! is the plain sum of squares ‖r‖².
 
+use crate::cancel::Cancel;
 use argmin::core::{
     Error, IterState, Jacobian, Operator, Problem, Solver, State, TerminationReason,
     TerminationStatus, KV,
@@ -38,6 +39,8 @@ pub struct BoundedLevenbergMarquardt {
     gradient: DVector<f64>,
     normal: DMatrix<f64>,
     exit: Option<&'static str>,
+    /// Checked at every iteration: once set, the solver stops.
+    cancel: Cancel,
 }
 
 impl BoundedLevenbergMarquardt {
@@ -56,7 +59,15 @@ impl BoundedLevenbergMarquardt {
             gradient: DVector::zeros(n),
             normal: DMatrix::zeros(n, n),
             exit: None,
+            cancel: Cancel::never(),
         }
+    }
+
+    /// The solver stopping at its next iteration once `cancel` is set (its
+    /// caller tells a cancelled run by the flag, not by the exit reason).
+    pub fn with_cancel(mut self, cancel: Cancel) -> Self {
+        self.cancel = cancel;
+        self
     }
 
     /// Why the solver stopped on its own, if it did.
@@ -212,6 +223,11 @@ where
     }
 
     fn terminate(&mut self, _state: &LmState) -> TerminationStatus {
+        if self.cancel.is_cancelled() {
+            return TerminationStatus::Terminated(TerminationReason::SolverExit(
+                "cancelled".into(),
+            ));
+        }
         match self.exit {
             Some(_) => TerminationStatus::Terminated(TerminationReason::SolverConverged),
             None => TerminationStatus::NotTerminated,

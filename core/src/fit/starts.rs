@@ -34,17 +34,22 @@ fn first_primes(count: usize) -> Vec<u64> {
     primes
 }
 
-/// `count` points of the `dimension`-dimensional Halton sequence in [0, 1)ᵈ.
-pub fn halton(dimension: usize, count: usize) -> Vec<Vec<f64>> {
+/// The points of the `dimension`-dimensional Halton sequence in [0, 1)ᵈ,
+/// one at a time: a fit takes as many as it runs starts, and nothing is
+/// allocated for the ones it does not reach.
+pub fn halton_points(dimension: usize) -> impl Iterator<Item = Vec<f64>> {
     let bases = first_primes(dimension);
-    (0..count as u64)
-        .map(|i| {
-            bases
-                .iter()
-                .map(|&b| radical_inverse(HALTON_SKIP + i, b))
-                .collect()
-        })
-        .collect()
+    (0..).map(move |i| {
+        bases
+            .iter()
+            .map(|&b| radical_inverse(HALTON_SKIP + i, b))
+            .collect()
+    })
+}
+
+/// The first `count` points of [`halton_points`], collected.
+pub fn halton(dimension: usize, count: usize) -> Vec<Vec<f64>> {
+    halton_points(dimension).take(count).collect()
 }
 
 #[cfg(test)]
@@ -60,5 +65,6 @@ mod tests {
         let points = halton(3, 4);
         assert_eq!(points[0][0], radical_inverse(20, 2));
         assert_eq!(points[3][2], radical_inverse(23, 5));
+        assert_eq!(halton_points(3).nth(3), Some(points[3].clone()));
     }
 }

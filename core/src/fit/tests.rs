@@ -3,6 +3,8 @@
 //! the JSON contract of the report.
 
 use super::*;
+use crate::cancel::Cancel;
+use crate::error::InputError;
 use crate::model::ic::Ic;
 use crate::model::ic_passive::IcPassive;
 use crate::model::REFERENCE_BODY;
@@ -55,7 +57,7 @@ fn noise_free_fit_recovers_every_parameter() {
     let body = REFERENCE_BODY;
     for truth in TRUTHS {
         let data = synthetic(&Ic, &truth, &body, &prts80_frequencies());
-        let report = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+        let report = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
         for (estimate, expected) in report.parameters.0.iter().zip(truth) {
             let relative = (estimate.value - expected).abs() / expected;
             assert!(
@@ -76,7 +78,14 @@ fn noise_free_passive_fit_recovers_every_parameter() {
     let body = REFERENCE_BODY;
     let truth = [0.7, 1100.0, 280.0, 0.12, 25.0, 0.0012, 300.0, 20.0];
     let data = synthetic(&IcPassive, &truth, &body, &prts80_frequencies());
-    let report = fit(&IcPassive, &body, &data, &FitOptions::default()).unwrap();
+    let report = fit(
+        &IcPassive,
+        &body,
+        &data,
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     for (estimate, expected) in report.parameters.0.iter().zip(truth) {
         let relative = (estimate.value - expected).abs() / expected;
         assert!(
@@ -104,7 +113,7 @@ fn sem_matches_finite_difference_equation_7() {
     let body = REFERENCE_BODY;
     let truth = TRUTHS[0];
     let data = noisy(&Ic, &truth, &body, 0.05, 7);
-    let report = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+    let report = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
     let p = report.values();
     let e0 = epsilon(&Ic, &p, &body, &data);
     let n = e0.len();
@@ -151,8 +160,8 @@ fn sem_matches_finite_difference_equation_7() {
 fn fit_is_deterministic_to_the_bit() {
     let body = REFERENCE_BODY;
     let data = noisy(&Ic, &TRUTHS[1], &body, 0.1, 3);
-    let a = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
-    let b = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+    let a = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
+    let b = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
     let bits = |r: &FitReport| r.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(
@@ -169,7 +178,7 @@ fn fixed_parameters_bounds_and_json_contract() {
     let mut options = FitOptions::default();
     options.fixed.insert("Kf".into(), 0.0018);
     options.bounds.insert("Kp".into(), (950.0, 2000.0));
-    let report = fit(&Ic, &body, &data, &options).unwrap();
+    let report = fit(&Ic, &body, &data, &options, &Cancel::never()).unwrap();
     let kf = report.parameter("Kf").unwrap();
     assert!(kf.fixed && kf.value == 0.0018 && kf.sem.is_none());
     // The truth Kp = 944 lies below the overridden bound: the fit stops on it.
@@ -216,24 +225,32 @@ fn bad_options_are_precise_errors() {
     let data = synthetic(&Ic, &TRUTHS[0], &body, &prts80_frequencies());
     let mut options = FitOptions::default();
     options.fixed.insert("Ki".into(), 1.0);
-    let error = fit(&Ic, &body, &data, &options).unwrap_err().to_string();
+    let error = fit(&Ic, &body, &data, &options, &Cancel::never())
+        .unwrap_err()
+        .to_string();
     assert_eq!(
         error,
         "fixed: \"Ki\" is not a parameter of model ic; allowed: Wp, Kp, Kd, tau_d, tau_f, Kf"
     );
     let mut options = FitOptions::default();
     options.bounds.insert("tau_d".into(), (0.3, 0.1));
-    let error = fit(&Ic, &body, &data, &options).unwrap_err().to_string();
+    let error = fit(&Ic, &body, &data, &options, &Cancel::never())
+        .unwrap_err()
+        .to_string();
     assert!(error.starts_with("bounds.tau_d: [0.3, 0.1]"), "{error}");
     let mut options = FitOptions::default();
     options.initial.insert("Wp".into(), 2.0);
-    let error = fit(&Ic, &body, &data, &options).unwrap_err().to_string();
+    let error = fit(&Ic, &body, &data, &options, &Cancel::never())
+        .unwrap_err()
+        .to_string();
     assert_eq!(error, "initial.Wp: 2 is outside the bounds [0, 1.5]");
     let options = FitOptions {
         band_hz: (3.0, 4.0),
         ..FitOptions::default()
     };
-    let error = fit(&Ic, &body, &data, &options).unwrap_err().to_string();
+    let error = fit(&Ic, &body, &data, &options, &Cancel::never())
+        .unwrap_err()
+        .to_string();
     assert!(
         error.starts_with("frf: 0 frequencies in the band"),
         "{error}"
@@ -258,7 +275,15 @@ fn vaf_of_the_exact_model_is_100_percent() {
         stimulus_rad: signal.position,
         response_rad: response,
     };
-    let report = fit_with_vaf(&Ic, &body, &data, &cycle, &FitOptions::default()).unwrap();
+    let report = fit_with_vaf(
+        &Ic,
+        &body,
+        &data,
+        &cycle,
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     assert!((report.vaf_pct.unwrap() - 100.0).abs() < 1e-6);
 }
 
@@ -289,7 +314,7 @@ fn single_start_study() {
         } else {
             noisy(&Ic, &truth, &body, 0.15, case)
         };
-        let best = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+        let best = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
         tally[group][0] += 1;
         if group == 0 && best.cost < 1e-20 {
             tally[group][3] += 1;
@@ -309,7 +334,7 @@ fn single_start_study() {
                         .insert(spec.id.into(), lo + point[k] * (hi - lo));
                 }
             }
-            let single = fit(&Ic, &body, &data, &options).unwrap();
+            let single = fit(&Ic, &body, &data, &options, &Cancel::never()).unwrap();
             // Costs below 1e-20 are the rounding floor of a noise-free fit: one optimum.
             if single.cost <= best.cost * (1.0 + 1e-6) + 1e-20 {
                 tally[group][2] += 1;
@@ -353,7 +378,7 @@ fn sem_calibration_study() {
             let normal = Normal::new(0.0, sigma).unwrap();
             point.h *= Complex64::new(normal.sample(&mut rng), normal.sample(&mut rng)).exp();
         }
-        let report = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+        let report = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
         // For comparison: the report's sem_residual (the 2N real residuals' covariance).
         for (j, estimate) in report.parameters.0.iter().enumerate() {
             real_sem_sum[j] += estimate.sem_residual.unwrap();
@@ -422,7 +447,7 @@ fn report_json_never_holds_nan_or_infinity() {
         ("all fixed", &all_fixed),
         ("tau_d fixed", &one_fixed),
     ] {
-        let report = fit(&Ic, &body, &data, options).unwrap();
+        let report = fit(&Ic, &body, &data, options, &Cancel::never()).unwrap();
         let text = serde_json::to_string(&report).unwrap();
         assert!(!text.contains("NaN") && !text.contains("inf"), "{name}");
         let json: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -453,7 +478,7 @@ fn report_json_never_holds_nan_or_infinity() {
             );
         }
     }
-    let report = fit(&Ic, &body, &data, &unidentifiable).unwrap();
+    let report = fit(&Ic, &body, &data, &unidentifiable, &Cancel::never()).unwrap();
     for note in [&report.sem_note, &report.sem_residual_note] {
         assert_eq!(
             note.as_deref(),
@@ -467,7 +492,7 @@ fn report_json_never_holds_nan_or_infinity() {
     both_fixed
         .fixed
         .insert("tau_f".into(), report.parameter("tau_f").unwrap().value);
-    let reference = fit(&Ic, &body, &data, &both_fixed).unwrap();
+    let reference = fit(&Ic, &body, &data, &both_fixed, &Cancel::never()).unwrap();
     assert!(reference.sem_note.is_none());
     for id in ["Wp", "Kp", "Kd", "tau_d"] {
         let (a, b) = (
@@ -483,7 +508,7 @@ fn report_json_never_holds_nan_or_infinity() {
         report.correlation.as_ref().unwrap().parameters,
         vec!["Wp", "Kp", "Kd", "tau_d"]
     );
-    let report = fit(&Ic, &body, &data, &one_fixed).unwrap();
+    let report = fit(&Ic, &body, &data, &one_fixed, &Cancel::never()).unwrap();
     assert!(report.sem_note.is_none() && report.parameter("Kp").unwrap().sem_residual.is_some());
     assert!(report.parameter("tau_d").unwrap().sem_residual.is_none());
 }
@@ -506,7 +531,7 @@ fn real_residuals(model: &dyn Model, p: &[f64], body: &Body, data: &FrfData) -> 
 fn sem_residual_matches_finite_difference_gauss_newton() {
     let body = REFERENCE_BODY;
     let data = noisy(&Ic, &TRUTHS[0], &body, 0.05, 9);
-    let report = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+    let report = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
     let p = report.values();
     let r0 = real_residuals(&Ic, &p, &body, &data);
     let rows = r0.len();
@@ -545,7 +570,7 @@ fn a_report_reads_back_from_its_json_bit_for_bit() {
     let mut options = FitOptions::default();
     options.fixed.insert("Kf".into(), 0.0018);
     options.starts = 2;
-    let report = fit(&Ic, &body, &data, &options).unwrap();
+    let report = fit(&Ic, &body, &data, &options, &Cancel::never()).unwrap();
     let json = serde_json::to_string(&report).unwrap();
     let back: FitReport = serde_json::from_str(&json).unwrap();
     assert_eq!(back, report);
@@ -562,7 +587,7 @@ fn at_bound_flags_match_values_when_a_parameter_is_unidentifiable() {
     let body = REFERENCE_BODY;
     let truth = [0.8, 944.0, 314.0, 0.097, 17.4, 0.0];
     let data = noisy(&Ic, &truth, &body, 0.05, 4);
-    let report = fit(&Ic, &body, &data, &FitOptions::default()).unwrap();
+    let report = fit(&Ic, &body, &data, &FitOptions::default(), &Cancel::never()).unwrap();
     // This seed leaves both on a bound: Kf on 0, τF on its upper 100 s.
     let (kf, tau_f) = (
         report.parameter("Kf").unwrap(),
@@ -576,4 +601,76 @@ fn at_bound_flags_match_values_when_a_parameter_is_unidentifiable() {
         let on_bound = p.value <= p.lower + 1e-9 * span || p.value >= p.upper - 1e-9 * span;
         assert_eq!(p.at_bound, on_bound && !p.fixed, "{}: {p:?}", p.id);
     }
+}
+
+/// The work a fit may ask for is bounded before anything is allocated, and
+/// fixed values stay inside their domain and bounds.
+#[test]
+fn work_limits_and_fixed_values_are_refused_precisely() {
+    let body = REFERENCE_BODY;
+    let data = synthetic(&Ic, &TRUTHS[0], &body, &prts80_frequencies());
+    let error = |options: &FitOptions| {
+        let e = fit(&Ic, &body, &data, options, &Cancel::never()).unwrap_err();
+        (e.field().into_owned(), e.to_string())
+    };
+    for starts in [0, MAX_STARTS + 1, usize::MAX] {
+        let options = FitOptions {
+            starts,
+            ..FitOptions::default()
+        };
+        assert_eq!(
+            error(&options),
+            (
+                "starts".into(),
+                format!("starts: {starts}; allowed: 1 to 1000 starts")
+            )
+        );
+    }
+    for max_iterations in [0, MAX_ITERATIONS + 1, u64::MAX] {
+        let options = FitOptions {
+            max_iterations,
+            ..FitOptions::default()
+        };
+        assert_eq!(
+            error(&options),
+            (
+                "max_iterations".into(),
+                format!(
+                    "max_iterations: {max_iterations}; allowed: 1 to 10000 iterations per start"
+                )
+            )
+        );
+    }
+    let fixed = |id: &str, v: f64| {
+        let mut options = FitOptions::default();
+        options.fixed.insert(id.into(), v);
+        error(&options)
+    };
+    assert_eq!(
+        fixed("tau_d", 0.0),
+        (
+            "fixed.tau_d".into(),
+            "fixed.tau_d: 0 s; tau_d must be > 0".into()
+        )
+    );
+    assert_eq!(fixed("Kf", -1e-3).0, "fixed.Kf",);
+    // Kp's default bounds are 0.5–5 mgh (mgh = 610.6725 N·m/rad here).
+    let (field, message) = fixed("Kp", 1e6);
+    assert_eq!(field, "fixed.Kp");
+    assert!(message.contains("outside the bounds [305.33"), "{message}");
+    let mut options = FitOptions::default();
+    options.bounds.insert("tau_d".into(), (-0.1, 0.2));
+    assert_eq!(error(&options).0, "bounds.tau_d");
+}
+
+/// A cancelled fit stops with its own error, not a result.
+#[test]
+fn a_cancelled_fit_says_so() {
+    let body = REFERENCE_BODY;
+    let data = synthetic(&Ic, &TRUTHS[0], &body, &prts80_frequencies());
+    let cancel = Cancel::new();
+    cancel.cancel();
+    let e = fit(&Ic, &body, &data, &FitOptions::default(), &cancel).unwrap_err();
+    assert!(e.is_cancelled(), "{e}");
+    assert_eq!(e.field(), "fit");
 }

@@ -8,6 +8,11 @@ use super::{
     KINK_TOLERANCE, MAX_INTEGRATION_STEPS, MAX_STEP_S,
 };
 use crate::anthropometrics::Body;
+use crate::cancel::Cancel;
+
+/// Samples between two checks of the cancel flag (at 1 kHz, every second of
+/// simulated time: a few ms of work).
+const CANCEL_CHECK_SAMPLES: usize = 1000;
 
 /// The piecewise-linear interpolant of samples at interval `dt`: 0 before the
 /// first sample, the last value after the last. `segment` forces the segment
@@ -38,6 +43,7 @@ pub(super) fn integrate(
     params: &LoopParameters,
     body: &Body,
     noise: &NoiseOptions,
+    cancel: &Cancel,
 ) -> Result<Simulation, SimulationError> {
     if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
         return Err(invalid(
@@ -185,6 +191,9 @@ pub(super) fn integrate(
     let mut response = Vec::with_capacity(n);
     history.push(rhs(&history, 0.0, x, Some(0), delayed_segment(0.0)).1);
     for sample in 0..n {
+        if sample % CANCEL_CHECK_SAMPLES == 0 {
+            cancel.check()?;
+        }
         response.push(x[0]);
         if sample + 1 == n {
             break;

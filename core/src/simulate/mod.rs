@@ -34,6 +34,7 @@
 //! [`stability`] (the characteristic equation), [`noise`] (pink noise).
 
 use crate::anthropometrics::Body;
+use crate::cancel::{Cancel, Cancelled};
 use crate::model::Model;
 
 mod integrator;
@@ -63,6 +64,16 @@ pub enum SimulationError {
     Invalid { field: String, reason: String },
     #[error("unstable closed loop: {0}")]
     Unstable(String),
+    /// The simulation's [`Cancel`] was set (time budget or client gone).
+    #[error("simulation: {0}")]
+    Cancelled(#[from] Cancelled),
+}
+
+impl SimulationError {
+    /// The work was stopped by its [`Cancel`], not refused.
+    pub fn is_cancelled(&self) -> bool {
+        matches!(self, SimulationError::Cancelled(_))
+    }
 }
 
 pub(super) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> SimulationError {
@@ -164,6 +175,32 @@ impl LoopParameters {
         }
         Ok(params)
     }
+
+    /// [`LoopParameters::from_model`] for a simulation of `body`: every
+    /// value must lie within the model's documented bounds for that subject
+    /// (`GET /v1/models`), so that the stability check and the integration
+    /// work on a loop of human size.
+    pub fn for_simulation(
+        model: &dyn Model,
+        p: &[f64],
+        body: &Body,
+    ) -> Result<Self, SimulationError> {
+        let params = LoopParameters::from_model(model, p)?;
+        for (spec, &value) in model.parameters().iter().zip(p) {
+            let (lower, upper) = spec.bounds_for(body);
+            if !(lower <= value && value <= upper) {
+                return Err(invalid(
+                    spec.id,
+                    format!(
+                        "{value} {} is outside the {} model's bounds [{lower}, {upper}] for this subject",
+                        spec.unit,
+                        model.name()
+                    ),
+                ));
+            }
+        }
+        Ok(params)
+    }
 }
 
 /// Pink-noise sources; an RMS of 0 switches a source off.
@@ -209,6 +246,7 @@ pub fn simulate(
     params: &LoopParameters,
     body: &Body,
     noise: &NoiseOptions,
+    cancel: &Cancel,
 ) -> Result<Simulation, SimulationError> {
     if stimulus.cycle_samples == Some(0) {
         return Err(invalid(
@@ -231,6 +269,7 @@ pub fn simulate(
         params,
         &body,
         noise,
+        cancel,
     )?;
     run.cycle_samples = stimulus.cycle_samples;
     run.cycles = stimulus.cycle_samples.map(|c| run.response_rad.len() / c);

@@ -8,6 +8,11 @@ use crate::anthropometrics::Body;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
+/// Most steps of the frequency sweep. The sweep's range grows with the
+/// loop's coefficients (near a neutral-type instability, without limit), so
+/// the work is capped here, whatever the parameters: about 10 ms.
+pub const MAX_SWEEP_STEPS: usize = 200_000;
+
 /// The coefficients of C(s) = Σ aₖsᵏ + e^(−sτd) Σ bₖsᵏ, the loop's
 /// characteristic quasi-polynomial: eq. 3's denominator times
 /// (J s² − mgh)(τf s + 1).
@@ -73,12 +78,29 @@ pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, Sim
         let ratio = 100.0 * (a[k].abs() + b[k].abs()) / principal;
         w_max = w_max.max(ratio.powf(1.0 / (3 - k) as f64));
     }
+    if !w_max.is_finite() {
+        return Err(super::invalid(
+            "parameters",
+            "the characteristic equation's coefficients are not finite numbers",
+        ));
+    }
     let phase0 = c0.arg();
     let mut phase = phase0;
     let (mut w, mut previous) = (0.0, c0);
     let mut step = w_max * 1e-9;
     let max_step = 0.3 / tau;
+    let mut steps = 0;
     while w < w_max {
+        steps += 1;
+        if steps > MAX_SWEEP_STEPS {
+            return Err(super::invalid(
+                "parameters",
+                format!(
+                    "the stability check needs more than {MAX_SWEEP_STEPS} steps to sweep the imaginary axis up to {w_max:.3e} rad/s (Kf·Kd/tau_f = {:.9}, too close to the neutral-type limit 1, or gains far beyond a human loop's)",
+                    -b[3] / a[3]
+                ),
+            ));
+        }
         let next = (w + step).min(w_max);
         let value = eval(next);
         if value.norm() == 0.0 {

@@ -3,6 +3,7 @@
 
 use super::integrator::integrate;
 use super::*;
+use crate::cancel::Cancel;
 use crate::fit::vaf::{periodic_response, variance_accounted_for};
 use crate::model::ic::Ic;
 use crate::model::ic_passive::IcPassive;
@@ -36,7 +37,14 @@ fn check_steady_state(model: &dyn Model, p: &[f64]) {
     let body = REFERENCE_BODY;
     let signal = prts80(3);
     let params = LoopParameters::from_model(model, p).unwrap();
-    let run = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let run = simulate(
+        &stimulus(&signal),
+        &params,
+        &body,
+        &NoiseOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     let cycle = signal.cycle_samples;
     assert_eq!((run.cycle_samples, run.cycles), (Some(2000), Some(3)));
     let expected = periodic_response(&signal.position[..cycle], 100.0, |f| {
@@ -65,6 +73,7 @@ fn a_simulation_beyond_the_step_limit_is_refused_before_any_work() {
         &params,
         &REFERENCE_BODY,
         &NoiseOptions::default(),
+        &Cancel::never(),
     ) {
         Err(SimulationError::Invalid { field, reason }) => {
             assert_eq!(field, "stimulus");
@@ -98,7 +107,14 @@ fn steady_state_frf_is_the_model_times_the_hold_response() {
     let body = REFERENCE_BODY;
     let signal = prts80(6);
     let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
-    let run = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let run = simulate(
+        &stimulus(&signal),
+        &params,
+        &body,
+        &NoiseOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     let n = signal.cycle_samples;
     let fft = RealFftPlanner::<f64>::new().plan_fft_forward(n);
     let spectrum = |x: &[f64]| {
@@ -145,8 +161,14 @@ fn unstable_parameters_are_reported() {
     assert_eq!(unstable_roots(&slow, &body).unwrap(), 2);
     let signal = prts80(2);
     for params in [weak, slow] {
-        let error =
-            simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap_err();
+        let error = simulate(
+            &stimulus(&signal),
+            &params,
+            &body,
+            &NoiseOptions::default(),
+            &Cancel::never(),
+        )
+        .unwrap_err();
         assert!(matches!(error, SimulationError::Unstable(_)), "{error}");
         // Independent route: integrating anyway, the body falls.
         let fall = integrate(
@@ -155,6 +177,7 @@ fn unstable_parameters_are_reported() {
             &params,
             &body,
             &NoiseOptions::default(),
+            &Cancel::never(),
         )
         .unwrap_err();
         assert!(fall.to_string().contains("left ±1 rad"), "{fall}");
@@ -195,8 +218,8 @@ fn noisy_run_is_deterministic_and_differs_from_clean() {
         sensor_rms_rad: 1e-4,
         seed: 1,
     };
-    let a = simulate(&stimulus(&signal), &params, &body, &noise).unwrap();
-    let b = simulate(&stimulus(&signal), &params, &body, &noise).unwrap();
+    let a = simulate(&stimulus(&signal), &params, &body, &noise, &Cancel::never()).unwrap();
+    let b = simulate(&stimulus(&signal), &params, &body, &noise, &Cancel::never()).unwrap();
     let bits = |s: &Simulation| {
         s.response_rad
             .iter()
@@ -204,7 +227,14 @@ fn noisy_run_is_deterministic_and_differs_from_clean() {
             .collect::<Vec<_>>()
     };
     assert_eq!(bits(&a), bits(&b));
-    let clean = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let clean = simulate(
+        &stimulus(&signal),
+        &params,
+        &body,
+        &NoiseOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     assert_ne!(bits(&a), bits(&clean));
     assert_eq!(a.substeps, 10);
 }
@@ -217,7 +247,14 @@ fn simulated_frf_fits_back_to_its_parameters() {
     let body = REFERENCE_BODY;
     let signal = prts80(2);
     let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
-    let run = simulate(&stimulus(&signal), &params, &body, &NoiseOptions::default()).unwrap();
+    let run = simulate(
+        &stimulus(&signal),
+        &params,
+        &body,
+        &NoiseOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     let n = signal.cycle_samples;
     let mut planner = RealFftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(n);
@@ -241,7 +278,14 @@ fn simulated_frf_fits_back_to_its_parameters() {
             }
         })
         .collect();
-    let report = fit(&Ic, &body, &FrfData { points }, &FitOptions::default()).unwrap();
+    let report = fit(
+        &Ic,
+        &body,
+        &FrfData { points },
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
     // Not exact: sampled series of a continuous loop alias (the PL input's
     // spectrum falls as 1/f², so ~(2 Hz/100 Hz)² ≈ 4e-4 at the band's top),
     // which moves the estimates by 1e-4–2e-3 relative.
@@ -254,4 +298,53 @@ fn simulated_frf_fits_back_to_its_parameters() {
             estimate.value
         );
     }
+}
+
+/// Parameters far outside a human loop are refused by name before any
+/// work; a loop next to the neutral-type limit (Kf·Kd/τF = 1 − 1e-9) ends
+/// the stability sweep at its step bound instead of sweeping for ever.
+#[test]
+fn parameters_outside_the_bounds_and_near_neutral_loops_are_bounded() {
+    let body = REFERENCE_BODY;
+    let mut p = [0.6, 1200.0, 350.0, 0.13, 30.0, 0.001, 250.0, 15.0];
+    p[6] = 1e300;
+    match LoopParameters::for_simulation(&IcPassive, &p, &body) {
+        Err(SimulationError::Invalid { field, reason }) => {
+            assert_eq!(field, "Kpas");
+            assert!(
+                reason.contains("outside the ic-passive model's bounds"),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let (kd, tau_f) = (300.0, 20.0);
+    let near = [0.8, 944.0, kd, 0.097, tau_f, tau_f / kd * (1.0 - 1e-9)];
+    let e = LoopParameters::for_simulation(&Ic, &near, &body).unwrap_err();
+    assert!(
+        matches!(&e, SimulationError::Invalid { field, .. } if field == "Kf"),
+        "{e}"
+    );
+    let params = LoopParameters::from_model(&Ic, &near).unwrap();
+    let e = unstable_roots(&params, &body).unwrap_err();
+    assert!(e.to_string().contains("200000 steps"), "{e}");
+    let huge = LoopParameters::from_model(&IcPassive, &p).unwrap();
+    assert!(unstable_roots(&huge, &body).is_err());
+}
+
+#[test]
+fn a_cancelled_simulation_says_so() {
+    let signal = prts80(1);
+    let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    let cancel = Cancel::new();
+    cancel.cancel();
+    let e = simulate(
+        &stimulus(&signal),
+        &params,
+        &REFERENCE_BODY,
+        &NoiseOptions::default(),
+        &cancel,
+    )
+    .unwrap_err();
+    assert!(e.is_cancelled(), "{e}");
 }
