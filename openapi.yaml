@@ -951,6 +951,7 @@ components:
         initial: { type: object, additionalProperties: { type: number }, description: "Initial values of the first start." }
         band_hz: { type: array, items: { type: number }, minItems: 2, maxItems: 2, default: [0.05, 2.05], description: "Inclusive frequency band of the fit, in Hz." }
         starts: { type: integer, minimum: 1, maximum: 1000, default: 12, description: "Multi-start count (1–1000): literature defaults + a Halton design over the bounds, generated as the starts run." }
+        allow_unstable: { type: boolean, default: false, description: "Report the best optimum even when its closed loop is unstable (with its VAF); by default the best stable optimum among the starts is reported." }
         max_iterations: { type: integer, minimum: 1, maximum: 10000, default: 200, description: "Iteration limit of each start (1–10 000)." }
         binning: { type: string, enum: [none, peterka, log], default: none, description: "FRF binning the fit uses." }
         points_per_decade: { type: number, minimum: 1, maximum: 1000, default: 10, description: "With binning=log (alone it selects log)." }
@@ -1016,7 +1017,7 @@ components:
     FitReport:
       type: object
       description: "The canonical fit. VAF = (1 − Σ(BS_exp − BS_est)² / Σ BS_est²) · 100 % over the cycle-averaged sway (eq. 6)."
-      required: [model, parameters, correlation, cost, vaf_pct, starts, iterations, evaluations, termination, frf_model]
+      required: [model, parameters, correlation, cost, stable, vaf_pct, vaf_measured_pct, starts, iterations, evaluations, termination, frf_model]
       properties:
         model: { type: string }
         subject:
@@ -1033,7 +1034,11 @@ components:
             matrix: { type: array, items: { type: array, items: { type: number } } }
         sem_note: { type: [string, "null"] }
         cost: { type: number, description: "E of eq. 5 (unitless)." }
-        vaf_pct: { type: [number, "null"], description: "Variance accounted for (eq. 6), in %." }
+        stable: { type: boolean, description: "The closed loop at the reported parameters is asymptotically stable (no characteristic root with Re s ≥ 0). False only when no start reached a stable optimum, or with allow_unstable." }
+        stability_note: { type: [string, "null"], description: "Why the loop is not stable, when it is not." }
+        vaf_pct: { type: [number, "null"], description: "Variance accounted for (eq. 6: denominator the model's sway Σ BS_est²), in %. Null without time series or at an unstable optimum (see vaf_note)." }
+        vaf_measured_pct: { type: [number, "null"], description: "VAF with the measured sway's variance Σ BS_exp² as the denominator, in %. Null as vaf_pct, or when the measured sway has no variance." }
+        vaf_note: { type: [string, "null"], description: "Why vaf_pct or vaf_measured_pct is null, if one is." }
         band_hz: { type: array, items: { type: number }, description: "In Hz." }
         frequencies_used: { type: integer }
         starts: { type: integer }

@@ -250,6 +250,10 @@ pub struct FitOptionArgs {
     /// a Halton design over the bounds).
     #[arg(long, default_value_t = DEFAULT_STARTS)]
     pub starts: usize,
+    /// Report the best optimum even when its closed loop is unstable (with
+    /// its VAF); by default the best stable optimum among the starts.
+    #[arg(long)]
+    pub allow_unstable: bool,
 }
 
 impl FitOptionArgs {
@@ -260,6 +264,7 @@ impl FitOptionArgs {
     pub fn options(&self, model: &dyn Model) -> anyhow::Result<FitOptions> {
         let mut options = FitOptions {
             starts: self.starts,
+            allow_unstable: self.allow_unstable,
             ..FitOptions::default()
         };
         if let Some(band) = &self.band {

@@ -115,6 +115,9 @@ pub struct FitOptions {
     pub bounds: BTreeMap<String, (f64, f64)>,
     /// Initial values replacing the defaults (first start), within the bounds.
     pub initial: BTreeMap<String, f64>,
+    /// Report the best optimum even if its closed loop is unstable (and its
+    /// VAF); by default the best stable one is reported.
+    pub allow_unstable: bool,
 }
 
 impl Default for FitOptions {
@@ -126,6 +129,7 @@ impl Default for FitOptions {
             fixed: BTreeMap::new(),
             bounds: BTreeMap::new(),
             initial: BTreeMap::new(),
+            allow_unstable: false,
         }
     }
 }
@@ -183,7 +187,9 @@ pub fn fit(
     cancel: &Cancel,
 ) -> Result<FitReport, FitError> {
     let fitted = fit_points(model, body, data, options, cancel)?;
-    Ok(fitted.report(None))
+    Ok(fitted.report(Vaf::not_computed(
+        "no cycle-averaged time series (the FRF was fitted on its own): eq. 6 compares time series",
+    )))
 }
 
 /// Fits `model` to `data` for the subject `body`, with the VAF (eq. 6)
@@ -197,8 +203,13 @@ pub fn fit_with_vaf(
     cancel: &Cancel,
 ) -> Result<FitReport, FitError> {
     let fitted = fit_points(model, body, data, options, cancel)?;
-    let vaf = model_vaf(model, &fitted.body, &fitted.optimum.p, cycle)?;
-    Ok(fitted.report(Some(vaf)))
+    let vaf = match (&fitted.instability, options.allow_unstable) {
+        (Some(reason), false) => Vaf::not_computed(format!(
+            "no start reached a stable optimum ({reason}): the loop has no periodic steady state, so eq. 6 is undefined"
+        )),
+        _ => model_vaf(model, &fitted.body, &fitted.optimum.p, cycle)?,
+    };
+    Ok(fitted.report(vaf))
 }
 
 /// A finished optimisation, before its report is assembled.
@@ -213,6 +224,25 @@ struct Fitted<'a> {
     x: Vec<f64>,
     optimum: Optimum,
     uncertainty: Uncertainty,
+    /// Why the loop at the optimum is not stable, if it is not.
+    instability: Option<String>,
+}
+
+/// Both VAFs, or why they are missing.
+struct Vaf {
+    pct: Option<f64>,
+    measured_pct: Option<f64>,
+    note: Option<String>,
+}
+
+impl Vaf {
+    fn not_computed(reason: impl Into<String>) -> Vaf {
+        Vaf {
+            pct: None,
+            measured_pct: None,
+            note: Some(reason.into()),
+        }
+    }
 }
 
 /// Validation, parameter set-up, band selection, multi-start and
@@ -249,7 +279,9 @@ fn fit_points<'a>(
     }
     let optimum = multistart::multi_start(&problem, &setup, options, cancel)?;
     let uncertainty = uncertainty::uncertainty(&problem, &optimum.p)?;
+    let instability = multistart::instability(&problem, &optimum.p);
     Ok(Fitted {
+        instability,
         model,
         body,
         data,
@@ -346,13 +378,14 @@ fn select_band(
     Ok(in_band)
 }
 
-/// Eq. 6 of the model at `p` against the cycle-averaged series.
+/// Eq. 6 of the model at `p` against the cycle-averaged series, and the VAF
+/// over the measured sway's variance.
 fn model_vaf(
     model: &dyn Model,
     body: &Body,
     p: &[f64],
     cycle: &CycleAverage,
-) -> Result<f64, FitError> {
+) -> Result<Vaf, FitError> {
     if cycle.stimulus_rad.len() != cycle.response_rad.len() {
         return Err(invalid(
             "cycle",
@@ -367,14 +400,29 @@ fn model_vaf(
         model.frequency_response(f, p, body)
     })
     .map_err(|e| invalid("cycle", e.to_string()))?;
-    vaf::variance_accounted_for(&cycle.response_rad, &estimated)
-        .map_err(|e| invalid("cycle", e.to_string()))
+    let pct = vaf::variance_accounted_for(&cycle.response_rad, &estimated)
+        .map_err(|e| invalid("cycle", e.to_string()))?;
+    Ok(
+        match vaf::variance_accounted_for_measured(&cycle.response_rad, &estimated) {
+            Ok(measured) => Vaf {
+                pct: Some(pct),
+                measured_pct: Some(measured),
+                note: None,
+            },
+            Err(e) => Vaf {
+                pct: Some(pct),
+                measured_pct: None,
+                note: Some(e.to_string()),
+            },
+        },
+    )
 }
 
 impl Fitted<'_> {
-    /// The report of this fit, with the VAF if one was computed.
-    fn report(self, vaf_pct: Option<f64>) -> FitReport {
+    /// The report of this fit, with its VAFs or why they are missing.
+    fn report(self, vaf: Vaf) -> FitReport {
         let Fitted {
+            instability,
             model,
             body,
             data,
@@ -432,7 +480,11 @@ impl Fitted<'_> {
             sem_note: uncertainty.sem_note,
             sem_residual_note: uncertainty.sem_residual_note,
             cost: uncertainty.cost,
-            vaf_pct,
+            stable: instability.is_none(),
+            stability_note: instability,
+            vaf_pct: vaf.pct,
+            vaf_measured_pct: vaf.measured_pct,
+            vaf_note: vaf.note,
             band_hz: [band_hz.0, band_hz.1],
             frequencies_used,
             starts: optimum.starts_run,

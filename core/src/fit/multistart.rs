@@ -8,10 +8,12 @@ use super::setup::ParameterSetup;
 use super::solver::BoundedLevenbergMarquardt;
 use super::{starts, FitError, FitOptions};
 use crate::cancel::Cancel;
+use crate::simulate::{check_stable, LoopParameters};
 use argmin::core::{Executor, State};
 use nalgebra::DVector;
 
 /// The outcome of one start.
+#[derive(Clone)]
 struct StartResult {
     x: Vec<f64>,
     sum_of_squares: f64,
@@ -33,6 +35,16 @@ pub(crate) struct Optimum {
     pub iterations: u64,
     pub evaluations: u64,
     pub jacobian_evaluations: u64,
+}
+
+/// Why the closed loop of `problem`'s model at `p` is not asymptotically
+/// stable (the simulator's check of the characteristic equation), or None
+/// when it is.
+pub(crate) fn instability(problem: &LogError<'_>, p: &[f64]) -> Option<String> {
+    LoopParameters::from_model(problem.model, p)
+        .and_then(|params| check_stable(&params, &problem.body))
+        .err()
+        .map(|e| e.to_string())
 }
 
 fn run_start(
@@ -99,7 +111,9 @@ pub(crate) fn multi_start(
             jacobian_evaluations: 0,
         });
     }
+    // The best start overall, and the best whose closed loop is stable.
     let mut best: Option<(usize, StartResult)> = None;
+    let mut best_stable: Option<(usize, StartResult)> = None;
     let (mut iterations, mut evaluations, mut jacobian_evaluations) = (0, 0, 0);
     // The initial values, then the Halton design, generated one by one.
     let start_points = std::iter::once(problem.normalised(&setup.initial))
@@ -113,16 +127,26 @@ pub(crate) fn multi_start(
         iterations += outcome.iterations;
         evaluations += outcome.evaluations;
         jacobian_evaluations += outcome.jacobian_evaluations;
-        let better = match &best {
+        let better = |current: &Option<(usize, StartResult)>| match current {
             None => outcome.sum_of_squares.is_finite(),
             Some((_, current)) => outcome.sum_of_squares < current.sum_of_squares,
         };
-        if better {
+        // The stability check only where it could change the choice.
+        if !options.allow_unstable
+            && better(&best_stable)
+            && instability(problem, &problem.parameters(&outcome.x)).is_none()
+        {
+            best_stable = Some((index, outcome.clone()));
+        }
+        if better(&best) {
             best = Some((index, outcome));
         }
     }
-    let (best_start, outcome) =
-        best.ok_or_else(|| FitError::Solver("the log error is not finite at any start".into()))?;
+    // The best stable optimum; when no start reached one, the best overall
+    // (the report says it is unstable).
+    let (best_start, outcome) = best_stable
+        .or(best)
+        .ok_or_else(|| FitError::Solver("the log error is not finite at any start".into()))?;
     Ok(Optimum {
         p: problem.parameters(&outcome.x),
         best_start,

@@ -105,8 +105,22 @@ pub struct FitReport {
     pub sem_residual_note: Option<String>,
     /// E of eq. 5 at the optimum.
     pub cost: f64,
-    /// Eq. 6 in percent; null when no cycle-averaged series were given.
+    /// The closed loop at the reported parameters is asymptotically stable
+    /// (the characteristic equation has no root with Re s ≥ 0; the
+    /// simulator's check). False only when no start reached a stable
+    /// optimum, or with `allow_unstable`.
+    pub stable: bool,
+    /// Why the loop is not stable, when it is not.
+    pub stability_note: Option<String>,
+    /// Eq. 6 in percent (the denominator is the model's sway, as in the
+    /// seed paper); null when there are no cycle-averaged series or the
+    /// optimum is unstable (see `vaf_note`).
     pub vaf_pct: Option<f64>,
+    /// VAF in percent with the measured sway's variance as the denominator;
+    /// null as `vaf_pct`, or when the measured sway has no variance.
+    pub vaf_measured_pct: Option<f64>,
+    /// Why `vaf_pct` or `vaf_measured_pct` is null, if one is.
+    pub vaf_note: Option<String>,
     pub band_hz: [f64; 2],
     pub frequencies_used: usize,
     pub starts: usize,

@@ -440,7 +440,9 @@ fn report_json_never_holds_nan_or_infinity() {
         "correlation",
         "sem_note",
         "sem_residual_note",
+        "stability_note",
         "vaf_pct",
+        "vaf_measured_pct",
     ];
     for (name, options) in [
         ("Kf fixed at 0", &unidentifiable),
@@ -673,4 +675,68 @@ fn a_cancelled_fit_says_so() {
     let e = fit(&Ic, &body, &data, &FitOptions::default(), &cancel).unwrap_err();
     assert!(e.is_cancelled(), "{e}");
     assert_eq!(e.field(), "fit");
+}
+
+/// An FRF of an unstable loop (Kp = 400 N·m/rad below mgh = 610.7 with no
+/// force feedback: J s² + Kd s + Kp − mgh has one positive real root): by
+/// default the report holds a stable optimum or says there is none (VAF
+/// null with its reason); with allow_unstable the exact, unstable truth
+/// comes back with its VAF.
+#[test]
+fn the_reported_optimum_is_stable_unless_allowed_otherwise() {
+    use crate::simulate::{unstable_roots, LoopParameters};
+    let body = REFERENCE_BODY;
+    let truth = [0.8, 400.0, 314.0, 0.097, 17.4, 0.0];
+    let data = synthetic(&Ic, &truth, &body, &prts80_frequencies());
+    let signal = prts::PrtsSpec::preset("prts-80")
+        .unwrap()
+        .signal(&prts::SignalOptions::new(100.0, 0.0175, 1))
+        .unwrap();
+    let response = vaf::periodic_response(&signal.position, 100.0, |f| {
+        Ic.frequency_response(f, &truth, &body)
+    })
+    .unwrap();
+    let cycle = CycleAverage {
+        sample_rate_hz: 100.0,
+        stimulus_rad: signal.position,
+        response_rad: response,
+    };
+    let roots = |report: &FitReport| {
+        unstable_roots(
+            &LoopParameters::from_model(&Ic, &report.values()).unwrap(),
+            &body,
+        )
+        .unwrap()
+    };
+    let allowed = FitOptions {
+        allow_unstable: true,
+        ..FitOptions::default()
+    };
+    let report = fit_with_vaf(&Ic, &body, &data, &cycle, &allowed, &Cancel::never()).unwrap();
+    assert!((report.parameter("Kp").unwrap().value - 400.0).abs() < 1e-6);
+    assert_eq!(roots(&report), 1);
+    assert!(!report.stable && report.stability_note.is_some());
+    assert!((report.vaf_pct.unwrap() - 100.0).abs() < 1e-6);
+    assert!((report.vaf_measured_pct.unwrap() - 100.0).abs() < 1e-6);
+
+    let report = fit_with_vaf(
+        &Ic,
+        &body,
+        &data,
+        &cycle,
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
+    assert_eq!(report.stable, roots(&report) == 0, "{report:?}");
+    if report.stable {
+        assert!(report.vaf_pct.is_some() && report.stability_note.is_none());
+    } else {
+        assert_eq!((report.vaf_pct, report.vaf_measured_pct), (None, None));
+        assert!(report
+            .vaf_note
+            .as_deref()
+            .unwrap()
+            .starts_with("no start reached a stable optimum"));
+    }
 }

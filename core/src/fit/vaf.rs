@@ -125,6 +125,22 @@ pub fn variance_accounted_for(measured: &[f64], estimated: &[f64]) -> Result<f64
     Ok((1.0 - error / power) * 100.0)
 }
 
+/// VAF in percent with the measured sway's variance as the denominator,
+/// (1 − Σ(BS_exp − BS_est)² / Σ BS_exp²) · 100 %, means removed: the more
+/// common definition, beside eq. 6's.
+pub fn variance_accounted_for_measured(
+    measured: &[f64],
+    estimated: &[f64],
+) -> Result<f64, VafError> {
+    // Eq. 6 with the roles of the denominators swapped: the error is
+    // symmetric in the two series.
+    variance_accounted_for(estimated, measured).map_err(|_| VafError::Invalid {
+        field: "response",
+        reason: "the measured sway has no variance, so the measured-variance VAF is undefined"
+            .into(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,5 +184,16 @@ mod tests {
         let double: Vec<f64> = estimated.iter().map(|v| 2.0 * v).collect();
         assert!(variance_accounted_for(&double, &estimated).unwrap().abs() < 1e-9);
         assert!(variance_accounted_for(&[1.0], &[1.0, 2.0]).is_err());
+        // Measured = half the model's sway: Σ(0.5 s)²/Σ(0.5 s)² = 1 → 0 %;
+        // twice: Σ s²/Σ(2 s)² = 0.25 → 75 %.
+        assert!(
+            variance_accounted_for_measured(&half, &estimated)
+                .unwrap()
+                .abs()
+                < 1e-9
+        );
+        assert!(
+            (variance_accounted_for_measured(&double, &estimated).unwrap() - 75.0).abs() < 1e-9
+        );
     }
 }

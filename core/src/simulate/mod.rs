@@ -42,7 +42,7 @@ pub mod noise;
 pub mod stability;
 
 pub use noise::pink_noise;
-pub use stability::unstable_roots;
+pub use stability::{check_stable, unstable_roots};
 
 /// Largest integration step, s.
 pub const MAX_STEP_S: f64 = 1e-3;
@@ -257,12 +257,7 @@ pub fn simulate(
     let body = body
         .validated()
         .map_err(|e| invalid("subject", e.to_string()))?;
-    let roots = unstable_roots(params, &body)?;
-    if roots > 0 {
-        return Err(SimulationError::Unstable(format!(
-            "the characteristic equation has {roots} root(s) with positive real part"
-        )));
-    }
+    stability::check_stable(params, &body)?;
     let mut run = integrator::integrate(
         stimulus.samples_rad,
         stimulus.sample_rate_hz,

@@ -42,6 +42,18 @@ fn characteristic(params: &LoopParameters, body: &Body) -> ([f64; 4], [f64; 4]) 
     (a, b)
 }
 
+/// `Ok` when the loop is asymptotically stable; otherwise why not (roots in
+/// the right half-plane, a marginal or neutral loop, or a sweep beyond its
+/// bound). The one stability check of the simulator and of the fit's optima.
+pub fn check_stable(params: &LoopParameters, body: &Body) -> Result<(), SimulationError> {
+    match unstable_roots(params, body)? {
+        0 => Ok(()),
+        roots => Err(SimulationError::Unstable(format!(
+            "the characteristic equation has {roots} root(s) with positive real part"
+        ))),
+    }
+}
+
 /// The number of roots of the characteristic equation with positive real
 /// part (0: asymptotically stable), by the argument principle along the
 /// imaginary axis. Errors for marginal and neutral-unstable loops.

@@ -348,3 +348,53 @@ fn a_cancelled_simulation_says_so() {
     .unwrap_err();
     assert!(e.is_cancelled(), "{e}");
 }
+
+/// The stability check against roots found independently: with Kf = 0, no
+/// passive terms and a 1 ms delay the loop is, to first order in τd, the
+/// pendulum J s² + Kd s + (Kp − mgh) (times the stable τf s + 1), whose
+/// roots the quadratic formula gives; the cases sit far from the boundary.
+#[test]
+fn unstable_root_count_matches_the_quadratic_of_the_delay_free_loop() {
+    let body = REFERENCE_BODY;
+    let (j, mgh) = (body.j_kgm2, body.gravity_stiffness());
+    let right_half_plane_roots = |kp: f64, kd: f64| -> usize {
+        let (a, b, c) = (j, kd, kp - mgh);
+        let discriminant = b * b - 4.0 * a * c;
+        if discriminant >= 0.0 {
+            let root = discriminant.sqrt();
+            [(-b + root) / (2.0 * a), (-b - root) / (2.0 * a)]
+                .iter()
+                .filter(|&&s| s > 0.0)
+                .count()
+        } else if -b / (2.0 * a) > 0.0 {
+            2
+        } else {
+            0
+        }
+    };
+    for (kp, kd, expected) in [
+        (900.0, 200.0, 0),
+        (400.0, 200.0, 1),
+        (900.0, -60.0, 2),
+        (2000.0, 50.0, 0),
+        (100.0, -40.0, 1),
+    ] {
+        assert_eq!(right_half_plane_roots(kp, kd), expected, "{kp} {kd}");
+        let params = LoopParameters {
+            wp: 0.8,
+            kp,
+            kd,
+            tau_d: 1e-3,
+            tau_f: 10.0,
+            kf: 0.0,
+            kpas: 0.0,
+            bpas: 0.0,
+        };
+        assert_eq!(
+            unstable_roots(&params, &body).unwrap(),
+            expected,
+            "Kp {kp}, Kd {kd}"
+        );
+        assert_eq!(check_stable(&params, &body).is_ok(), expected == 0);
+    }
+}
