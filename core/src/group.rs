@@ -8,7 +8,8 @@
 //! phases about the mean phase (each deviation taken within ±180°).
 
 use crate::anthropometrics::Body;
-use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
+use crate::cancel::Cancel;
+use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::model::Model;
 use crate::spectral::{unwrap_phase_deg, CycleAverage, Frf, FrfPoint};
 use num_complex::Complex64;
@@ -237,9 +238,10 @@ pub fn fit_group(
     model: &dyn Model,
     body: &Body,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, FitError> {
     let data = FrfData::from_points(group.frequencies.iter().map(|p| &p.mean));
-    fit(model, body, &data, Some(&group.cycle_average), options)
+    fit_with_vaf(model, body, &data, &group.cycle_average, options, cancel)
 }
 
 #[cfg(test)]

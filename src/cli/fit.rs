@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::cancel::Cancel;
 use swayid_core::fit::FitReport;
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure};
 
@@ -69,6 +70,7 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
         model,
         subject.as_ref(),
         &options,
+        &Cancel::never(),
     )
     .map_err(flagged)
     .with_context(|| format!("fitting {}", args.input.recording.display()))?;
@@ -129,7 +131,7 @@ fn table(report: &FitReport) -> String {
             p.rel_sem
                 .map_or_else(|| "—".to_string(), |r| format!("{:.1} %", 100.0 * r)),
             number(p.sem_residual),
-            if p.unit.is_empty() { "1" } else { p.unit },
+            if p.unit.is_empty() { "1" } else { &p.unit },
             note
         );
     }

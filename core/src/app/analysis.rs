@@ -5,8 +5,9 @@
 //! recording is fitted.
 
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
+use crate::cancel::Cancel;
 use crate::error::{nested, ErrorKind, InputError};
-use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
+use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
 use crate::recording::{Recording, RecordingError};
@@ -78,6 +79,7 @@ pub fn fit_recording(
     model: &dyn Model,
     subject: Option<&Subject>,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<RecordingFit, AnalysisError> {
     let subject = subject
         .or(recording.subject.as_ref())
@@ -85,7 +87,7 @@ pub fn fit_recording(
     // The subject is checked before the spectra are computed.
     subject.body()?;
     let frf = frequency_response(recording, frf_options)?;
-    let fit = fit_frf(&frf, model, subject, options)?;
+    let fit = fit_frf(&frf, model, subject, options, cancel)?;
     Ok(RecordingFit { frf, fit })
 }
 
@@ -97,14 +99,16 @@ pub fn fit_frf(
     model: &dyn Model,
     subject: &Subject,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
-    Ok(fit(
+    Ok(fit_with_vaf(
         model,
         &body,
         &FrfData::from_frf(frf),
-        Some(&frf.cycle_average),
+        &frf.cycle_average,
         options,
+        cancel,
     )?)
 }
 
@@ -157,9 +161,10 @@ pub fn fit_group_frf(
     subject: Option<&Subject>,
     model: &dyn Model,
     options: &FitOptions,
+    cancel: &Cancel,
 ) -> Result<FitReport, AnalysisError> {
     let body = group_body(members, subject)?;
-    Ok(fit_group(group, model, &body, options)?)
+    Ok(fit_group(group, model, &body, options, cancel)?)
 }
 
 #[cfg(test)]

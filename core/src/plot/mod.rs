@@ -162,7 +162,7 @@ struct FittedModel<'a> {
 impl<'a> FittedModel<'a> {
     fn of(report: &'a FitReport) -> Result<Self, PlotError> {
         Ok(FittedModel {
-            model: model_by_name(report.model)?,
+            model: model_by_name(&report.model)?,
             values: report.values(),
             report,
         })
