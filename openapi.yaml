@@ -87,7 +87,7 @@ paths:
           description: The OpenAPI 3.1 description of the served API.
           content:
             application/yaml:
-              schema: { type: string }
+              schema: { type: object, description: "This document (YAML; an object once parsed)." }
 
   /v1/prts:
     get:
@@ -115,14 +115,14 @@ paths:
             description: "Start the sequence at this state (0-based circular shift)." }
         - { name: invert, in: query, schema: { type: boolean, default: false },
             description: "Invert the sign of the signal." }
-        - { name: sample_rate_hz, in: query, required: true, schema: { type: number, exclusiveMinimum: 0 },
-            description: "Sample rate, in Hz; state_duration_s × sample_rate_hz must be a whole number." }
-        - { name: amplitude_pp, in: query, required: true, schema: { type: number, exclusiveMinimum: 0 },
-            description: "Peak-to-peak amplitude of the position signal, in `unit`." }
+        - { name: sample_rate_hz, in: query, required: true, schema: { type: number, minimum: 0.001, maximum: 1000000 },
+            description: "Sample rate, in Hz (0.001 to 10⁶); state_duration_s × sample_rate_hz must be a whole number." }
+        - { name: amplitude_pp, in: query, required: true, schema: { type: number, exclusiveMinimum: 0, maximum: 1000000 },
+            description: "Peak-to-peak amplitude of the position signal, in `unit` (at most 10⁶ deg, 17453.29 rad)." }
         - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" },
             description: "Angle unit of the amplitude and of the output (velocity in unit/s)." }
         - { name: cycles, in: query, schema: { type: integer, minimum: 1, default: 1 },
-            description: "Number of complete periods." }
+            description: "Number of complete periods; cycles × samples per period + lead-in + lead-out is at most 2000000 samples (422 otherwise, before anything is generated)." }
         - { name: lead_in_s, in: query, schema: { type: number, minimum: 0, default: 0 },
             description: "Zeros before the first period, in s." }
         - { name: lead_out_s, in: query, schema: { type: number, minimum: 0, default: 0 },
@@ -171,24 +171,33 @@ paths:
         - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "CSV: samples per stimulus cycle." }
         - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "CSV: leading cycles discarded as transient." }
         - { name: start_sample, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "CSV: first sample of the first cycle." }
-        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "CSV: explicit cycle start samples, comma separated (takes precedence)." }
+        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "CSV: explicit cycle start samples, comma separated, strictly increasing (takes precedence)." }
         - { name: stimulus_lag_samples, in: query, schema: { type: integer, default: 0 }, description: "CSV: stimulus windows start this many samples after the response windows." }
         - { name: preset, in: query, schema: { type: string, enum: [prts-80, prts-242] }, description: "CSV: the PRTS used (gives the cycle length; with stimulus_amplitude_pp replaces a missing stimulus column)." }
         - { name: order, in: query, schema: { type: integer, minimum: 2, maximum: 7 }, description: "CSV: PRTS order, with state_duration_s (instead of preset)." }
         - { name: state_duration_s, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: PRTS state duration, in s." }
         - { name: stimulus_amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: peak-to-peak amplitude of the ideal PRTS stimulus, in unit (when there is no stimulus column)." }
-        - { name: mass_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: subject body mass, in kg (with height_m)." }
-        - { name: height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: subject height, in m (with mass_kg)." }
-        - { name: m_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
-        - { name: h_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: centre-of-mass height above the ankle, in m." }
-        - { name: J_kgm2, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
-        - { name: label, in: query, schema: { type: string }, description: "CSV: free label (e.g. subject id), filterable." }
-        - { name: condition, in: query, schema: { type: string }, description: "CSV: condition label, filterable." }
+        - { name: mass_kg, in: query, schema: { type: number, minimum: 10, maximum: 300 }, description: "CSV: subject body mass, in kg (with height_m)." }
+        - { name: height_m, in: query, schema: { type: number, minimum: 0.5, maximum: 2.5 }, description: "CSV: subject height, in m (with mass_kg)." }
+        - { name: m_kg, in: query, schema: { type: number, minimum: 5, maximum: 300 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
+        - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CSV: centre-of-mass height above the ankle, in m." }
+        - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
+        - { name: label, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: free label (e.g. subject id), filterable." }
+        - { name: condition, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: condition label, filterable." }
       requestBody:
         required: true
         content:
           application/json:
             schema: { $ref: "#/components/schemas/Recording" }
+            example:
+              sample_rate_hz: 6
+              unit: deg
+              cycle_samples: 6
+              skip_cycles: 1
+              stimulus: [1, 1, 1, -1, -1, -1, 1, 1, 1, -1, -1, -1, 1, 1, 1, -1, -1, -1, 0.5]
+              response: [0, 0, 0, 0, 0, 0, 1, 2, 3, 4, 5, 6, 3, 2, 1, 6, 5, 4, 9]
+              subject: { mass_kg: 75, height_m: 1.8 }
+              label: fixture
           text/csv:
             schema: { type: string }
       responses:
@@ -488,11 +497,11 @@ paths:
       description: "Defaults and bounds of stiffness-like parameters scale with m·g·h; they are resolved for the subject given (default: Pasma et al. 2017's reference subject m = 75 kg, h = 0.83 m, J = 66 kg·m²)."
       operationId: listModels
       parameters:
-        - { name: mass_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Body mass, in kg (with height_m)." }
-        - { name: height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Height, in m (with mass_kg)." }
-        - { name: m_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Mass above the ankles, in kg (with h_m, J_kgm2)." }
-        - { name: h_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CoM height above the ankle, in m." }
-        - { name: J_kgm2, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Moment of inertia about the ankle, in kg·m²." }
+        - { name: mass_kg, in: query, schema: { type: number, minimum: 10, maximum: 300 }, description: "Body mass, in kg (with height_m)." }
+        - { name: height_m, in: query, schema: { type: number, minimum: 0.5, maximum: 2.5 }, description: "Height, in m (with mass_kg)." }
+        - { name: m_kg, in: query, schema: { type: number, minimum: 5, maximum: 300 }, description: "Mass above the ankles, in kg (with h_m, J_kgm2)." }
+        - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CoM height above the ankle, in m." }
+        - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "Moment of inertia about the ankle, in kg·m²." }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
@@ -517,6 +526,7 @@ paths:
         content:
           application/json:
             schema: { $ref: "#/components/schemas/SimulationRequest" }
+            example: { subject: { mass_kg: 75, height_m: 1.8 }, cycles: 2, sample_rate_hz: 20, store: true, label: s01 }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
@@ -1184,15 +1194,15 @@ components:
           additionalProperties: false
           required: [mass_kg, height_m]
           properties:
-            mass_kg: { type: number, exclusiveMinimum: 0, description: "Whole-body mass, in kg." }
-            height_m: { type: number, exclusiveMinimum: 0, description: "Standing height, in m." }
+            mass_kg: { type: number, minimum: 10, maximum: 300, description: "Whole-body mass, in kg. Outside 10–300 kg it is refused (422), with a hint when the value looks like another unit (cm, g)." }
+            height_m: { type: number, minimum: 0.5, maximum: 2.5, description: "Standing height, in m. Outside 0.5–2.5 m it is refused (422), with a hint when the value looks like another unit (cm, g)." }
         - type: object
           additionalProperties: false
           required: [m_kg, h_m, J_kgm2]
           properties:
-            m_kg: { type: number, exclusiveMinimum: 0, description: "Body mass above the ankles, in kg." }
-            h_m: { type: number, exclusiveMinimum: 0, description: "Centre-of-mass height above the ankle joint, in m." }
-            J_kgm2: { type: number, exclusiveMinimum: 0, description: "Moment of inertia about the ankle joint, in kg·m²." }
+            m_kg: { type: number, minimum: 5, maximum: 300, description: "Body mass above the ankles, in kg. Outside 5–300 kg it is refused (422), with a hint when the value looks like another unit (cm, g)." }
+            h_m: { type: number, minimum: 0.2, maximum: 1.5, description: "Centre-of-mass height above the ankle joint, in m. Outside 0.2–1.5 m it is refused (422), with a hint when the value looks like another unit (cm, g)." }
+            J_kgm2: { type: number, minimum: 1, maximum: 500, description: "Moment of inertia about the ankle joint, in kg·m². Outside 1–500 kg·m² it is refused (422), with a hint when the value looks like another unit (cm, g)." }
 
     Recording:
       type: object
@@ -1205,21 +1215,21 @@ components:
       additionalProperties: false
       required: [sample_rate_hz, response]
       properties:
-        sample_rate_hz: { type: number, exclusiveMinimum: 0, description: "Sample rate, in Hz." }
-        stimulus: { type: array, items: { type: number }, description: "Support-surface angle, in unit." }
-        response: { type: array, items: { type: number }, minItems: 1, description: "Body-sway angle, in unit." }
+        sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, description: "Sample rate, in Hz (0.001 to 10⁶)." }
+        stimulus: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Support-surface angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad)." }
+        response: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, minItems: 1, description: "Body-sway angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad)." }
         unit: { $ref: "#/components/schemas/AngleUnit" }
         cycle_samples: { type: integer, minimum: 4, description: "Samples per stimulus cycle." }
         skip_cycles: { type: integer, minimum: 0, default: 1, description: "Leading cycles discarded as transient." }
         start_sample: { type: integer, minimum: 0, default: 0, description: "First sample of the first cycle." }
-        cycle_starts: { type: array, items: { type: integer, minimum: 0 }, description: "Explicit first samples of the analysed cycles." }
+        cycle_starts: { type: array, items: { type: integer, minimum: 0 }, minItems: 1, description: "Explicit first samples of the analysed cycles, strictly increasing (a repeat or a smaller value is 422 naming cycle_starts[k]; overlapping windows are allowed)." }
         stimulus_lag_samples: { type: integer, default: 0, description: "Stimulus window k starts at response window k's start plus this many samples (may be negative)." }
         prts: { $ref: "#/components/schemas/PrtsSpec" }
-        stimulus_amplitude_pp: { type: number, exclusiveMinimum: 0, description: "Peak-to-peak amplitude of the ideal PRTS stimulus used when stimulus is omitted, in unit." }
+        stimulus_amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, description: "Peak-to-peak amplitude of the ideal PRTS stimulus used when stimulus is omitted, in unit (at most 10⁶ deg)." }
         subject: { $ref: "#/components/schemas/Subject" }
-        condition: { type: string }
-        label: { type: string }
-        metadata: { type: object, description: "Free metadata, stored as given." }
+        condition: { type: string, maxLength: 256 }
+        label: { type: string, maxLength: 256 }
+        metadata: { type: object, description: "Free metadata, stored as given; at most 65536 bytes as compact JSON." }
 
     RecordingSummary:
       type: object
@@ -1340,8 +1350,8 @@ components:
       additionalProperties: false
       required: [recording_ids, label]
       properties:
-        recording_ids: { type: array, items: { type: string }, minItems: 1, description: "Member recordings (ids from POST /v1/recordings), each once; the order is kept." }
-        label: { type: string, description: "Name of the group (e.g. the condition)." }
+        recording_ids: { type: array, items: { type: string }, minItems: 1, maxItems: 1000, description: "Member recordings (ids from POST /v1/recordings), each once; the order is kept." }
+        label: { type: string, maxLength: 256, description: "Name of the group (e.g. the condition)." }
         binning: { type: string, enum: [none, peterka, log], default: none, description: "FRF binning of every member." }
         points_per_decade: { type: number, minimum: 1, maximum: 1000, description: "With binning=log." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency of every member, in Hz." }
@@ -1354,8 +1364,8 @@ components:
           required: [gain_sd, phase_sd_deg, coherence_sd]
           properties:
             gain_sd: { type: [number, "null"], description: "Sample SD of the members' gains (unitless); null for one member." }
-            phase_sd_deg: { type: [number, "null"], description: "Sample SD of the members' phases about the mean phase, in degrees." }
-            coherence_sd: { type: [number, "null"], description: "Sample SD of the members' coherences (unitless)." }
+            phase_sd_deg: { type: [number, "null"], description: "Sample SD of the members' phases about the mean phase, in degrees; null for one member." }
+            coherence_sd: { type: [number, "null"], description: "Sample SD of the members' coherences (unitless); null for one member." }
 
     Group:
       type: object
@@ -1375,7 +1385,7 @@ components:
       properties:
         value: { type: number, description: "Estimate, in unit." }
         sem: { type: [number, "null"], description: "Standard error of the mean (eq. 7), in unit; null when JᵀJ is singular (see sem_note)." }
-        rel_sem: { type: [number, "null"], description: "sem / |value| (unitless)." }
+        rel_sem: { type: [number, "null"], description: "sem / |value| (unitless); null when sem is null or the value is 0." }
         unit: { type: string, description: "The parameter's unit." }
         at_bound: { type: boolean }
         fixed: { type: boolean }
@@ -1402,7 +1412,7 @@ components:
             matrix: { type: array, items: { type: array, items: { type: number } } }
         sem_note: { type: [string, "null"] }
         cost: { type: number, description: "E of eq. 5 (unitless)." }
-        vaf_pct: { type: [number, "null"], description: "Variance accounted for (eq. 6), in %." }
+        vaf_pct: { type: [number, "null"], description: "Variance accounted for (eq. 6), in %; null when the fit had no cycle-averaged series to compare (an FRF given without its recording)." }
         band_hz: { type: array, items: { type: number }, description: "In Hz." }
         frequencies_used: { type: integer }
         starts: { type: integer }
@@ -1495,17 +1505,17 @@ components:
       properties:
         preset: { type: string, enum: [prts-80, prts-242], default: prts-80 }
         prts: { $ref: "#/components/schemas/PrtsSpec" }
-        cycles: { type: integer, minimum: 1, default: 6 }
-        sample_rate_hz: { type: number, exclusiveMinimum: 0, default: 100, description: "In Hz." }
-        amplitude_pp: { type: number, exclusiveMinimum: 0, default: 1, description: "Peak-to-peak tilt, in unit." }
+        cycles: { type: integer, minimum: 1, default: 6, description: "Complete periods; cycles × samples per period is at most 1000000 (refused with 422 before anything is simulated)." }
+        sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, default: 100, description: "In Hz (0.001 to 10⁶)." }
+        amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, default: 1, description: "Peak-to-peak tilt, in unit (at most 10⁶ deg)." }
         unit: { $ref: "#/components/schemas/AngleUnit" }
         subject: { $ref: "#/components/schemas/Subject" }
         model: { type: string, default: ic }
         parameters: { type: object, additionalProperties: { type: number }, description: "By identifier, in the parameter's unit; unset ones take the model's default start." }
         noise_torque_rms_nm: { type: number, minimum: 0, default: 0, description: "RMS of pink noise on the ankle torque, in N·m." }
-        noise_sensor_rms: { type: number, minimum: 0, default: 0, description: "RMS of pink noise on the sensed body angle, in unit." }
+        noise_sensor_rms: { type: number, minimum: 0, maximum: 1000000, default: 0, description: "RMS of pink noise on the sensed body angle, in unit (at most 10⁶ deg)." }
         seed: { type: integer, minimum: 0, default: 1 }
         skip_cycles: { type: integer, minimum: 0, default: 1 }
-        label: { type: string }
-        condition: { type: string }
+        label: { type: string, maxLength: 256 }
+        condition: { type: string, maxLength: 256 }
         store: { type: boolean, default: false, description: "Also store the recording." }

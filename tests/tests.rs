@@ -14,6 +14,7 @@ mod cli_prts;
 mod cli_simulate;
 mod errors;
 mod golden;
+mod input_bounds;
 mod round_trip;
 mod sem_study;
 mod serve_binary;

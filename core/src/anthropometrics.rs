@@ -121,13 +121,91 @@ impl<'de> serde::de::Visitor<'de> for SubjectVisitor {
     }
 }
 
+/// The human range of one subject quantity, and the unit slips a value
+/// outside it most likely comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SubjectBound {
+    /// The JSON field (`mass_kg`, …).
+    pub field: &'static str,
+    pub min: f64,
+    pub max: f64,
+    /// The SI unit the field is in.
+    pub unit: &'static str,
+    /// (factor, unit name): a value v outside the range for which v / factor
+    /// lies within it was probably given in that unit.
+    pub slips: &'static [(f64, &'static str)],
+}
+
+/// Body mass, 10–300 kg (a value in g or lb is recognised).
+pub const MASS_KG: SubjectBound = SubjectBound {
+    field: "mass_kg",
+    min: 10.0,
+    max: 300.0,
+    unit: "kg",
+    slips: &[(1000.0, "g"), (2.204_622_621_8, "lb")],
+};
+/// Standing height, 0.5–2.5 m (cm, mm, ft recognised).
+pub const HEIGHT_M: SubjectBound = SubjectBound {
+    field: "height_m",
+    min: 0.5,
+    max: 2.5,
+    unit: "m",
+    slips: &[(100.0, "cm"), (1000.0, "mm"), (3.280_839_895, "ft")],
+};
+/// Body mass without the feet, 5–300 kg.
+pub const M_KG: SubjectBound = SubjectBound {
+    field: "m_kg",
+    min: 5.0,
+    max: 300.0,
+    unit: "kg",
+    slips: &[(1000.0, "g"), (2.204_622_621_8, "lb")],
+};
+/// CoM height above the ankle, 0.2–1.5 m.
+pub const H_M: SubjectBound = SubjectBound {
+    field: "h_m",
+    min: 0.2,
+    max: 1.5,
+    unit: "m",
+    slips: &[(100.0, "cm"), (1000.0, "mm")],
+};
+/// Moment of inertia about the ankle, 1–500 kg·m².
+pub const J_KGM2: SubjectBound = SubjectBound {
+    field: "J_kgm2",
+    min: 1.0,
+    max: 500.0,
+    unit: "kg·m²",
+    slips: &[(1000.0, "g·m²"), (10_000.0, "kg·cm²")],
+};
+
+impl SubjectBound {
+    /// The value, or an error saying the range and the likely unit slip.
+    pub fn check(&self, value: f64) -> Result<f64, AnthropometricsError> {
+        if value.is_finite() && (self.min..=self.max).contains(&value) {
+            return Ok(value);
+        }
+        let slip = self
+            .slips
+            .iter()
+            .find(|(factor, _)| (self.min..=self.max).contains(&(value / factor)))
+            .map(|&(_, unit)| unit);
+        Err(AnthropometricsError::OutOfRange {
+            field: self.field,
+            value,
+            bound: *self,
+            slip,
+        })
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AnthropometricsError {
-    #[error("{field}: {value} is not allowed; {allowed}")]
+    #[error("{field}: {value} {} is outside the human range {} to {} {}{}", bound.unit, bound.min, bound.max, bound.unit, slip.map(|u| format!("; did you give {u}?")).unwrap_or_default())]
     OutOfRange {
         field: &'static str,
         value: f64,
-        allowed: &'static str,
+        bound: SubjectBound,
+        /// The unit the value was probably given in, if one fits.
+        slip: Option<&'static str>,
     },
 }
 
@@ -140,18 +218,17 @@ impl crate::error::InputError for AnthropometricsError {
     }
 }
 
-fn positive(
-    field: &'static str,
-    value: f64,
-    allowed: &'static str,
-) -> Result<f64, AnthropometricsError> {
+/// A positive finite quantity, for pendulums derived or built inside the
+/// code (input is checked against the human ranges instead).
+fn positive(bound: &SubjectBound, value: f64) -> Result<f64, AnthropometricsError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
         Err(AnthropometricsError::OutOfRange {
-            field,
+            field: bound.field,
             value,
-            allowed,
+            bound: *bound,
+            slip: None,
         })
     }
 }
@@ -201,16 +278,8 @@ pub(crate) fn winter_segments() -> [Segment; 3] {
 impl BodySize {
     /// m, h and J from Winter's (1990) tables (see the module documentation).
     pub fn body(&self) -> Result<Body, AnthropometricsError> {
-        let mass = positive(
-            "mass_kg",
-            self.mass_kg,
-            "body mass must be a positive number of kg",
-        )?;
-        let height = positive(
-            "height_m",
-            self.height_m,
-            "height must be a positive number of m",
-        )?;
+        let mass = MASS_KG.check(self.mass_kg)?;
+        let height = HEIGHT_M.check(self.height_m)?;
         let segments = winter_segments();
         let mass_fraction: f64 = segments.iter().map(|s| s.mass_fraction).sum();
         let first_moment: f64 = segments
@@ -230,23 +299,21 @@ impl BodySize {
 }
 
 impl Body {
-    /// Checks that every quantity is a positive finite number.
+    /// Checks that every quantity is a positive finite number (a pendulum
+    /// derived from a body size in range may lie slightly outside the ranges
+    /// for given pendulums, e.g. J of 300 kg at 2.5 m is 661 kg·m²).
     pub fn validated(self) -> Result<Body, AnthropometricsError> {
-        positive(
-            "m_kg",
-            self.m_kg,
-            "mass without feet must be a positive number of kg",
-        )?;
-        positive(
-            "h_m",
-            self.h_m,
-            "CoM height above the ankle must be a positive number of m",
-        )?;
-        positive(
-            "J_kgm2",
-            self.j_kgm2,
-            "moment of inertia must be a positive number of kg·m²",
-        )?;
+        positive(&M_KG, self.m_kg)?;
+        positive(&H_M, self.h_m)?;
+        positive(&J_KGM2, self.j_kgm2)?;
+        Ok(self)
+    }
+
+    /// Checks given pendulum quantities against their human ranges.
+    pub fn within_bounds(self) -> Result<Body, AnthropometricsError> {
+        M_KG.check(self.m_kg)?;
+        H_M.check(self.h_m)?;
+        J_KGM2.check(self.j_kgm2)?;
         Ok(self)
     }
 
@@ -258,11 +325,12 @@ impl Body {
 }
 
 impl Subject {
-    /// The pendulum quantities, derived or checked.
+    /// The pendulum quantities, derived or checked, each in its human range
+    /// ([`MASS_KG`], [`HEIGHT_M`], [`M_KG`], [`H_M`], [`J_KGM2`]).
     pub fn body(&self) -> Result<Body, AnthropometricsError> {
         match self {
             Subject::Size(size) => size.body(),
-            Subject::Body(body) => body.validated(),
+            Subject::Body(body) => body.within_bounds(),
         }
     }
 }
@@ -317,7 +385,10 @@ mod tests {
         })
         .body()
         .unwrap_err();
-        assert!(bad.to_string().starts_with("mass_kg: -1"));
+        assert_eq!(
+            bad.to_string(),
+            "mass_kg: -1 kg is outside the human range 10 to 300 kg"
+        );
         use crate::error::{ErrorKind, InputError};
         assert_eq!(
             (bad.field(), bad.kind()),
@@ -364,5 +435,28 @@ mod tests {
                 height_m: 1.8
             })
         );
+    }
+
+    #[test]
+    fn out_of_range_sizes_name_the_likely_unit() {
+        use crate::error::InputError;
+        let size = |mass_kg, height_m| Subject::Size(BodySize { mass_kg, height_m }).body();
+        let body = |m_kg, h_m, j_kgm2| Subject::Body(Body { m_kg, h_m, j_kgm2 }).body();
+        let message = |r: Result<Body, AnthropometricsError>| r.unwrap_err().to_string();
+        assert_eq!(
+            message(size(75.0, 175.0)),
+            "height_m: 175 m is outside the human range 0.5 to 2.5 m; did you give cm?"
+        );
+        assert!(message(size(75.0, 1750.0)).ends_with("did you give mm?"));
+        assert!(message(size(75_000.0, 1.8)).ends_with("did you give g?"));
+        assert!(message(size(1e308, 1.8)).ends_with("10 to 300 kg"));
+        assert!(message(size(f64::NAN, 1.8)).starts_with("mass_kg: NaN kg"));
+        assert!(message(body(72.0, 101.0, 85.0)).ends_with("did you give cm?"));
+        assert!(message(body(72.0, 1.0, 600.0)).starts_with("J_kgm2: 600 kg·m² is outside"));
+        // The ends of each range are in it.
+        assert!(size(10.0, 0.5).is_ok() && size(300.0, 2.5).is_ok());
+        assert!(body(5.0, 0.2, 1.0).is_ok() && body(300.0, 1.5, 500.0).is_ok());
+        assert_eq!(size(9.99, 1.8).unwrap_err().field(), "mass_kg");
+        assert_eq!(body(72.0, 1.0, 0.5).unwrap_err().field(), "J_kgm2");
     }
 }

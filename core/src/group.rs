@@ -58,6 +58,8 @@ impl GroupFrf {
 pub enum GroupError {
     #[error("recording_ids: a group needs at least one recording")]
     Empty,
+    #[error("{0}")]
+    Limit(#[from] crate::limits::LimitError),
     #[error("recording_ids: {differing:?} do not share the frequency grid of {reference:?} ({reason}); a group's recordings must have the same cycle length, sample rate, frequency limit and binning")]
     GridMismatch {
         reference: String,
@@ -87,8 +89,19 @@ pub enum GridDifference {
 
 impl crate::error::InputError for GroupError {
     fn field(&self) -> std::borrow::Cow<'_, str> {
-        "recording_ids".into()
+        match self {
+            GroupError::Limit(e) => e.field(),
+            _ => "recording_ids".into(),
+        }
     }
+}
+
+/// The group's label and member count within [`crate::limits`]; callers
+/// check this before they load or analyse any member.
+pub fn check_group_size(label: &str, members: usize) -> Result<(), GroupError> {
+    crate::limits::check_label("label", label)?;
+    crate::limits::check_count("recording_ids", members, crate::limits::MAX_GROUP_MEMBERS)?;
+    Ok(())
 }
 
 /// Why `frf` is not on the grid of `reference`, if it is not.
@@ -135,6 +148,7 @@ fn mean_of(series: impl Iterator<Item = f64>, n: usize) -> f64 {
 
 /// Averages the FRFs of `members` (name, FRF), which must share their grid.
 pub fn group_average(label: &str, members: &[(&str, &Frf)]) -> Result<GroupFrf, GroupError> {
+    check_group_size(label, members.len())?;
     let (&(reference_name, reference), rest) = members.split_first().ok_or(GroupError::Empty)?;
     let mut reason = None;
     let differing: Vec<String> = rest

@@ -19,6 +19,7 @@ pub mod error;
 pub mod export;
 pub mod fit;
 pub mod group;
+pub mod limits;
 pub mod model;
 #[cfg(feature = "plot")]
 pub mod plot;

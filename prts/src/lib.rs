@@ -215,7 +215,13 @@ impl PrtsSpec {
 
     /// Samples in one period at `sample_rate_hz`.
     pub fn cycle_samples(&self, sample_rate_hz: f64) -> Result<usize, PrtsError> {
-        Ok(self.samples_per_state(sample_rate_hz)? * self.states_in_period()?)
+        let per_state = self.samples_per_state(sample_rate_hz)?;
+        let states = self.states_in_period()?;
+        // A long state at a high rate may not fit in usize: an error, not a wrap.
+        per_state.checked_mul(states).ok_or(PrtsError::TooLong {
+            samples: per_state as u128 * states as u128,
+            max: usize::MAX,
+        })
     }
 
     /// The ternary states of one period in {−1, 0, 1}, after rotation to

@@ -96,8 +96,8 @@ impl PrtsSpec {
         let lead_in = whole_samples("lead_in_s", options.lead_in_s, fs)?;
         let lead_out = whole_samples("lead_out_s", options.lead_out_s, fs)?;
         let states = self.sequence()?;
-        let cycle = states.len() * per_state;
-        let total = (cycle as u128) * (options.cycles as u128) + lead_in as u128 + lead_out as u128;
+        let cycle = (states.len() as u128) * (per_state as u128);
+        let total = cycle * (options.cycles as u128) + lead_in as u128 + lead_out as u128;
         if total > MAX_SAMPLES as u128 {
             return Err(PrtsError::TooLong {
                 samples: total,
@@ -105,6 +105,8 @@ impl PrtsSpec {
             });
         }
         let total = total as usize;
+        // total ≤ MAX_SAMPLES, so one cycle fits in usize too.
+        let cycle = cycle as usize;
 
         // Peak-to-peak of the unscaled integral (in state·samples), from one
         // period; scaling afterwards keeps one multiply per sample.

@@ -18,7 +18,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 use swayid_core::anthropometrics::{AnthropometricsError, Subject};
 use swayid_core::app::analysis::{fit_frf, fit_recording, AnalysisError};
-use swayid_core::app::signal_document::{choose_spec, SignalDocument};
+use swayid_core::app::signal_document::{
+    choose_spec, published_signal, SignalDocument, SignalError,
+};
 use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
 use swayid_core::error::InputError;
 use swayid_core::fit::{FitError, FitOptions};
@@ -104,6 +106,7 @@ input_errors!(
     prts::PrtsError,
     SimulationRequestError,
     SpectralError,
+    SignalError,
 );
 
 impl From<AnthropometricsError> for Failure {
@@ -790,7 +793,8 @@ fn prts_signal<'py>(
     let mut options = prts::SignalOptions::new(sample_rate_hz, amplitude_pp, cycles);
     options.lead_in_s = lead_in_s;
     options.lead_out_s = lead_out_s;
-    let signal = py.detach(|| spec.signal(&options))?;
+    // The same bounds as `swayid prts` and `GET /v1/prts`, checked first.
+    let signal = py.detach(|| published_signal(&spec, &options, unit))?;
     let document = SignalDocument::new(&spec, &signal, unit, cycles);
     let out = PyDict::new(py);
     let spec_json = serde_json::to_string(&spec)

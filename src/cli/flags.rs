@@ -9,7 +9,7 @@ use swayid_core::recording::RecordingError;
 use swayid_core::InputError;
 
 /// Field → flag, for fields a flag sets directly.
-const FIELD_FLAGS: [(&str, &str); 35] = [
+const FIELD_FLAGS: [(&str, &str); 36] = [
     ("sample_rate_hz", "--sample-rate"),
     ("cycle_samples", "--cycle-samples"),
     ("skip_cycles", "--skip"),
@@ -48,6 +48,7 @@ const FIELD_FLAGS: [(&str, &str); 35] = [
     ("lead_out_s", "--lead-out"),
     ("noise_torque_rms_nm", "--noise-torque"),
     ("noise_sensor_rms", "--noise-sensor"),
+    ("label", "--label"),
 ];
 
 /// Member → repeatable `ID=…` flag, for fields under a map of parameters

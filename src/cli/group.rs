@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::fit_group_frf;
-use swayid_core::group::group_average;
+use swayid_core::group::{check_group_size, group_average};
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure, SpreadKind};
 use swayid_core::spectral::frequency_response;
 
@@ -56,6 +56,8 @@ pub struct GroupArgs {
 }
 
 pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
+    check_group_size(&args.label, args.recordings.len())?;
+    refuse_repeated_files(&args.recordings)?;
     let bode_figure = args.figure.figure(Figure::BODE)?;
     let time_figure = args.figure.figure(Figure::TIMESERIES)?;
     if let Some(path) = &args.plot {
@@ -119,4 +121,21 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
     }
     write_json(&serde_json::json!({ "group": group, "fit": fit }))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A group has each recording once (as `POST /v1/groups` requires): the same
+/// file named twice, also through another path to it, is refused.
+fn refuse_repeated_files(paths: &[PathBuf]) -> anyhow::Result<()> {
+    let identity = |path: &PathBuf| std::fs::canonicalize(path).unwrap_or_else(|_| path.clone());
+    let seen: Vec<PathBuf> = paths.iter().map(identity).collect();
+    for (k, path) in seen.iter().enumerate() {
+        if let Some(first) = seen[..k].iter().position(|other| other == path) {
+            anyhow::bail!(
+                "RECORDINGS[{k}]: {} is the same file as RECORDINGS[{first}] ({}); a group has each recording once",
+                paths[k].display(),
+                paths[first].display()
+            );
+        }
+    }
+    Ok(())
 }

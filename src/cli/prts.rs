@@ -6,7 +6,9 @@ use super::Format;
 use clap::Args;
 use prts::{PrtsSpec, SignalOptions};
 use std::process::ExitCode;
-use swayid_core::app::signal_document::{choose_spec, SignalDocument, SIGNAL_CSV_HEADERS};
+use swayid_core::app::signal_document::{
+    choose_spec, published_signal, SignalDocument, SIGNAL_CSV_HEADERS,
+};
 
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
@@ -82,7 +84,7 @@ pub fn run(args: PrtsArgs) -> anyhow::Result<ExitCode> {
     let mut options = SignalOptions::new(args.sample_rate, args.amplitude_pp, args.cycles);
     options.lead_in_s = args.lead_in;
     options.lead_out_s = args.lead_out;
-    let signal = spec.signal(&options).map_err(flagged)?;
+    let signal = published_signal(&spec, &options, args.unit).map_err(flagged)?;
     let document = SignalDocument::new(&spec, &signal, args.unit, args.cycles);
     match args.format {
         Format::Csv => write_csv_columns(&SIGNAL_CSV_HEADERS, &document.csv_columns())?,

@@ -284,6 +284,8 @@ from_input_errors!(
     UnknownModel,
     SimulationRequestError,
     prts::PrtsError,
+    swayid_core::limits::LimitError,
+    swayid_core::app::signal_document::SignalError,
 );
 
 /// A subject given in a request sits under `subject`.

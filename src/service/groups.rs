@@ -24,8 +24,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 use std::sync::Arc;
 use swayid_core::anthropometrics::Subject;
-use swayid_core::app::analysis::{average_recordings, fit_group_frf};
-use swayid_core::group::GroupFrf;
+use swayid_core::app::analysis::{average_recordings, fit_group_frf, AnalysisError};
+use swayid_core::group::{check_group_size, GroupFrf};
 use swayid_core::model::model_by_name;
 use swayid_core::recording::Recording;
 
@@ -171,6 +171,7 @@ pub async fn post_group(
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let request: GroupRequest = parse_json(&bytes)?;
+    check_group_size(&request.label, request.recording_ids.len()).map_err(AnalysisError::from)?;
     let options = request.frf().options()?;
     let members = requested_members(&state, &request.recording_ids).await?;
     let (request, frf) = state

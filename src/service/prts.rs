@@ -9,13 +9,11 @@ use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use prts::SignalOptions;
 use serde::Deserialize;
-use swayid_core::app::signal_document::{choose_spec, SignalDocument, SIGNAL_CSV_HEADERS};
+use swayid_core::app::signal_document::{
+    choose_spec, published_signal, SignalDocument, SIGNAL_CSV_HEADERS,
+};
 use swayid_core::export::write_csv_columns;
 use swayid_core::units::AngleUnit;
-
-/// Most samples one request may generate; beyond this the response would be
-/// hundreds of megabytes.
-pub const MAX_SIGNAL_SAMPLES: usize = 2_000_000;
 
 /// The query parameters; same meanings as `swayid prts`' flags.
 #[derive(Debug, Deserialize)]
@@ -105,19 +103,8 @@ fn render(query: &PrtsQuery, csv: bool) -> Result<Response, ApiError> {
     let mut options = SignalOptions::new(query.sample_rate_hz, query.amplitude_pp, query.cycles);
     options.lead_in_s = query.lead_in_s;
     options.lead_out_s = query.lead_out_s;
-    // Refuse oversized signals before allocating them.
-    let cycle = spec.cycle_samples(query.sample_rate_hz)?;
-    let leads = (query.lead_in_s.max(0.0) + query.lead_out_s.max(0.0)) * query.sample_rate_hz;
-    let samples = (cycle as f64) * (query.cycles as f64) + leads;
-    if samples > MAX_SIGNAL_SAMPLES as f64 {
-        return Err(ApiError::invalid(format!(
-            "cycles: {} cycles of {cycle} samples plus lead-in/out is {samples} samples; \
-             this endpoint serves at most {MAX_SIGNAL_SAMPLES}",
-            query.cycles
-        ))
-        .with_field("cycles"));
-    }
-    let signal = spec.signal(&options)?;
+    // Refused before anything is generated when too long.
+    let signal = published_signal(&spec, &options, query.unit)?;
     let document = SignalDocument::new(&spec, &signal, query.unit, query.cycles);
     if csv {
         let mut body = Vec::new();

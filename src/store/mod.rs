@@ -19,8 +19,8 @@ pub use sqlite::SqliteStore;
 /// traced to the code that produced it.
 pub const SWAYID_VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// Largest page a list returns.
-pub const MAX_PAGE_LIMIT: u32 = 1000;
+/// Largest page a list returns (the bound is the core's, shared with every shell).
+pub use swayid_core::limits::MAX_PAGE_LIMIT;
 
 /// What every store operation returns: a future, so that async backends
 /// (sqlx) and blocking ones (rusqlite on a worker thread) share one interface.

@@ -2,8 +2,9 @@
 //! --format json` prints and `GET /v1/prts` returns, and the column layout both
 //! use for CSV.
 
+use crate::limits::{self, LimitError, MAX_SIGNAL_SAMPLES};
 use crate::units::AngleUnit;
-use prts::{PrtsSpec, Signal};
+use prts::{PrtsError, PrtsSpec, Signal, SignalOptions};
 use serde::Serialize;
 
 /// CSV header of a signal table, in the order of [`SignalDocument::csv_columns`].
@@ -62,6 +63,49 @@ impl<'a> SignalDocument<'a> {
     }
 }
 
+/// Why a signal document could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SignalError {
+    #[error(transparent)]
+    Prts(#[from] PrtsError),
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+}
+
+impl crate::error::InputError for SignalError {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
+        match self {
+            SignalError::Prts(e) => crate::error::InputError::field(e),
+            SignalError::Limit(e) => e.field(),
+        }
+    }
+}
+
+/// The signal `options` ask of `spec` (amplitude in `unit`), refused before
+/// anything is generated when it would hold more than [`MAX_SIGNAL_SAMPLES`]
+/// samples (cycles × cycle length + lead-in + lead-out), or when the rate or
+/// amplitude lie outside [`crate::limits`] (the velocity, amplitude × rate,
+/// then stays finite).
+pub fn published_signal(
+    spec: &PrtsSpec,
+    options: &SignalOptions,
+    unit: AngleUnit,
+) -> Result<Signal, SignalError> {
+    limits::check_sample_rate("sample_rate_hz", options.sample_rate_hz)?;
+    limits::check_angle("amplitude_pp", options.amplitude_pp, unit)?;
+    let cycle = spec.cycle_samples(options.sample_rate_hz)?;
+    let lead_in = prts::whole_samples("lead_in_s", options.lead_in_s, options.sample_rate_hz)?;
+    let lead_out = prts::whole_samples("lead_out_s", options.lead_out_s, options.sample_rate_hz)?;
+    limits::check_samples(
+        "cycles",
+        options.cycles,
+        cycle,
+        lead_in as u128 + lead_out as u128,
+        MAX_SIGNAL_SAMPLES,
+    )?;
+    Ok(spec.signal(options)?)
+}
+
 /// The spec a caller chose: a named preset (whose state duration may be
 /// overridden) or an order with a state duration. `None` if neither was
 /// given; each shell words that message with its own parameter names.
@@ -81,4 +125,51 @@ pub fn choose_spec(
         (None, Some(order), Some(d)) => Some(PrtsSpec::new(order, d)),
         _ => None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn signal_length_refused_before_generation() {
+        let spec = PrtsSpec::preset("prts-80").unwrap();
+        // prts-80 at 100 Hz: 80 states × 25 samples = 2000 samples a cycle;
+        // 1000 cycles + 1 s lead-in = 2 000 100 samples > 2 000 000.
+        let mut options = SignalOptions::new(100.0, 1.0, 1000);
+        options.lead_in_s = 1.0;
+        let error = published_signal(&spec, &options, AngleUnit::Deg).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "cycles: 2000100 samples (1000 cycles of 2000 samples plus 100 lead-in/out) is too long; allowed: at most 2000000 samples"
+        );
+        options.lead_in_s = 0.0;
+        assert_eq!(
+            published_signal(&spec, &options, AngleUnit::Deg)
+                .unwrap()
+                .len(),
+            2_000_000
+        );
+        // A state of 10^15 s at 10^6 Hz: 10^21 samples a state, more than usize holds.
+        let huge = PrtsSpec::new(7, 1e15);
+        let options = SignalOptions::new(1e6, 1.0, 1);
+        assert!(matches!(
+            published_signal(&huge, &options, AngleUnit::Deg),
+            Err(SignalError::Prts(_))
+        ));
+        // 1.85e306 deg peak to peak at 100 Hz made velocities of ±inf.
+        let options = SignalOptions::new(100.0, 1.85e306, 1);
+        let error = published_signal(&spec, &options, AngleUnit::Deg).unwrap_err();
+        assert!(error.to_string().starts_with("amplitude_pp: "), "{error}");
+        assert!(
+            error.to_string().ends_with("allowed: 0 to 1000000 deg"),
+            "{error}"
+        );
+        let options = SignalOptions::new(1e300, 1.0, 1);
+        let error = published_signal(&PrtsSpec::new(2, 1e-300), &options, AngleUnit::Rad);
+        assert!(error
+            .unwrap_err()
+            .to_string()
+            .starts_with("sample_rate_hz: "));
+    }
 }

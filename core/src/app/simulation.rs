@@ -5,6 +5,7 @@
 
 use crate::anthropometrics::{AnthropometricsError, Subject};
 use crate::error::{nested, InputError};
+use crate::limits::{self, LimitError, MAX_SIMULATION_SAMPLES};
 use crate::model::{model_by_name, UnknownModel};
 use crate::recording::Recording;
 use crate::simulate::{simulate, LoopParameters, NoiseOptions, SimulationError, Stimulus};
@@ -107,6 +108,8 @@ pub enum SimulationRequestError {
     },
     #[error(transparent)]
     Simulation(#[from] SimulationError),
+    #[error("{0}")]
+    Limit(#[from] LimitError),
 }
 
 impl From<AnthropometricsError> for SimulationRequestError {
@@ -144,6 +147,7 @@ impl InputError for SimulationRequestError {
                 }
             }
             SimulationRequestError::Simulation(SimulationError::Unstable(_)) => "parameters".into(),
+            SimulationRequestError::Limit(e) => e.field(),
         }
     }
 }
@@ -177,9 +181,25 @@ impl SimulationRequest {
         }
     }
 
+    /// The request's own sizes within [`crate::limits`]: texts, the sample
+    /// rate, the tilt amplitude and sensor noise (angles in `unit`).
+    fn check_bounds(&self) -> Result<(), SimulationRequestError> {
+        if let Some(label) = &self.label {
+            limits::check_label("label", label)?;
+        }
+        if let Some(condition) = &self.condition {
+            limits::check_label("condition", condition)?;
+        }
+        limits::check_sample_rate("sample_rate_hz", self.sample_rate_hz)?;
+        limits::check_angle("amplitude_pp", self.amplitude_pp, self.unit)?;
+        limits::check_angle("noise_sensor_rms", self.noise_sensor_rms, self.unit)?;
+        Ok(())
+    }
+
     /// Simulates the loop and returns the recording (series in `unit`, the
     /// PRTS spec, cycle length and subject filled in).
     pub fn run(&self) -> Result<SimulatedRecording, SimulationRequestError> {
+        self.check_bounds()?;
         let body = self.subject.body()?;
         let model = model_by_name(&self.model)?;
         let mut p: Vec<f64> = model
@@ -203,6 +223,16 @@ impl SimulationRequest {
             Some(spec) => spec.clone(),
             None => PrtsSpec::preset(&self.preset)?,
         };
+        // The length is known from the request: refused before the stimulus
+        // or anything else is generated.
+        let cycle_samples = spec.cycle_samples(self.sample_rate_hz)?;
+        limits::check_samples(
+            "cycles",
+            self.cycles,
+            cycle_samples,
+            0,
+            MAX_SIMULATION_SAMPLES,
+        )?;
         let signal = spec.signal(&SignalOptions::new(
             self.sample_rate_hz,
             self.amplitude_pp,

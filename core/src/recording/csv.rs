@@ -3,7 +3,7 @@
 //! seconds. Comma, semicolon and tab separators are recognised from the
 //! header row; with semicolons, a decimal comma is accepted too.
 
-use super::{positive, Recording, RecordingError};
+use super::{sample_rate, Recording, RecordingError};
 use crate::recording::markers::{MarkerGeometry, MarkerSway};
 use crate::units::AngleUnit;
 
@@ -138,7 +138,7 @@ impl Recording {
         // A given rate wins: the time column is then not used (time stamps
         // of a logging clock may jitter while the samples are uniform).
         let sample_rate_hz = match (options.sample_rate_hz, &time) {
-            (Some(given), _) => positive("sample_rate_hz", given)?,
+            (Some(given), _) => sample_rate("sample_rate_hz", given)?,
             (None, Some(time)) => sample_rate_from_time(time)?,
             (None, None) => return Err(RecordingError::NoSampleRate),
         };

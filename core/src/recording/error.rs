@@ -51,6 +51,16 @@ pub enum RecordingError {
         index: usize,
         value: f64,
     },
+    #[error("{series}[{index}]: {value} {unit} is out of range; allowed: magnitudes up to {max} {unit} ({} deg)", crate::limits::MAX_ABS_ANGLE_DEG)]
+    AngleOutOfRange {
+        series: &'static str,
+        index: usize,
+        value: f64,
+        max: f64,
+        unit: &'static str,
+    },
+    #[error("{0}")]
+    Limit(#[from] crate::limits::LimitError),
     #[error("{series}: is empty; at least one cycle of samples is needed")]
     EmptySeries { series: &'static str },
     #[error("response: has {response} samples but stimulus has {stimulus}; the two series must be equally long")]
@@ -99,6 +109,12 @@ pub enum RecordingError {
         end: usize,
         len: usize,
     },
+    #[error("cycle_starts[{index}]: {start} does not come after cycle_starts[{}] = {previous}; the starts must be strictly increasing (no repeats; overlapping windows are allowed)", index - 1)]
+    CycleStartsNotIncreasing {
+        index: usize,
+        start: usize,
+        previous: usize,
+    },
     #[error("stimulus_lag_samples: with a lag of {lag} samples the stimulus window of cycle {cycle} (samples {start} to {end}) falls outside the {len}-sample series")]
     StimulusWindowOutside {
         cycle: usize,
@@ -140,7 +156,10 @@ impl InputError for RecordingError {
             NonUniformTime { index, .. } => format!("time[{index}]").into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),
-            NotFinite { series, index, .. } => format!("{series}[{index}]").into(),
+            NotFinite { series, index, .. } | AngleOutOfRange { series, index, .. } => {
+                format!("{series}[{index}]").into()
+            }
+            Limit(e) => e.field(),
             EmptySeries { series } => (*series).into(),
             LengthMismatch { .. } => "response".into(),
             MissingStimulus => "stimulus".into(),
@@ -155,7 +174,9 @@ impl InputError for RecordingError {
             Subject(e) => format!("subject.{}", e.field()).into(),
             TooFewCycles { .. } => "response".into(),
             NoCycleStarts => "cycle_starts".into(),
-            CycleStartOutside { index, .. } => format!("cycle_starts[{index}]").into(),
+            CycleStartOutside { index, .. } | CycleStartsNotIncreasing { index, .. } => {
+                format!("cycle_starts[{index}]").into()
+            }
             StimulusWindowOutside { .. } => "stimulus_lag_samples".into(),
         }
     }

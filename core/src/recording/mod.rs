@@ -28,6 +28,7 @@ pub use error::{ErrorKind, RecordingError};
 pub use overrides::{RecordingFormat, RecordingOverrides};
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
+use crate::limits;
 use crate::recording::markers::MarkerSway;
 use crate::units::AngleUnit;
 use prts::{PrtsSpec, SignalOptions};
@@ -226,6 +227,7 @@ impl Recording {
                 .stimulus_amplitude_pp
                 .ok_or(RecordingError::MissingStimulusAmplitude)?;
             positive("stimulus_amplitude_pp", amplitude)?;
+            limits::check_angle("stimulus_amplitude_pp", amplitude, self.unit)?;
         }
         if let Some(spec) = &self.prts {
             spec.validate()?;
@@ -233,16 +235,33 @@ impl Recording {
         if let Some(subject) = &self.subject {
             subject.body()?;
         }
+        self.validate_descriptions()?;
         Ok(())
     }
 
-    /// The sample rate and the samples that are there: finite, equally long.
+    /// The free text kept with the recording, within its
+    /// [`crate::limits`] (lists return it for every item).
+    fn validate_descriptions(&self) -> Result<(), RecordingError> {
+        if let Some(label) = &self.label {
+            limits::check_label("label", label)?;
+        }
+        if let Some(condition) = &self.condition {
+            limits::check_label("condition", condition)?;
+        }
+        if let Some(metadata) = &self.metadata {
+            limits::check_metadata(metadata)?;
+        }
+        Ok(())
+    }
+
+    /// The sample rate and the samples that are there: finite, within
+    /// [`limits::MAX_ABS_ANGLE_DEG`], equally long.
     fn validate_samples(&self) -> Result<(), RecordingError> {
-        positive("sample_rate_hz", self.sample_rate_hz)?;
+        sample_rate("sample_rate_hz", self.sample_rate_hz)?;
         if self.response.is_empty() {
             return Err(RecordingError::EmptySeries { series: "response" });
         }
-        finite("response", &self.response)?;
+        angles("response", &self.response, self.unit)?;
         if let Some(stimulus) = &self.stimulus {
             if stimulus.len() != self.response.len() {
                 return Err(RecordingError::LengthMismatch {
@@ -250,7 +269,7 @@ impl Recording {
                     response: self.response.len(),
                 });
             }
-            finite("stimulus", stimulus)?;
+            angles("stimulus", stimulus, self.unit)?;
         }
         Ok(())
     }
@@ -294,6 +313,7 @@ impl Recording {
                 if starts.is_empty() {
                     return Err(RecordingError::NoCycleStarts);
                 }
+                strictly_increasing(starts)?;
                 for (index, &start) in starts.iter().enumerate() {
                     if start.checked_add(n).is_none_or(|end| end > len) {
                         return Err(RecordingError::CycleStartOutside {
@@ -397,12 +417,42 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, Recording
     }
 }
 
-fn finite(series: &'static str, values: &[f64]) -> Result<(), RecordingError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(RecordingError::NotFinite {
+/// A sample rate within [`limits::MIN_SAMPLE_RATE_HZ`] to
+/// [`limits::MAX_SAMPLE_RATE_HZ`].
+pub(crate) fn sample_rate(field: &'static str, value: f64) -> Result<f64, RecordingError> {
+    positive(field, value)?;
+    Ok(limits::check_sample_rate(field, value)?)
+}
+
+/// Every sample finite and no larger in magnitude than
+/// [`limits::MAX_ABS_ANGLE_DEG`] (in `unit`).
+fn angles(series: &'static str, values: &[f64], unit: AngleUnit) -> Result<(), RecordingError> {
+    let max = limits::max_abs_angle(unit);
+    match values.iter().position(|v| !v.is_finite() || v.abs() > max) {
+        Some(index) if !values[index].is_finite() => Err(RecordingError::NotFinite {
             series,
             index,
             value: values[index],
+        }),
+        Some(index) => Err(RecordingError::AngleOutOfRange {
+            series,
+            index,
+            value: values[index],
+            max,
+            unit: unit.symbol(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Explicit cycle starts strictly increasing: a repeated start would analyse
+/// the same window again (50 000 copies of one start cost seconds per FRF).
+fn strictly_increasing(starts: &[usize]) -> Result<(), RecordingError> {
+    match starts.windows(2).position(|pair| pair[1] <= pair[0]) {
+        Some(k) => Err(RecordingError::CycleStartsNotIncreasing {
+            index: k + 1,
+            start: starts[k + 1],
+            previous: starts[k],
         }),
         None => Ok(()),
     }

@@ -363,7 +363,7 @@ fn subject_values_are_checked_and_named() {
     assert_eq!(e.kind(), ErrorKind::Invalid);
     assert!(
         e.to_string()
-            .starts_with("subject.mass_kg: -75 is not allowed"),
+            .starts_with("subject.mass_kg: -75 kg is outside the human range 10 to 300 kg"),
         "{e}"
     );
     let e = Recording::from_json_str(&json(
@@ -453,4 +453,85 @@ fn csv_hip_and_shoulder_columns_give_the_response() {
     let missing = "time,stimulus,hip\n0,1,0\n";
     let e = Recording::from_csv_str(missing, &options).unwrap_err();
     assert_eq!(e.field(), "shoulder");
+}
+
+#[test]
+fn cycle_starts_must_strictly_increase() {
+    // 40 samples, cycles of 10: starts 0, 5 (overlapping windows) are fine.
+    let base = r#""cycle_samples": 10, "cycle_starts": "#;
+    let series: Vec<String> = (0..40)
+        .map(|i| ((i % 10) as f64 - 4.5).to_string())
+        .collect();
+    let doc = |starts: &str| {
+        format!(
+            r#"{{"sample_rate_hz": 10, "stimulus": [{s}], "response": [{s}], {base}{starts}}}"#,
+            s = series.join(",")
+        )
+    };
+    let cycles = Recording::from_json_str(&doc("[0, 5, 20]"))
+        .unwrap()
+        .cycles()
+        .unwrap();
+    assert_eq!(cycles.response_starts, vec![0, 5, 20]);
+    let e = Recording::from_json_str(&doc("[0, 10, 10]")).unwrap_err();
+    assert_eq!(e.field(), "cycle_starts[2]");
+    assert_eq!(e.kind(), ErrorKind::Invalid);
+    assert_eq!(
+        e.to_string(),
+        "cycle_starts[2]: 10 does not come after cycle_starts[1] = 10; the starts must be strictly increasing (no repeats; overlapping windows are allowed)"
+    );
+    let e = Recording::from_json_str(&doc("[20, 0]")).unwrap_err();
+    assert_eq!(e.field(), "cycle_starts[1]");
+}
+
+#[test]
+fn angles_beyond_the_bound_are_refused_by_index() {
+    // The bound is 1e6 deg, or 1e6·π/180 rad.
+    let doc = |unit: &str, value: &str| {
+        format!(
+            r#"{{"sample_rate_hz": 10, "unit": "{unit}", "cycle_samples": 4, "skip_cycles": 0,
+                "stimulus": [1, 0, -1, 0], "response": [0, {value}, 0, 0]}}"#
+        )
+    };
+    assert!(Recording::from_json_str(&doc("deg", "1e6")).is_ok());
+    let e = Recording::from_json_str(&doc("deg", "-1.0000001e6")).unwrap_err();
+    assert_eq!(e.field(), "response[1]");
+    assert_eq!(
+        e.to_string(),
+        "response[1]: -1000000.1 deg is out of range; allowed: magnitudes up to 1000000 deg (1000000 deg)"
+    );
+    let e = Recording::from_json_str(&doc("rad", "1e308")).unwrap_err();
+    assert_eq!(e.field(), "response[1]");
+    assert!(Recording::from_json_str(&doc("rad", "17453")).is_ok());
+    assert!(Recording::from_json_str(&doc("rad", "17454")).is_err());
+}
+
+#[test]
+fn labels_metadata_and_rates_are_bounded() {
+    let doc = |extra: &str| {
+        format!(
+            r#"{{"sample_rate_hz": 10, "cycle_samples": 4, "skip_cycles": 0,
+                "stimulus": [1, 0, -1, 0], "response": [0, 1, 0, 0]{extra}}}"#
+        )
+    };
+    let label = "x".repeat(256);
+    assert!(Recording::from_json_str(&doc(&format!(r#", "label": "{label}""#))).is_ok());
+    let e = Recording::from_json_str(&doc(&format!(r#", "label": "{label}y""#))).unwrap_err();
+    assert_eq!(e.field(), "label");
+    let e = Recording::from_json_str(&doc(&format!(r#", "condition": "{label}y""#))).unwrap_err();
+    assert_eq!(e.field(), "condition");
+    // {"k":"…"}: 8 bytes of JSON around the value.
+    let note = "n".repeat(65_536 - 8);
+    assert!(Recording::from_json_str(&doc(&format!(r#", "metadata": {{"k": "{note}"}}"#))).is_ok());
+    let e = Recording::from_json_str(&doc(&format!(r#", "metadata": {{"k": "{note}n"}}"#)))
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "metadata: 65537 bytes of JSON is too large; allowed: at most 65536 bytes"
+    );
+    let e = Recording::from_json_str(
+        &doc("").replace("\"sample_rate_hz\": 10", "\"sample_rate_hz\": 2e6"),
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "sample_rate_hz");
 }

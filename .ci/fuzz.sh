@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# CI: fuzz the recording and config parsers for a bounded time on the stable
+# toolchain (no sanitizer: `-s none`), then fail if any target crashed.
+# Crashes land in fuzz/artifacts/<target>/; copy them to
+# fuzz/regressions/<target>/ so core/tests/fuzz_replay.rs replays them.
+# FUZZ_SECONDS per target (default 50; 3 targets stay under 3 minutes).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+seconds="${FUZZ_SECONDS:-50}"
+if ! command -v cargo-fuzz >/dev/null 2>&1; then
+    cargo install cargo-fuzz --locked --version '^0.13'
+fi
+
+# The committed seeds stay as they are: the fuzzer grows a scratch copy.
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+for target in csv_recording json_recording study_config; do
+    mkdir -p "$work/$target"
+    cp fuzz/corpus/"$target"/* "$work/$target/"
+    echo "fuzz: $target for ${seconds}s"
+    (cd fuzz && cargo fuzz run -s none "$target" "$work/$target" -- \
+        -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -print_final_stats=1) \
+        2>&1 | tail -n 25
+done

@@ -1,0 +1,101 @@
+//! What each fuzz target does with one input, shared by the fuzz targets
+//! (fuzz/fuzz_targets/) and the regression tests that replay the corpus and
+//! every crash found (core/tests/fuzz_replay.rs), so both run the same code.
+//!
+//! Every input must give a value or an error, never a panic; inputs that
+//! parse are carried on through the cycle resolution and the FRF, where a
+//! hostile recording would do its damage.
+
+use swayid_core::app::study::{StudyConfig, SubjectTable};
+use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
+use swayid_core::recording::{CsvOptions, Recording};
+use swayid_core::spectral::{frequency_response, FrfOptions};
+
+/// Parses CSV text (with a sample rate, markers and cycle length the first
+/// bytes and the length choose) and analyses it.
+pub fn csv_recording(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let given_rate = data.first().is_some_and(|b| b % 2 == 0);
+    // With an odd second byte the response comes from hip and shoulder markers.
+    let markers = data
+        .get(1)
+        .is_some_and(|b| b % 2 == 1)
+        .then_some(MarkerGeometry {
+            hip_height_m: 0.9,
+            shoulder_height_m: 1.4,
+            height_m: Some(1.8),
+            angle: SwayAngle::default(),
+        });
+    let options = CsvOptions {
+        sample_rate_hz: given_rate.then_some(100.0),
+        markers,
+        ..CsvOptions::default()
+    };
+    if let Ok(mut recording) = Recording::from_csv_str(&text, &options) {
+        recording.cycle_samples = Some(4 + data.len() % 13);
+        recording.skip_cycles = 0;
+        analyse(&recording);
+    }
+}
+
+/// Parses a canonical JSON recording and analyses it.
+pub fn json_recording(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    if let Ok(recording) = Recording::from_json_str(&text) {
+        analyse(&recording);
+    }
+}
+
+/// Parses a batch study's config (and, from the same bytes, a subjects
+/// table) and resolves the settings of every file it names.
+pub fn study_config(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let subjects = SubjectTable::from_csv_str(&text).unwrap_or_default();
+    if let Ok(config) = StudyConfig::from_toml_str(&text) {
+        let files: Vec<String> = config.files.keys().cloned().collect();
+        for file in files
+            .iter()
+            .chain(std::iter::once(&"other.csv".to_string()))
+        {
+            let _ = config.settings_for(file, &subjects);
+        }
+        let _ = config.unmatched_entries(&files);
+    }
+}
+
+fn analyse(recording: &Recording) {
+    // Bounded by the parsers' own limits; a crash here is a finding.
+    if recording.response.len() > 200_000 {
+        return;
+    }
+    let _ = recording.cycles();
+    let _ = recording.stimulus_series();
+    if let Ok(frf) = frequency_response(recording, &FrfOptions::default()) {
+        // Every number the answer carries is finite: serde_json writes a
+        // non-finite f64 as null, so the only nulls allowed are the
+        // documented optional bands (no band from a single cycle).
+        let value = serde_json::to_value(&frf).expect("an FRF serialises");
+        if let Some(path) = unexplained_null(&value, "frf") {
+            panic!("null (a non-finite number) at {path}");
+        }
+    }
+}
+
+/// The path of the first null outside the fields documented as nullable.
+fn unexplained_null(value: &serde_json::Value, path: &str) -> Option<String> {
+    const NULLABLE: [&str; 2] = ["gain_ci95", "phase_ci95_deg"];
+    match value {
+        serde_json::Value::Null => Some(path.to_string()),
+        serde_json::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, item)| unexplained_null(item, &format!("{path}[{i}]"))),
+        serde_json::Value::Object(fields) => fields.iter().find_map(|(key, item)| {
+            if NULLABLE.contains(&key.as_str()) && item.is_null() {
+                return None;
+            }
+            unexplained_null(item, &format!("{path}.{key}"))
+        }),
+        _ => None,
+    }
+}
