@@ -109,7 +109,6 @@ pub fn flagged_recording(error: RecordingError) -> anyhow::Error {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swayid_core::anthropometrics::AnthropometricsError;
     use swayid_core::app::analysis::AnalysisError;
 
     #[test]
@@ -131,14 +130,14 @@ mod tests {
             flag_message(&e),
             "--cycle-samples: 2 is too short; a cycle needs at least 4 samples"
         );
-        let e = AnalysisError::from(AnthropometricsError::OutOfRange {
-            field: "mass_kg",
-            value: -1.0,
-            allowed: "body mass must be a positive number of kg",
-        });
+        let e = AnalysisError::from(
+            swayid_core::anthropometrics::MASS_KG
+                .check(-1.0)
+                .unwrap_err(),
+        );
         assert_eq!(
             flag_message(&e),
-            "--mass: -1 is not allowed; body mass must be a positive number of kg"
+            "--mass: -1 kg is outside the human range 10 to 300 kg"
         );
         let e = RecordingError::NotFinite {
             series: "response",

@@ -176,12 +176,10 @@ mod tests {
                 ErrorKind::Invalid,
             ),
             (
-                AnthropometricsError::OutOfRange {
-                    field: "height_m",
-                    value: 0.0,
-                    allowed: "height must be a positive number of m",
-                }
-                .into(),
+                crate::anthropometrics::HEIGHT_M
+                    .check(0.0)
+                    .unwrap_err()
+                    .into(),
                 "subject.height_m",
                 ErrorKind::Invalid,
             ),
@@ -213,14 +211,10 @@ mod tests {
             );
         }
         // The subject's message is given once, under its path.
-        let e = AnalysisError::from(AnthropometricsError::OutOfRange {
-            field: "height_m",
-            value: 0.0,
-            allowed: "height must be a positive number of m",
-        });
+        let e = AnalysisError::from(crate::anthropometrics::HEIGHT_M.check(175.0).unwrap_err());
         assert_eq!(
             e.to_string(),
-            "subject.height_m: 0 is not allowed; height must be a positive number of m"
+            "subject.height_m: 175 m is outside the human range 0.5 to 2.5 m; did you give cm?"
         );
         assert!(std::error::Error::source(&e).is_none());
     }
