@@ -40,11 +40,11 @@ fn the_command_line_names_its_flags() {
     let cases: [(&[&str], &str); 5] = [
         (
             &["simulate", "--mass", "75", "--height", "1.8", "--sample-rate", "0"],
-            "swayid: --sample-rate: 0 is not allowed; it must be a finite number greater than zero\n",
+            "swayid: --sample-rate: 0 Hz is out of range; allowed: 0.001 to 1000000 Hz\n",
         ),
         (
             &["simulate", "--mass", "0", "--height", "1.8"],
-            "swayid: --mass: 0 is not allowed; body mass must be a positive number of kg\n",
+            "swayid: --mass: 0 kg is outside the human range 10 to 300 kg\n",
         ),
         (
             &["frf", &recording, "--cycle-samples", "2"],
@@ -52,11 +52,11 @@ fn the_command_line_names_its_flags() {
         ),
         (
             &["fit", &recording, "--height", "0", "--mass", "75"],
-            "--height: 0 is not allowed; height must be a positive number of m\n",
+            "--height: 0 m is outside the human range 0.5 to 2.5 m\n",
         ),
         (
             &["prts", "--preset", "prts-80", "--sample-rate", "0", "--amplitude-pp", "1"],
-            "swayid: --sample-rate: 0 is not allowed; it must be a finite number greater than zero\n",
+            "swayid: --sample-rate: 0 Hz is out of range; allowed: 0.001 to 1000000 Hz\n",
         ),
     ];
     for (args, expected) in cases {
@@ -105,7 +105,11 @@ fn messages_do_not_repeat_themselves() {
         &dir,
         &["fit", &recording, "--mass", "-1", "--height", "1.8"],
     );
-    assert_eq!(stderr.matches("is not allowed").count(), 1, "{stderr}");
+    assert_eq!(
+        stderr.matches("is outside the human range").count(),
+        1,
+        "{stderr}"
+    );
 }
 
 #[tokio::test]
@@ -122,12 +126,12 @@ async fn the_service_names_the_json_field_of_the_same_errors() {
         (
             json!({"subject": subject, "sample_rate_hz": 0.0}),
             "sample_rate_hz",
-            "sample_rate_hz: 0 is not allowed; it must be a finite number greater than zero",
+            "sample_rate_hz: 0 Hz is out of range; allowed: 0.001 to 1000000 Hz",
         ),
         (
             json!({"subject": {"mass_kg": 0.0, "height_m": 1.8}}),
             "subject.mass_kg",
-            "subject.mass_kg: 0 is not allowed; body mass must be a positive number of kg",
+            "subject.mass_kg: 0 kg is outside the human range 10 to 300 kg",
         ),
     ];
     for (body, field, detail) in cases {
