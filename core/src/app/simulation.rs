@@ -304,6 +304,21 @@ mod tests {
             "sample_rate_hz"
         );
         assert_eq!(refused(|r| r.cycles = 0).field(), "cycles");
+        // prts-80 at 1 kHz is 20 000 samples a cycle: 51 cycles are over 10⁶.
+        let e = refused(|r| {
+            r.sample_rate_hz = 1000.0;
+            r.cycles = 51;
+        });
+        assert_eq!(e.field(), "cycles");
+        assert_eq!(
+            e.to_string(),
+            "cycles: 1020000 samples (51 cycles of 20000 samples) is too long; allowed: at most 1000000 samples"
+        );
+        assert_eq!(refused(|r| r.amplitude_pp = 2e6).field(), "amplitude_pp");
+        assert_eq!(
+            refused(|r| r.label = Some("l".repeat(257))).field(),
+            "label"
+        );
         assert_eq!(refused(|r| r.model = "pid".into()).field(), "model");
         let e = refused(|r| {
             r.parameters.insert("Kq".into(), 1.0);
@@ -318,7 +333,7 @@ mod tests {
         assert_eq!(e.field(), "subject.mass_kg");
         assert!(
             e.to_string()
-                .starts_with("subject.mass_kg: 0 is not allowed"),
+                .starts_with("subject.mass_kg: 0 kg is outside the human range 10 to 300 kg"),
             "{e}"
         );
         // Kp far below m·g·h (≈ 700 N·m/rad here): the body falls over.
