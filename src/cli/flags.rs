@@ -9,7 +9,7 @@ use swayid_core::recording::RecordingError;
 use swayid_core::InputError;
 
 /// Field → flag, for fields a flag sets directly.
-const FIELD_FLAGS: [(&str, &str); 35] = [
+const FIELD_FLAGS: [(&str, &str); 36] = [
     ("sample_rate_hz", "--sample-rate"),
     ("cycle_samples", "--cycle-samples"),
     ("skip_cycles", "--skip"),
@@ -48,6 +48,7 @@ const FIELD_FLAGS: [(&str, &str); 35] = [
     ("lead_out_s", "--lead-out"),
     ("noise_torque_rms_nm", "--noise-torque"),
     ("noise_sensor_rms", "--noise-sensor"),
+    ("label", "--label"),
 ];
 
 /// Member → repeatable `ID=…` flag, for fields under a map of parameters
@@ -108,7 +109,6 @@ pub fn flagged_recording(error: RecordingError) -> anyhow::Error {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swayid_core::anthropometrics::AnthropometricsError;
     use swayid_core::app::analysis::AnalysisError;
 
     #[test]
@@ -130,14 +130,14 @@ mod tests {
             flag_message(&e),
             "--cycle-samples: 2 is too short; a cycle needs at least 4 samples"
         );
-        let e = AnalysisError::from(AnthropometricsError::OutOfRange {
-            field: "mass_kg",
-            value: -1.0,
-            allowed: "body mass must be a positive number of kg",
-        });
+        let e = AnalysisError::from(
+            swayid_core::anthropometrics::MASS_KG
+                .check(-1.0)
+                .unwrap_err(),
+        );
         assert_eq!(
             flag_message(&e),
-            "--mass: -1 is not allowed; body mass must be a positive number of kg"
+            "--mass: -1 kg is outside the human range 10 to 300 kg"
         );
         let e = RecordingError::NotFinite {
             series: "response",

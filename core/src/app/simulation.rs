@@ -6,6 +6,7 @@
 use crate::anthropometrics::{AnthropometricsError, Subject};
 use crate::cancel::Cancel;
 use crate::error::{nested, InputError};
+use crate::limits::{self, LimitError, MAX_SIMULATION_SAMPLES};
 use crate::model::{model_by_name, UnknownModel};
 use crate::recording::Recording;
 use crate::simulate::{simulate, LoopParameters, NoiseOptions, SimulationError, Stimulus};
@@ -108,6 +109,8 @@ pub enum SimulationRequestError {
     },
     #[error(transparent)]
     Simulation(#[from] SimulationError),
+    #[error("{0}")]
+    Limit(#[from] LimitError),
 }
 
 impl From<AnthropometricsError> for SimulationRequestError {
@@ -148,6 +151,7 @@ impl InputError for SimulationRequestError {
             SimulationRequestError::Simulation(SimulationError::Cancelled(_)) => {
                 "simulation".into()
             }
+            SimulationRequestError::Limit(e) => e.field(),
         }
     }
 }
@@ -181,9 +185,25 @@ impl SimulationRequest {
         }
     }
 
+    /// The request's own sizes within [`crate::limits`]: texts, the sample
+    /// rate, the tilt amplitude and sensor noise (angles in `unit`).
+    fn check_bounds(&self) -> Result<(), SimulationRequestError> {
+        if let Some(label) = &self.label {
+            limits::check_label("label", label)?;
+        }
+        if let Some(condition) = &self.condition {
+            limits::check_label("condition", condition)?;
+        }
+        limits::check_sample_rate("sample_rate_hz", self.sample_rate_hz)?;
+        limits::check_angle("amplitude_pp", self.amplitude_pp, self.unit)?;
+        limits::check_angle("noise_sensor_rms", self.noise_sensor_rms, self.unit)?;
+        Ok(())
+    }
+
     /// Simulates the loop and returns the recording (series in `unit`, the
     /// PRTS spec, cycle length and subject filled in).
     pub fn run(&self, cancel: &Cancel) -> Result<SimulatedRecording, SimulationRequestError> {
+        self.check_bounds()?;
         let body = self.subject.body()?;
         let model = model_by_name(&self.model)?;
         let mut p: Vec<f64> = model
@@ -207,6 +227,16 @@ impl SimulationRequest {
             Some(spec) => spec.clone(),
             None => PrtsSpec::preset(&self.preset)?,
         };
+        // The length is known from the request: refused before the stimulus
+        // or anything else is generated.
+        let cycle_samples = spec.cycle_samples(self.sample_rate_hz)?;
+        limits::check_samples(
+            "cycles",
+            self.cycles,
+            cycle_samples,
+            0,
+            MAX_SIMULATION_SAMPLES,
+        )?;
         let signal = spec.signal(&SignalOptions::new(
             self.sample_rate_hz,
             self.amplitude_pp,
@@ -278,6 +308,21 @@ mod tests {
             "sample_rate_hz"
         );
         assert_eq!(refused(|r| r.cycles = 0).field(), "cycles");
+        // prts-80 at 1 kHz is 20 000 samples a cycle: 51 cycles are over 10⁶.
+        let e = refused(|r| {
+            r.sample_rate_hz = 1000.0;
+            r.cycles = 51;
+        });
+        assert_eq!(e.field(), "cycles");
+        assert_eq!(
+            e.to_string(),
+            "cycles: 1020000 samples (51 cycles of 20000 samples) is too long; allowed: at most 1000000 samples"
+        );
+        assert_eq!(refused(|r| r.amplitude_pp = 2e6).field(), "amplitude_pp");
+        assert_eq!(
+            refused(|r| r.label = Some("l".repeat(257))).field(),
+            "label"
+        );
         assert_eq!(refused(|r| r.model = "pid".into()).field(), "model");
         let e = refused(|r| {
             r.parameters.insert("Kq".into(), 1.0);
@@ -292,7 +337,7 @@ mod tests {
         assert_eq!(e.field(), "subject.mass_kg");
         assert!(
             e.to_string()
-                .starts_with("subject.mass_kg: 0 is not allowed"),
+                .starts_with("subject.mass_kg: 0 kg is outside the human range 10 to 300 kg"),
             "{e}"
         );
         // Kp below m·g·h (≈ 700 N·m/rad here) but inside its bounds
