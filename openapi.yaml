@@ -277,6 +277,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist)." }
+        - { name: detrend, in: query, schema: { type: string, enum: [none, mean, linear], default: mean }, description: "What is taken out of the response before its spectra: none; mean (no harmonic sees a constant: the FRF equals none's, the cycle average loses its offset); linear: one line over the whole analysed span, its slope from the means of the analysed cycles (the periodic part cancels), for a drifting sway (see the drift warning)." }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
@@ -1287,7 +1288,7 @@ components:
 
     Frf:
       type: object
-      required: [frequencies, cycles_analysed, even_harmonic_power_pct, periodic_power, remnant_power, binning]
+      required: [frequencies, cycles_analysed, even_harmonic_power_pct, nonexcited_power_pct, periodic_power, remnant_power, binning, warnings]
       properties:
         frequencies: { type: array, items: { $ref: "#/components/schemas/FrfPoint" } }
         cycles_analysed: { type: integer, minimum: 1 }
@@ -1303,6 +1304,37 @@ components:
         f_max_hz: { type: number, description: "Highest harmonic analysed, in Hz." }
         stimulus_even_harmonic_power_pct: { type: number, description: "In %." }
         cycles: { type: object, description: "The analysed windows (sample indices) and how they were found." }
+        nonexcited_power_pct: { type: number, description: "Share of the response power on the harmonics up to f_max_hz that the stimulus does not excite, in % (the even ones, and any odd one without stimulus power); the high_nonexcited_power check." }
+        detrend: { type: string, enum: [none, mean, linear], description: "What was taken out of the response." }
+        detrend_slope_per_s: { type: [number, "null"], description: "Slope removed by detrend=linear, in the recording's unit per second; null otherwise." }
+        warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks of the recording and its spectra." }
+
+    Warning:
+      type: object
+      description: |
+        One finding of a quality check. severity warning: the result should not be used as it is (`swayid fit --strict` exits 3); info: worth knowing, common on good trials.
+
+        | code | severity | value | threshold |
+        | --- | --- | --- | --- |
+        | one_cycle | warning | cycles analysed | 2 |
+        | low_coherence | warning | median γ² of the FRF points up to 2.05 Hz | 0.5 |
+        | high_nonexcited_power | warning | nonexcited_power_pct (%) | 25 |
+        | drift | warning (info once detrend=linear removed it) | linear-trend share of the analysed response power (%) | 10 |
+        | stimulus_not_ideal | warning | % of the measured cycle-averaged stimulus power the best-scaled ideal PRTS leaves unexplained | 10 |
+        | overlapping_windows | warning | smallest gap between cycle_starts (samples) | cycle_samples |
+        | band_above_nyquist | warning | f_max_hz or band_hz upper end (Hz) | Nyquist (Hz) |
+        | parameter_at_bound | warning | the estimate (its unit) | the bound it lies on |
+        | poorly_identified | warning (info for tau_f, Kf) | rel_sem_residual | 1 |
+        | low_vaf | warning | vaf_pct (%) | 50 |
+        | unstable_optimum | warning | — | — |
+      required: [code, severity, message, value, threshold]
+      additionalProperties: false
+      properties:
+        code: { type: string, enum: [one_cycle, low_coherence, high_nonexcited_power, drift, stimulus_not_ideal, parameter_at_bound, poorly_identified, unstable_optimum, low_vaf, overlapping_windows, band_above_nyquist] }
+        severity: { type: string, enum: [info, warning] }
+        message: { type: string }
+        value: { type: [number, "null"], description: "The measured quantity (unit in the table above)." }
+        threshold: { type: [number, "null"], description: "The limit it was compared with." }
 
     ParameterBounds:
       type: object
@@ -1324,6 +1356,7 @@ components:
         binning: { type: string, enum: [none, peterka, log], default: none, description: "FRF binning the fit uses." }
         points_per_decade: { type: number, minimum: 1, maximum: 1000, default: 10, description: "With binning=log (alone it selects log)." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency, in Hz." }
+        detrend: { type: string, enum: [none, mean, linear], default: mean, description: "What is taken out of the response before its spectra (see GET /v1/recordings/{id}/frf)." }
 
     GroupFitRequest:
       description: "A FitRequest without the FRF options (binning, points_per_decade, f_max_hz), which are the group's."
@@ -1334,6 +1367,7 @@ components:
               - { required: [binning] }
               - { required: [points_per_decade] }
               - { required: [f_max_hz] }
+              - { required: [detrend] }
 
     GroupRequest:
       type: object
@@ -1345,6 +1379,7 @@ components:
         binning: { type: string, enum: [none, peterka, log], default: none, description: "FRF binning of every member." }
         points_per_decade: { type: number, minimum: 1, maximum: 1000, description: "With binning=log." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency of every member, in Hz." }
+        detrend: { type: string, enum: [none, mean, linear], default: mean, description: "What is taken out of every member's response." }
 
     GroupPoint:
       description: "One frequency of the averaged FRF: H is the complex mean of the members' H (re, im, and its gain and unwrapped phase), coherence the mean γ², the PSDs the mean PSDs; the 95 % bands are null (see the SDs)."
@@ -1385,7 +1420,7 @@ components:
     FitReport:
       type: object
       description: "The canonical fit. VAF = (1 − Σ(BS_exp − BS_est)² / Σ BS_est²) · 100 % over the cycle-averaged sway (eq. 6)."
-      required: [model, parameters, correlation, cost, vaf_pct, starts, iterations, evaluations, termination, frf_model]
+      required: [model, parameters, correlation, cost, vaf_pct, starts, iterations, evaluations, termination, frf_model, warnings]
       properties:
         model: { type: string }
         subject:
@@ -1420,6 +1455,7 @@ components:
               f_hz: { type: number, description: "In Hz." }
               re: { type: number, description: "Re H of the fitted model (unitless)." }
               im: { type: number, description: "Im H (unitless)." }
+        warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks: those of the FRF the fit used, then the fit's own." }
 
     StoredFit:
       allOf:

@@ -65,3 +65,45 @@ fn malformed_band_and_unknown_parameter_are_named() {
         "{err}"
     );
 }
+
+#[test]
+fn strict_exits_non_zero_on_a_warning_and_zero_on_a_clean_trial() {
+    let dir = scratch_dir("cli-fit-strict");
+    let recording = simulate_noisy_subject(&dir, "4", &["--format", "json"]);
+    let clean = run(
+        &dir,
+        &["fit", "/dev/stdin", "--strict", "--format", "json"],
+        &recording,
+    );
+    assert_eq!(
+        clean.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&clean.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&clean.stdout).unwrap();
+    assert!(report["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|w| w["severity"] == "info"));
+    // Kp held above its true 950 N·m/rad sits on its lower bound.
+    let args = [
+        "fit",
+        "/dev/stdin",
+        "--bound",
+        "Kp=1500,3000",
+        "--format",
+        "table",
+    ];
+    let loose = run(&dir, &args, &recording);
+    assert_eq!(loose.status.code(), Some(0));
+    let table = String::from_utf8(loose.stdout).unwrap();
+    assert!(table.contains("WARNING parameter_at_bound: Kp"), "{table}");
+    let mut strict_args = args.to_vec();
+    strict_args.push("--strict");
+    let strict = run(&dir, &strict_args, &recording);
+    assert_eq!(strict.status.code(), Some(3));
+    let stderr = String::from_utf8(strict.stderr).unwrap();
+    assert!(stderr.contains("parameter_at_bound"), "{stderr}");
+}

@@ -19,6 +19,7 @@ fn spectral(c: &mut Criterion) {
         let options = FrfOptions {
             binning,
             f_max_hz: None,
+            ..FrfOptions::default()
         };
         group.bench_function(binning.name(), |b| {
             b.iter(|| frequency_response(black_box(&recording), &options).unwrap())

@@ -22,6 +22,7 @@ pub mod group;
 pub mod model;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod quality;
 pub mod recording;
 pub mod simulate;
 pub mod spectral;

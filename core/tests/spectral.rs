@@ -93,6 +93,7 @@ fn analyse(r: &Recording, binning: Binning) -> Frf {
         &FrfOptions {
             binning,
             f_max_hz: None,
+            ..FrfOptions::default()
         },
     )
     .unwrap()
@@ -359,6 +360,7 @@ fn analysis_option_errors_are_precise() {
         &FrfOptions {
             binning: Binning::None,
             f_max_hz: Some(0.01),
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -373,6 +375,7 @@ fn analysis_option_errors_are_precise() {
         &FrfOptions {
             binning: Binning::None,
             f_max_hz: Some(-1.0),
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -384,6 +387,7 @@ fn analysis_option_errors_are_precise() {
                 points_per_decade: 0.5,
             },
             f_max_hz: None,
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -409,6 +413,7 @@ fn analysis_option_errors_are_precise() {
         &FrfOptions {
             binning: Binning::Peterka,
             f_max_hz: None,
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -424,6 +429,7 @@ fn f_max_limits_the_band() {
         &FrfOptions {
             binning: Binning::None,
             f_max_hz: Some(1.0),
+            ..FrfOptions::default()
         },
     )
     .unwrap();

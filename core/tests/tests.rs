@@ -1,4 +1,5 @@
 //! swayid-core's integration tests, as one binary.
 
 mod dependencies;
+mod quality;
 mod spectral;

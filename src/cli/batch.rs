@@ -27,6 +27,7 @@ use swayid_core::fit::FitReport;
 use swayid_core::group::{group_average, GroupFrf};
 use swayid_core::model::{model_by_name, MODELS};
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure, SpreadKind};
+use swayid_core::quality::codes;
 use swayid_core::InputError;
 
 #[derive(Debug, Args)]
@@ -328,6 +329,7 @@ fn write_results_csv(path: &Path, outcomes: &[Outcome]) -> anyhow::Result<()> {
             "even_harmonic_power_pct",
             "cycles_analysed",
             "frequencies_used",
+            "warnings",
             "error_field",
             "error",
         ]
@@ -359,6 +361,7 @@ fn write_results_csv(path: &Path, outcomes: &[Outcome]) -> anyhow::Result<()> {
             fit.map(|f| f.frequencies_used.to_string())
                 .unwrap_or_default(),
         );
+        row.push(fit.map(|f| codes(&f.warnings)).unwrap_or_default());
         let (field, message) = o.result.as_ref().err().cloned().unwrap_or_default();
         row.push(field);
         row.push(message);

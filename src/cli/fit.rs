@@ -13,6 +13,7 @@ use std::process::ExitCode;
 use swayid_core::app::analysis::fit_recording;
 use swayid_core::fit::FitReport;
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure};
+use swayid_core::quality::{any_warning, codes, Severity};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FitFormat {
@@ -45,7 +46,14 @@ pub struct FitArgs {
     pub timeseries_plot: Option<PathBuf>,
     #[command(flatten)]
     pub figure: FigureArgs,
+    /// Exit with status 3 when any quality check gives a `warning`-severity
+    /// entry (the result is still written), for pipelines.
+    #[arg(long)]
+    pub strict: bool,
 }
+
+/// Exit status of `--strict` when a `warning`-severity entry was found.
+pub const STRICT_EXIT_CODE: u8 = 3;
 
 pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     let bode_figure = args.figure.figure(Figure::BODE)?;
@@ -97,6 +105,13 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
         FitFormat::Json => write_json(&result.fit)?,
         FitFormat::Table => print!("{}", table(&result.fit)),
     }
+    if args.strict && any_warning(&result.fit.warnings) {
+        eprintln!(
+            "swayid fit --strict: the result has warnings: {}",
+            codes(&result.fit.warnings)
+        );
+        return Ok(ExitCode::from(STRICT_EXIT_CODE));
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -147,5 +162,15 @@ fn table(report: &FitReport) -> String {
         "{} starts (best: {}), {} iterations, {} evaluations; {}",
         report.starts, report.best_start, report.iterations, report.evaluations, report.termination
     );
+    if report.warnings.is_empty() {
+        let _ = writeln!(out, "warnings: none");
+    }
+    for w in &report.warnings {
+        let severity = match w.severity {
+            Severity::Warning => "WARNING",
+            Severity::Info => "info",
+        };
+        let _ = writeln!(out, "{severity} {}: {}", w.code.as_str(), w.message);
+    }
     out
 }

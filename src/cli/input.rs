@@ -11,7 +11,7 @@ use swayid_core::fit::{FitOptions, DEFAULT_STARTS};
 use swayid_core::model::{model_by_name, Model};
 use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
 use swayid_core::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};
-use swayid_core::spectral::{Binning, FrfOptions};
+use swayid_core::spectral::{Binning, Detrend, FrfOptions};
 use swayid_core::units::AngleUnit;
 
 /// A recording file and the fields the command line may override.
@@ -173,6 +173,11 @@ pub struct FrfOptionArgs {
     /// Highest frequency analysed, in Hz [default: all harmonics below Nyquist].
     #[arg(long = "f-max", value_name = "HZ")]
     pub f_max: Option<f64>,
+    /// What is taken out of the response before its spectra: none, mean, or
+    /// linear (one line over the analysed span, its slope from the
+    /// differences between cycles; for a drifting sway).
+    #[arg(long, default_value = "mean", value_parser = clap::builder::PossibleValuesParser::new(Detrend::NAMES))]
+    pub detrend: String,
 }
 
 impl FrfOptionArgs {
@@ -180,6 +185,13 @@ impl FrfOptionArgs {
         Ok(FrfOptions {
             binning: Binning::parse(&self.binning, self.points_per_decade).map_err(flagged)?,
             f_max_hz: self.f_max,
+            detrend: Detrend::parse(&self.detrend).with_context(|| {
+                format!(
+                    "--detrend: {:?} is not allowed; allowed: {}",
+                    self.detrend,
+                    Detrend::NAMES.join(", ")
+                )
+            })?,
         })
     }
 }

@@ -38,7 +38,7 @@ fn member<T: serde::de::DeserializeOwned>(name: &str, value: Value) -> Result<T,
 /// A parsed fit request. Its JSON is the fit options of the science core
 /// (`band_hz`, `starts`, `max_iterations`, `fixed`, `bounds`, `initial`) plus
 /// `model`, an optional `subject` (else the recording's) and the FRF options
-/// (`binning`, `points_per_decade`, `f_max_hz`).
+/// (`binning`, `points_per_decade`, `f_max_hz`, `detrend`).
 pub(super) struct FitRequest {
     pub(super) model: String,
     pub(super) subject: Option<Subject>,
@@ -69,7 +69,7 @@ impl FitRequest {
             .map(|v| member::<Subject>("subject", v))
             .transpose()?;
         let mut frf_members = Map::new();
-        for key in ["binning", "points_per_decade", "f_max_hz"] {
+        for key in ["binning", "points_per_decade", "f_max_hz", "detrend"] {
             if let Some(v) = object.remove(key) {
                 frf_members.insert(key.to_string(), v);
             }

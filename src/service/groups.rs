@@ -42,6 +42,9 @@ pub struct GroupRequest {
     pub points_per_decade: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_max_hz: Option<f64>,
+    /// `none`, `mean` (default) or `linear`, for every member.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detrend: Option<swayid_core::spectral::Detrend>,
 }
 
 impl GroupRequest {
@@ -50,6 +53,7 @@ impl GroupRequest {
             binning: self.binning.clone(),
             points_per_decade: self.points_per_decade,
             f_max_hz: self.f_max_hz,
+            detrend: self.detrend,
         }
     }
 
@@ -248,6 +252,7 @@ pub async fn post_group_fit(
         ("binning", request.frf.binning.is_some()),
         ("points_per_decade", request.frf.points_per_decade.is_some()),
         ("f_max_hz", request.frf.f_max_hz.is_some()),
+        ("detrend", request.frf.detrend.is_some()),
     ] {
         if given {
             return Err(ApiError::invalid(format!(

@@ -108,6 +108,8 @@ impl FigureQuery {
             binning: self.binning.clone(),
             points_per_decade: self.points_per_decade,
             f_max_hz: self.f_max_hz,
+            // Plots draw the default (`mean`) FRF.
+            detrend: None,
         }
     }
 

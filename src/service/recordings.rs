@@ -14,7 +14,7 @@ use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
 use swayid_core::recording::{CsvColumns, CsvOptions, Recording};
-use swayid_core::spectral::{frequency_response, Binning, Frf, FrfOptions};
+use swayid_core::spectral::{frequency_response, Binning, Detrend, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
 fn utf8(bytes: &[u8]) -> Result<&str, ApiError> {
@@ -440,6 +440,9 @@ pub struct FrfQuery {
     pub points_per_decade: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_max_hz: Option<f64>,
+    /// `none`, `mean` (default) or `linear`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detrend: Option<Detrend>,
 }
 
 impl FrfQuery {
@@ -454,6 +457,7 @@ impl FrfQuery {
         Ok(FrfOptions {
             binning,
             f_max_hz: self.f_max_hz,
+            detrend: self.detrend.unwrap_or_default(),
         })
     }
 }

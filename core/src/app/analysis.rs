@@ -9,6 +9,7 @@ use crate::error::{nested, ErrorKind, InputError};
 use crate::fit::{fit, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
+use crate::quality;
 use crate::recording::{Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
 use std::borrow::Cow;
@@ -99,13 +100,15 @@ pub fn fit_frf(
     options: &FitOptions,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
-    Ok(fit(
+    let mut fit = fit(
         model,
         &body,
         &FrfData::from_frf(frf),
         Some(&frf.cycle_average),
         options,
-    )?)
+    )?;
+    fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
+    Ok(fit)
 }
 
 /// The averaged FRF of `members` (name, recording), each analysed with

@@ -76,6 +76,8 @@ pub struct FileSettings {
     pub binning: Option<String>,
     pub points_per_decade: Option<f64>,
     pub f_max_hz: Option<f64>,
+    /// `none`, `mean` (default) or `linear` ([`crate::spectral::Detrend`]).
+    pub detrend: Option<crate::spectral::Detrend>,
     pub fit: Option<FitOptions>,
 }
 
@@ -160,6 +162,10 @@ impl StudyConfig {
             frf: FrfOptions {
                 binning,
                 f_max_hz: own.and_then(|s| s.f_max_hz).or(defaults.f_max_hz),
+                detrend: own
+                    .and_then(|s| s.detrend)
+                    .or(defaults.detrend)
+                    .unwrap_or_default(),
             },
             fit: own
                 .and_then(|s| s.fit.clone())

@@ -230,6 +230,9 @@ pub struct FitReport {
     pub termination: String,
     /// The fitted model at every measured frequency.
     pub frf_model: Vec<FrfPoint>,
+    /// Quality checks of the fit ([`crate::quality::fit_warnings`]), after
+    /// those of the FRF it was fitted to when the caller adds them.
+    pub warnings: Vec<crate::quality::Warning>,
 }
 
 impl FitReport {
@@ -617,7 +620,7 @@ pub fn fit(
             }
         })
         .collect();
-    Ok(FitReport {
+    let mut report = FitReport {
         model: model.name(),
         subject: body,
         parameters: ParameterTable(estimates),
@@ -635,7 +638,10 @@ pub fn fit(
         jacobian_evaluations,
         termination,
         frf_model,
-    })
+        warnings: Vec::new(),
+    };
+    report.warnings = crate::quality::fit_warnings(&[], &report, None);
+    Ok(report)
 }
 
 #[cfg(test)]

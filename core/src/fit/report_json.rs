@@ -43,6 +43,9 @@ struct ReportDocument {
     jacobian_evaluations: u64,
     termination: String,
     frf_model: Vec<FrfPoint>,
+    /// Absent from fits stored before the quality checks.
+    #[serde(default)]
+    warnings: Vec<crate::quality::Warning>,
 }
 
 #[derive(Deserialize)]
@@ -149,6 +152,7 @@ impl TryFrom<ReportDocument> for FitReport {
             jacobian_evaluations: doc.jacobian_evaluations,
             termination: doc.termination,
             frf_model: doc.frf_model,
+            warnings: doc.warnings,
         })
     }
 }

@@ -51,6 +51,48 @@ pub struct FrfOptions {
     /// Highest frequency analysed, in Hz (inclusive); `None`: every harmonic
     /// below Nyquist.
     pub f_max_hz: Option<f64>,
+    /// What is taken out of the response before its spectra.
+    pub detrend: Detrend,
+}
+
+/// What is taken out of the response before its spectra.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Detrend {
+    /// Nothing: the cycle average keeps the response's offset.
+    None,
+    /// The mean of the analysed response, from the cycle average (no
+    /// harmonic k ≥ 1 sees a constant, so the FRF is that of `none`).
+    #[default]
+    Mean,
+    /// One straight line over the whole analysed span, its slope estimated
+    /// from the means of the analysed windows (a periodic part has the same
+    /// mean in every whole cycle, so it cancels exactly; a line fitted inside
+    /// each window would take part of the periodic response with it), then
+    /// the mean.
+    Linear,
+}
+
+impl Detrend {
+    pub const NAMES: [&'static str; 3] = ["none", "mean", "linear"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Detrend::None => "none",
+            Detrend::Mean => "mean",
+            Detrend::Linear => "linear",
+        }
+    }
+
+    /// Reads `none`, `mean` or `linear`.
+    pub fn parse(text: &str) -> Option<Detrend> {
+        match text {
+            "none" => Some(Detrend::None),
+            "mean" => Some(Detrend::Mean),
+            "linear" => Some(Detrend::Linear),
+            _ => None,
+        }
+    }
 }
 
 /// The nonparametric frequency response of one recording. Serialises to the
@@ -61,6 +103,18 @@ pub struct Frf {
     /// One entry per FRF point, ascending in frequency.
     pub frequencies: Vec<FrfPoint>,
     pub cycles_analysed: usize,
+    /// Quality checks of the recording and its spectra ([`crate::quality`]).
+    pub warnings: Vec<crate::quality::Warning>,
+    /// Share of the response power, in %, on the harmonics up to `f_max_hz`
+    /// that the stimulus does not excite (the even ones and any odd one
+    /// without stimulus power): nonlinearity, non-stationarity or a wrong
+    /// cycle length.
+    pub nonexcited_power_pct: f64,
+    /// What was taken out of the response before its spectra.
+    pub detrend: Detrend,
+    /// Slope removed with `detrend = linear`, in the recording's unit per
+    /// second; null otherwise.
+    pub detrend_slope_per_s: Option<f64>,
     /// Share of the response power (cycle-averaged PSD) on the even
     /// harmonics, in %, over harmonics 1 … `f_max_hz` (DC excluded).
     pub even_harmonic_power_pct: f64,
@@ -257,12 +311,12 @@ pub fn frequency_response(
     let stimulus = recording.stimulus_series()?;
     let fs = recording.sample_rate_hz;
     let n = cycles.cycle_samples;
+    let (response, slope_per_sample) = detrended_response(recording, &cycles, options.detrend);
     let mut sums = WindowSums {
         stimulus: vec![0.0; n],
         response: vec![0.0; n],
     };
-    let spectra =
-        Spectra::of_windows_summing(&stimulus, &recording.response, &cycles, fs, Some(&mut sums));
+    let spectra = Spectra::of_windows_summing(&stimulus, &response, &cycles, fs, Some(&mut sums));
     let f0 = spectra.fundamental_hz;
 
     // Harmonics strictly below Nyquist and up to f_max.
@@ -301,7 +355,9 @@ pub fn frequency_response(
         .iter()
         .map(|&k| spectra.stimulus_psd[k])
         .fold(0.0, f64::max);
-    let excited = |k: usize| spectra.stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest;
+    let excited =
+        |k: usize| k % 2 == 1 && spectra.stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest;
+    let nonexcited_power_pct = share_pct(&spectra.response_psd[1..=k_top], |i| !excited(i + 1));
     let groups = options.binning.groups(&odd, f0);
     if groups.is_empty() {
         return Err(SpectralError::PeterkaEmpty {
@@ -320,11 +376,16 @@ pub fn frequency_response(
     }
     unwrap_phase_deg(&mut frequencies);
 
-    let (cycle_average, periodic_power, remnant_power) = cycle_average(recording, sums, &cycles);
+    let (cycle_average, periodic_power, remnant_power) =
+        cycle_average(recording, &response, sums, &cycles, options.detrend);
 
-    Ok(Frf {
+    let mut frf = Frf {
         frequencies,
         cycles_analysed: cycles.cycles_analysed,
+        warnings: Vec::new(),
+        nonexcited_power_pct,
+        detrend: options.detrend,
+        detrend_slope_per_s: slope_per_sample.map(|b| b * fs),
         even_harmonic_power_pct,
         periodic_power,
         remnant_power,
@@ -341,7 +402,55 @@ pub fn frequency_response(
         stimulus_even_harmonic_power_pct: stimulus_even_pct,
         cycles,
         cycle_average,
-    })
+    };
+    frf.warnings = crate::quality::frf_warnings(recording, &frf, options.f_max_hz);
+    Ok(frf)
+}
+
+/// Share in % of the sum of `values` on the indices `pick` selects; 0 when
+/// the sum is 0.
+fn share_pct(values: &[f64], pick: impl Fn(usize) -> bool) -> f64 {
+    let total: f64 = values.iter().sum();
+    let picked: f64 = (0..values.len())
+        .filter(|&i| pick(i))
+        .map(|i| values[i])
+        .sum();
+    if total > 0.0 {
+        100.0 * picked / total
+    } else {
+        0.0
+    }
+}
+
+/// The response the spectra are taken of, and the slope removed (in the
+/// recording's unit per sample) with `detrend = linear`: the line through
+/// the analysed windows' means (see [`crate::quality::trend_slope_per_sample`]),
+/// taken out of the whole series at once so that every window loses the
+/// same line and the periodic part is untouched.
+fn detrended_response<'a>(
+    recording: &'a Recording,
+    cycles: &Cycles,
+    detrend: Detrend,
+) -> (std::borrow::Cow<'a, [f64]>, Option<f64>) {
+    let slope = match detrend {
+        Detrend::Linear => crate::quality::trend_slope_per_sample(&recording.response, cycles),
+        Detrend::None | Detrend::Mean => None,
+    };
+    match slope {
+        Some(b) => {
+            // About the first analysed sample, so that values stay near the
+            // recorded ones (only the slope matters to the harmonics).
+            let origin = cycles.response_starts.iter().copied().min().unwrap_or(0) as f64;
+            let detrended = recording
+                .response
+                .iter()
+                .enumerate()
+                .map(|(i, v)| v - b * (i as f64 - origin))
+                .collect();
+            (std::borrow::Cow::Owned(detrended), Some(b))
+        }
+        None => (std::borrow::Cow::Borrowed(&recording.response), None),
+    }
 }
 
 /// One FRF point from the spectra summed over `members` (averaging before
@@ -442,8 +551,10 @@ pub(crate) fn unwrap_phase_deg(points: &mut [FrfPoint]) {
 /// of the response (in the recording's unit squared), from the window sums.
 fn cycle_average(
     recording: &Recording,
+    response: &[f64],
     sums: WindowSums,
     cycles: &Cycles,
+    detrend: Detrend,
 ) -> (CycleAverage, f64, f64) {
     let n = cycles.cycle_samples;
     let m = cycles.cycles_analysed as f64;
@@ -462,11 +573,14 @@ fn cycle_average(
         / n as f64;
     let mut remnant_sum = 0.0;
     for &r in &cycles.response_starts {
-        for (v, mean) in recording.response[r..r + n].iter().zip(&response_mean) {
+        for (v, mean) in response[r..r + n].iter().zip(&response_mean) {
             remnant_sum += (v - mean).powi(2);
         }
     }
     let remnant_power = remnant_sum / (n as f64 * m);
+    if detrend != Detrend::None {
+        response_mean.iter_mut().for_each(|v| *v -= offset);
+    }
     let unit = recording.unit;
     unit.to_radians_in_place(&mut stimulus_mean);
     unit.to_radians_in_place(&mut response_mean);
@@ -511,6 +625,7 @@ mod tests {
         let options = FrfOptions {
             binning: Binning::Peterka,
             f_max_hz: None,
+            ..FrfOptions::default()
         };
         let frf = frequency_response(&recording, &options).unwrap();
         // Only two groups hold excited harmonics: 3–4 = {5, 7} and 4–5 = {7, 9}.
@@ -554,10 +669,20 @@ mod tests {
         assert!((frf.remnant_power - 2.0 / 3.0).abs() < 1e-12);
         assert_eq!(frf.power_unit, "deg^2");
         let deg = PI / 180.0;
-        let want = [2.0, 2.0, 2.0, 5.0, 5.0, 5.0];
+        // `detrend = mean` (the default) takes the mean 3.5 out; `none` keeps it.
+        let want = [-1.5, -1.5, -1.5, 1.5, 1.5, 1.5];
         for (got, want) in frf.cycle_average.response_rad.iter().zip(want) {
             assert!((got - want * deg).abs() < 1e-15);
         }
+        let none = FrfOptions {
+            detrend: Detrend::None,
+            ..FrfOptions::default()
+        };
+        let kept = frequency_response(&recording, &none).unwrap();
+        for (got, want) in kept.cycle_average.response_rad.iter().zip(want) {
+            assert!((got - (want + 3.5) * deg).abs() < 1e-15);
+        }
+        assert_eq!(kept.frequencies, frf.frequencies);
         assert!((frf.cycle_average.stimulus_rad[0] - deg).abs() < 1e-15);
         assert_eq!(frf.cycle_average.sample_rate_hz, 6.0);
     }
