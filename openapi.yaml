@@ -1350,7 +1350,7 @@ components:
         fixed: { type: object, additionalProperties: { type: number }, description: "Parameters held at a value." }
         bounds: { $ref: "#/components/schemas/ParameterBounds" }
         initial: { type: object, additionalProperties: { type: number }, description: "Initial values of the first start." }
-        band_hz: { type: array, items: { type: number }, minItems: 2, maxItems: 2, default: [0.05, 2.05], description: "Inclusive frequency band of the fit, in Hz." }
+        band_hz: { type: array, items: { type: number }, minItems: 2, maxItems: 2, default: [0, 2.05], description: "Inclusive frequency band of the fit, in Hz; the default starts at the lowest excited harmonic. A recording's FRF points are chosen by harmonic index: harmonics ⌈low/f0⌉ … ⌊high/f0⌋ of the fundamental f0 (a binned point by its mean harmonic)." }
         starts: { type: integer, minimum: 1, default: 12, description: "Multi-start count: literature defaults + a Halton design over the bounds." }
         max_iterations: { type: integer, minimum: 1, default: 200, description: "Iteration limit of each start." }
         binning: { type: string, enum: [none, peterka, log], default: none, description: "FRF binning the fit uses." }

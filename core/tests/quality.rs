@@ -384,3 +384,43 @@ fn linear_detrend_leaves_a_drift_free_periodic_trial_alone() {
     assert!(worst < 1e-9, "{worst}");
     assert!(detrended.warnings.iter().all(|w| w.code != Code::Drift));
 }
+
+#[test]
+fn the_default_band_starts_at_the_lowest_excited_harmonic() {
+    // 242-state PRTS, 60.5 s period: f0 = 1/60.5 Hz; harmonics 1 and 3
+    // (0.0165, 0.0496 Hz) lie below 0.05 Hz.
+    let mut request = SimulationRequest::new(subject());
+    request.preset = "prts-242".into();
+    request.cycles = 3;
+    request.amplitude_pp = 2.0;
+    request.noise_torque_rms_nm = 1.0;
+    let trial = request.run().unwrap().recording;
+    let result = fit_of(&trial, &FrfOptions::default(), &FitOptions::default());
+    let f0 = 1.0 / 60.5;
+    let below: Vec<&[usize]> = result
+        .frf
+        .frequencies
+        .iter()
+        .filter(|p| p.harmonics[0] as f64 * f0 <= 2.05)
+        .map(|p| p.harmonics.as_slice())
+        .collect();
+    assert_eq!(below[0], [1]);
+    assert_eq!(below[1], [3]);
+    assert_eq!(result.fit.frequencies_used, below.len());
+    assert_eq!(result.fit.band_hz, [0.0, 2.05]);
+    // The seed paper's 0.05 Hz start drops exactly those two.
+    let options = FitOptions {
+        band_hz: (0.05, 2.05),
+        ..FitOptions::default()
+    };
+    let narrow = fit_of(&trial, &FrfOptions::default(), &options);
+    assert_eq!(narrow.fit.frequencies_used, below.len() - 2);
+    // A band whose edges are harmonics computed in floating point keeps them
+    // (k·f0 may round either way of the point's own frequency).
+    let options = FitOptions {
+        band_hz: (3.0 * f0, 123.0 * f0),
+        ..FitOptions::default()
+    };
+    let edged = fit_of(&trial, &FrfOptions::default(), &options);
+    assert_eq!(edged.fit.frequencies_used, below.len() - 1);
+}

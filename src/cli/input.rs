@@ -255,7 +255,8 @@ pub struct FitOptionArgs {
     /// Replace a parameter's initial value (first start), e.g. tau_d=0.12 (s).
     #[arg(long = "initial", value_name = "ID=VALUE")]
     pub initial: Vec<String>,
-    /// Frequency band of the fit, in Hz, as LOW,HIGH [default 0.05,2.05].
+    /// Frequency band of the fit, in Hz, as LOW,HIGH [default 0,2.05: from the
+    /// lowest excited harmonic to 2.05 Hz; FRF points chosen by harmonic index].
     #[arg(long, value_name = "LOW,HIGH")]
     pub band: Option<String>,
     /// Number of starts of the multi-start search (the initial values plus

@@ -100,15 +100,52 @@ pub fn fit_frf(
     options: &FitOptions,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
+    let by_harmonic = FitOptions {
+        band_hz: band_by_harmonic(frf, options.band_hz),
+        ..options.clone()
+    };
     let mut fit = fit(
         model,
         &body,
         &FrfData::from_frf(frf),
         Some(&frf.cycle_average),
-        options,
+        &by_harmonic,
     )?;
+    fit.band_hz = [options.band_hz.0, options.band_hz.1];
     fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
     Ok(fit)
+}
+
+/// The band `(low, high)` in Hz as the frequencies of the first and last FRF
+/// points it holds, the points chosen by harmonic index: harmonics
+/// k_low = ⌈low/f0⌉ … k_high = ⌊high/f0⌋ (up to rounding of the division),
+/// and a point (one harmonic, or a group of them) belongs when its mean
+/// harmonic lies in that range, an integer comparison. The fit's own
+/// frequency test then holds exactly these points, whatever the rounding of
+/// k·f0 (a band edge on a harmonic is never lost to it). With fewer than two
+/// points the band is left as given for the fit to refuse.
+fn band_by_harmonic(frf: &Frf, (low, high): (f64, f64)) -> (f64, f64) {
+    let f0 = frf.fundamental_hz;
+    let valid = low.is_finite() && high.is_finite() && 0.0 <= low && low < high && f0 > 0.0;
+    if !valid {
+        return (low, high);
+    }
+    let k_low = (low / f0 * (1.0 - 1e-12)).ceil();
+    let k_high = (high / f0 * (1.0 + 1e-12)).floor();
+    let inside: Vec<f64> = frf
+        .frequencies
+        .iter()
+        .filter(|p| {
+            let count = p.harmonics.len() as f64;
+            let sum = p.harmonics.iter().sum::<usize>() as f64;
+            count > 0.0 && sum >= k_low * count && sum <= k_high * count
+        })
+        .map(|p| p.f_hz)
+        .collect();
+    match (inside.first(), inside.last()) {
+        (Some(&first), Some(&last)) if first < last => (first, last),
+        _ => (low, high),
+    }
 }
 
 /// The averaged FRF of `members` (name, recording), each analysed with

@@ -1,6 +1,7 @@
 //! Fitting a model family to a measured FRF, as the seed paper does (eqs.
 //! 4–7): minimise E = εᵀε/N of the coherence- and frequency-weighted complex
-//! log error over a band (0.05–2.05 Hz by default) within bounds, from a
+//! log error over a band (the lowest excited harmonic to 2.05 Hz by
+//! default) within bounds, from a
 //! deterministic set of starts, and report every parameter with its SEM
 //! (eq. 7), the correlation matrix and the VAF (eq. 6).
 //!
@@ -70,8 +71,12 @@ impl FrfData {
     }
 }
 
-/// Default frequency band of the fit, Hz (the seed paper's 0.05–2.05 Hz).
-pub const DEFAULT_BAND_HZ: (f64, f64) = (0.05, 2.05);
+/// Default frequency band of the fit, Hz: from the lowest excited harmonic
+/// (a band starting at 0 holds every FRF point, which all lie on excited
+/// harmonics) to the seed paper's 2.05 Hz. For the seed paper's 80-state PRTS
+/// (20 s period) this is its 0.05–2.05 Hz; for a 242-state one (60.5 s) it
+/// keeps the harmonics at 0.0165 and 0.0496 Hz that 0.05 Hz would drop.
+pub const DEFAULT_BAND_HZ: (f64, f64) = (0.0, 2.05);
 /// Default number of starts: the literature defaults plus 11 Halton points.
 pub const DEFAULT_STARTS: usize = 12;
 /// Default iteration limit of each start.
@@ -79,7 +84,7 @@ pub const DEFAULT_MAX_ITERATIONS: u64 = 200;
 
 /// How to fit. Parameter maps are keyed by identifier (`Kp`, `tau_d`, …);
 /// values in the parameter's unit. As JSON every field is optional:
-/// `{"band_hz": [0.05, 2.05], "starts": 12, "max_iterations": 200,
+/// `{"band_hz": [0, 2.05], "starts": 12, "max_iterations": 200,
 /// "fixed": {"Kf": 0}, "bounds": {"Kp": [300, 3000]}, "initial": {"tau_d": 0.12}}`.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
