@@ -1244,7 +1244,7 @@ components:
             cycles_analysed: { type: integer, minimum: 1 }
             ignored_trailing_samples: { type: integer, description: "Samples after the last complete cycle." }
             fundamental_hz: { type: number, description: "1 / cycle duration, in Hz." }
-            stimulus_even_harmonic_power_pct: { type: number, description: "Share of the stimulus power on even harmonics, in % (odd-harmonic check: at most 1 %)." }
+            stimulus_even_harmonic_power_pct: { type: number, description: "Share of the stimulus power on even harmonics, in % (odd-harmonic check: at most 1 %), over the harmonics up to f_max_hz (2.05 Hz by default), out of the even ones and the odd ones where the ideal PRTS has power." }
             even_harmonic_power_pct: { type: number, description: "Share of the response power on even harmonics, in % (nonlinearity check)." }
 
     RecordingList:
@@ -1302,7 +1302,7 @@ components:
         cycle_samples: { type: integer }
         fundamental_hz: { type: number, description: "In Hz." }
         f_max_hz: { type: number, description: "Highest harmonic analysed, in Hz." }
-        stimulus_even_harmonic_power_pct: { type: number, description: "In %." }
+        stimulus_even_harmonic_power_pct: { type: number, description: "The odd-harmonic check, in %: share of the stimulus power on even harmonics, over the harmonics up to f_max_hz (2.05 Hz by default), out of the even ones and the odd ones where the ideal PRTS has power (at most 1 %)." }
         cycles: { type: object, description: "The analysed windows (sample indices) and how they were found." }
         nonexcited_power_pct: { type: number, description: "Share of the response power on the harmonics up to f_max_hz that the stimulus does not excite, in % (the even ones, and any odd one without stimulus power); the high_nonexcited_power check." }
         detrend: { type: string, enum: [none, mean, linear], description: "What was taken out of the response." }

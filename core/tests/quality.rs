@@ -424,3 +424,64 @@ fn the_default_band_starts_at_the_lowest_excited_harmonic() {
     let edged = fit_of(&trial, &FrfOptions::default(), &options);
     assert_eq!(edged.fit.frequencies_used, below.len() - 1);
 }
+
+#[test]
+fn a_measured_stimulus_with_ten_percent_noise_passes_and_keeps_its_frf() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    // Noise-free loop driven by the ideal prts-80 (1° peak to peak); the
+    // "measured" stimulus adds white sensor noise of σ = 10 % of that.
+    let mut request = SimulationRequest::new(subject());
+    request.parameters.insert("Kp".into(), 950.0);
+    let ideal = request.run().unwrap().recording;
+    let sigma = 0.1;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let normal = Normal::new(0.0, sigma).unwrap();
+    let mut measured = ideal.clone();
+    for v in measured.stimulus.as_mut().unwrap() {
+        *v += normal.sample(&mut rng);
+    }
+    let band = FrfOptions {
+        f_max_hz: Some(2.05),
+        ..FrfOptions::default()
+    };
+    let reference = frequency_response(&ideal, &band).unwrap();
+    let noisy = frequency_response(&measured, &band).unwrap();
+    assert!(noisy.stimulus_even_harmonic_power_pct < 1.0);
+    // With the default options (every harmonic analysed) the check still
+    // looks only up to 2.05 Hz.
+    assert!(frequency_response(&measured, &FrfOptions::default()).is_ok());
+    // Expected effect at harmonic k, with X_k the ideal period's DFT, N
+    // samples per cycle and M cycles: r = N σ² / |X_k|² (noise-to-signal
+    // power at k). Ĥ/H = (1 + a) / (1 + 2 Re a + q) with E|a|² = r/M and
+    // E q = r: a bias of about −r and a scatter of about sqrt(r/M). Bound:
+    // 2r + 5 sqrt(r/M) + 25 r/M (five standard deviations).
+    let n = ideal.cycle_samples.unwrap();
+    let m = reference.cycles_analysed as f64;
+    let period = &ideal.stimulus.as_ref().unwrap()[..n];
+    for (p, q) in noisy.frequencies.iter().zip(&reference.frequencies) {
+        let k = q.harmonics[0] as f64;
+        let (mut re, mut im) = (0.0, 0.0);
+        for (i, x) in period.iter().enumerate() {
+            let phase = -2.0 * PI * k * i as f64 / n as f64;
+            re += x * phase.cos();
+            im += x * phase.sin();
+        }
+        let r = n as f64 * sigma * sigma / (re * re + im * im);
+        let bound = 2.0 * r + 5.0 * (r / m).sqrt() + 25.0 * r / m;
+        let change = (p.h() / q.h() - 1.0).norm();
+        assert!(
+            change <= bound,
+            "{} Hz: {change} > {bound} (r = {r})",
+            q.f_hz
+        );
+    }
+    // Checked up to Nyquist, the noise on the even harmonics up there fails
+    // the check, and the message says by how much and what to look at.
+    let all = FrfOptions {
+        f_max_hz: Some(49.0),
+        ..FrfOptions::default()
+    };
+    let e = frequency_response(&measured, &all).unwrap_err().to_string();
+    assert!(e.contains("limit 1 %") && e.contains("f_max_hz"), "{e}");
+}

@@ -343,12 +343,24 @@ fn a_stimulus_with_power_on_even_harmonics_is_rejected_with_the_issue_message() 
     // Half a period too long: the cycles no longer match the PRTS.
     r.cycle_samples = Some(600);
     let e = frequency_response(&r, &FrfOptions::default()).unwrap_err();
-    assert_eq!(e.to_string(), NOT_ODD_HARMONIC_MESSAGE);
+    let message = e.to_string();
+    assert!(message.starts_with(NOT_ODD_HARMONIC_MESSAGE), "{message}");
     assert_eq!(e.field(), "stimulus");
-    let SpectralError::NotOddHarmonic { even_power_pct } = e else {
+    let SpectralError::NotOddHarmonic {
+        even_power_pct,
+        limit_pct,
+        ..
+    } = e
+    else {
         panic!("{e:?}")
     };
     assert!(even_power_pct > 1.0);
+    assert_eq!(limit_pct, 1.0);
+    assert!(
+        message.contains(&format!("{even_power_pct:.3} %")),
+        "{message}"
+    );
+    assert!(message.contains("limit 1 %"), "{message}");
 }
 
 #[test]

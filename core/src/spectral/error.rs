@@ -17,10 +17,16 @@ pub enum SpectralError {
     Recording(#[from] RecordingError),
     #[error("f_max_hz: {value} is not allowed; it must be a finite number greater than zero")]
     FMaxNotPositive { value: f64 },
-    /// The odd-harmonic check of the seed method: more than 1 % of the
-    /// stimulus power lies on even harmonics of the cycle.
-    #[error("{}", NOT_ODD_HARMONIC_MESSAGE)]
-    NotOddHarmonic { even_power_pct: f64 },
+    /// The odd-harmonic check of the seed method: more than `limit_pct` of
+    /// the stimulus power lies on even harmonics of the cycle, looking at the
+    /// harmonics up to `top_hz` (the analysis band): the even ones and the
+    /// odd ones where the ideal PRTS has power.
+    #[error("{NOT_ODD_HARMONIC_MESSAGE}: {even_power_pct:.3} % of the stimulus power on the harmonics up to {top_hz} Hz lies on even harmonics (limit {limit_pct} %); check cycle_samples or prts (the period), start_sample or cycle_starts (where cycles begin), stimulus_lag_samples, or f_max_hz (the band checked)")]
+    NotOddHarmonic {
+        even_power_pct: f64,
+        limit_pct: f64,
+        top_hz: f64,
+    },
     #[error("stimulus: has no power on the harmonics of the cycle (it is constant over each analysed window); a periodic perturbation is needed")]
     StimulusWithoutPower,
     #[error("f_max_hz: {f_max_hz} Hz is below the lowest excited harmonic {lowest_hz} Hz; allowed: at least {lowest_hz} Hz (Nyquist is {nyquist_hz} Hz)")]
@@ -78,6 +84,8 @@ mod tests {
             (
                 SpectralError::NotOddHarmonic {
                     even_power_pct: 3.0,
+                    limit_pct: 1.0,
+                    top_hz: 2.05,
                 },
                 "stimulus",
             ),

@@ -137,7 +137,9 @@ pub struct Frf {
     /// Highest harmonic frequency analysed, in Hz.
     pub f_max_hz: f64,
     /// Share of the stimulus power on even harmonics, in % (the odd-harmonic
-    /// check; at most [`MAX_STIMULUS_EVEN_POWER_PCT`]).
+    /// check; at most [`MAX_STIMULUS_EVEN_POWER_PCT`]): over the harmonics up
+    /// to `f_max_hz` (2.05 Hz by default), out of the even ones and the odd
+    /// ones where the ideal PRTS (`prts`, when given) has power.
     pub stimulus_even_harmonic_power_pct: f64,
     /// Which windows were analysed.
     pub cycles: Cycles,
@@ -340,11 +342,15 @@ pub fn frequency_response(
     if harmonic_power <= ROUNDING_POWER_FRACTION * all_power || harmonic_power == 0.0 {
         return Err(SpectralError::StimulusWithoutPower);
     }
-    let stimulus_even_pct = Spectra::even_share_pct(&spectra.stimulus_psd, k_top)
+    let k_check = odd_check_top(k_top, f0, options.f_max_hz);
+    let ideal = ideal_excited(recording, n);
+    let stimulus_even_pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, &ideal)
         .ok_or(SpectralError::StimulusWithoutPower)?;
     if stimulus_even_pct > MAX_STIMULUS_EVEN_POWER_PCT {
         return Err(SpectralError::NotOddHarmonic {
             even_power_pct: stimulus_even_pct,
+            limit_pct: MAX_STIMULUS_EVEN_POWER_PCT,
+            top_hz: k_check as f64 * f0,
         });
     }
     let even_harmonic_power_pct =
@@ -405,6 +411,60 @@ pub fn frequency_response(
     };
     frf.warnings = crate::quality::frf_warnings(recording, &frf, options.f_max_hz);
     Ok(frf)
+}
+
+/// Highest harmonic the odd-harmonic check looks at: the analysis band's,
+/// `f_max_hz` or else the default fit band's upper end (2.05 Hz), and at
+/// least the second harmonic when the cycle has one. Above it a
+/// measured stimulus holds mostly sensor noise, which lands on even and odd
+/// harmonics alike and would fail an ordinary recording.
+fn odd_check_top(k_top: usize, f0: f64, f_max_hz: Option<f64>) -> usize {
+    let top_hz = f_max_hz.unwrap_or(crate::fit::DEFAULT_BAND_HZ.1);
+    let k = (top_hz / f0 * (1.0 + 1e-12)).floor() as usize;
+    // At least harmonic 2, so that a short cycle is still checked at all.
+    k.max(2).min(k_top)
+}
+
+/// For each harmonic of a cycle of `n` samples, whether the ideal PRTS of
+/// `recording.prts` has power there (beyond rounding); `None` when the
+/// recording names no PRTS or its period is not `n` samples.
+fn ideal_excited(recording: &Recording, n: usize) -> Option<Vec<bool>> {
+    let spec = recording.prts.as_ref()?;
+    let options = prts::SignalOptions::new(recording.sample_rate_hz, 1.0, 1);
+    let mut period = spec.signal(&options).ok()?.position;
+    if period.len() != n {
+        return None;
+    }
+    let fft = crate::spectral::fft_plans::forward(n);
+    let mut spectrum = fft.make_output_vec();
+    fft.process(&mut period, &mut spectrum).ok()?;
+    let power: Vec<f64> = spectrum.iter().map(|c| c.norm_sqr()).collect();
+    let strongest = power.iter().skip(1).cloned().fold(0.0, f64::max);
+    Some(
+        power
+            .iter()
+            .map(|&p| p > ROUNDING_POWER_FRACTION * strongest)
+            .collect(),
+    )
+}
+
+/// The odd-harmonic check: share in % of the stimulus power on harmonics
+/// 1 … `k_check` that lies on even harmonics, out of the even ones and the
+/// odd ones where the ideal PRTS has power (every odd one when `ideal` is
+/// unknown). Noise on odd lines the PRTS leaves empty is no evidence either
+/// way and is left out. `None` when there is no power at all.
+fn stimulus_even_share_pct(psd: &[f64], k_check: usize, ideal: &Option<Vec<bool>>) -> Option<f64> {
+    let mut even = 0.0;
+    let mut total = 0.0;
+    for (k, &p) in psd.iter().enumerate().take(k_check + 1).skip(1) {
+        if k % 2 == 0 {
+            even += p;
+            total += p;
+        } else if ideal.as_ref().is_none_or(|mask| mask[k]) {
+            total += p;
+        }
+    }
+    (total > 0.0).then(|| 100.0 * even / total)
 }
 
 /// Share in % of the sum of `values` on the indices `pick` selects; 0 when
