@@ -107,3 +107,49 @@ fn strict_exits_non_zero_on_a_warning_and_zero_on_a_clean_trial() {
     let stderr = String::from_utf8(strict.stderr).unwrap();
     assert!(stderr.contains("parameter_at_bound"), "{stderr}");
 }
+
+#[test]
+fn csv_format_is_the_parameter_table_of_the_json_report() {
+    let dir = scratch_dir("cli-fit-csv");
+    let recording = simulate_noisy_subject(&dir, "5", &["--format", "json"]);
+    let json = run_ok(
+        &dir,
+        &["fit", "/dev/stdin", "--fix", "Kf=0", "--format", "json"],
+        &recording,
+    );
+    let report: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let csv = run_ok(
+        &dir,
+        &["fit", "/dev/stdin", "--fix", "Kf=0", "--format", "csv"],
+        &recording,
+    );
+    let text = String::from_utf8(csv.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("id,value,unit,sem,sem_residual,rel_sem,at_bound,fixed")
+    );
+    let parameters = report["parameters"].as_object().unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), parameters.len());
+    let number = |cell: &str| -> serde_json::Value {
+        if cell.is_empty() {
+            serde_json::Value::Null
+        } else {
+            serde_json::json!(cell.parse::<f64>().unwrap())
+        }
+    };
+    for row in &rows {
+        let p = &parameters[row[0]];
+        assert_eq!(number(row[1]), p["value"], "{row:?}");
+        assert_eq!(row[2], p["unit"].as_str().unwrap());
+        assert_eq!(number(row[3]), p["sem"], "{row:?}");
+        assert_eq!(number(row[4]), p["sem_residual"], "{row:?}");
+        assert_eq!(number(row[5]), p["rel_sem"], "{row:?}");
+        assert_eq!(row[6], p["at_bound"].to_string());
+        assert_eq!(row[7], p["fixed"].to_string());
+    }
+    // Kf is fixed, so its SEMs are empty cells (null in the JSON).
+    let kf = rows.iter().find(|r| r[0] == "Kf").unwrap();
+    assert_eq!((kf[3], kf[7]), ("", "true"));
+}

@@ -54,6 +54,41 @@ pub fn write_csv_records<W: Write>(
     Ok(())
 }
 
+/// Columns of the tidy parameter table of a fit: one row per parameter.
+pub const PARAMETER_TABLE_HEADERS: [&str; 8] = [
+    "id",
+    "value",
+    "unit",
+    "sem",
+    "sem_residual",
+    "rel_sem",
+    "at_bound",
+    "fixed",
+];
+
+/// The tidy parameter table of a fit (`swayid fit --format csv`): id, value
+/// and its unit, both SEMs (eq. 7 and the residual one) in that unit, the
+/// relative eq. 7 SEM, and whether it is on a bound or fixed. Empty cells
+/// where the JSON has null; a unitless parameter's unit is `1`.
+pub fn write_parameter_table<W: Write>(
+    writer: W,
+    report: &crate::fit::FitReport,
+) -> csv::Result<()> {
+    let rows = report.parameters.0.iter().map(|p| {
+        vec![
+            p.id.to_string(),
+            number(p.value),
+            if p.unit.is_empty() { "1" } else { p.unit }.to_string(),
+            optional_number(p.sem),
+            optional_number(p.sem_residual),
+            optional_number(p.rel_sem),
+            p.at_bound.to_string(),
+            p.fixed.to_string(),
+        ]
+    });
+    write_csv_records(writer, &PARAMETER_TABLE_HEADERS, rows)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::export::write_parameter_table;
 use swayid_core::fit::FitReport;
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure};
 use swayid_core::quality::{any_warning, codes, Severity};
@@ -21,6 +22,9 @@ pub enum FitFormat {
     Json,
     /// A table for people.
     Table,
+    /// The parameter table only, tidy: id, value, unit, sem, sem_residual,
+    /// rel_sem, at_bound, fixed (one row per parameter).
+    Csv,
 }
 
 #[derive(Debug, Args)]
@@ -104,6 +108,11 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     match args.format {
         FitFormat::Json => write_json(&result.fit)?,
         FitFormat::Table => print!("{}", table(&result.fit)),
+        FitFormat::Csv => {
+            let mut bytes = Vec::new();
+            write_parameter_table(&mut bytes, &result.fit)?;
+            std::io::Write::write_all(&mut std::io::stdout(), &bytes)?;
+        }
     }
     if args.strict && any_warning(&result.fit.warnings) {
         eprintln!(
