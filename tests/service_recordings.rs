@@ -370,3 +370,57 @@ async fn csv_markers_give_the_response() {
         (400, Some("shoulder_height_m"))
     );
 }
+
+#[tokio::test]
+async fn detrend_is_a_query_option_with_a_named_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    // 0.5 × the stimulus delayed 2 samples, plus a line of 0.01 per sample
+    // (0.2 per second at 20 Hz): `linear` removes exactly that slope.
+    let mut recording = delayed_recording(20.0, 4, 0.5, 2);
+    let response: Vec<Value> = recording["response"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+        .map(|(i, v)| json!(v.as_f64().unwrap() + 0.01 * i as f64))
+        .collect();
+    recording["response"] = json!(response);
+    let (status, _, summary, _) = post_json(&server, &recording).await;
+    assert_eq!(status, 201);
+    let id = summary["id"].as_str().unwrap();
+    let path = format!("/v1/recordings/{id}/frf?detrend=linear");
+    let (status, media, frf) = get(&server, &path).await;
+    assert_eq!(status, 200, "{}", frf["detail"]);
+    spec.check("GET", "/v1/recordings/{id}/frf", status, &media, &frf);
+    assert_eq!(frf["detrend"], "linear");
+    let slope = frf["detrend_slope_per_s"].as_f64().unwrap();
+    assert!((slope - 0.2).abs() < 1e-9, "{slope}");
+    let (status, media, mean) = get(&server, &format!("/v1/recordings/{id}/frf")).await;
+    spec.check("GET", "/v1/recordings/{id}/frf", status, &media, &mean);
+    assert_eq!(
+        (mean["detrend"].as_str(), &mean["detrend_slope_per_s"]),
+        (Some("mean"), &Value::Null)
+    );
+    let codes: Vec<&str> = mean["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["code"].as_str().unwrap())
+        .collect();
+    assert!(codes.contains(&"drift"), "{codes:?}");
+    let (status, media, problem) = get(
+        &server,
+        &format!("/v1/recordings/{id}/frf?detrend=quadratic"),
+    )
+    .await;
+    assert_eq!(status, 400);
+    spec.check("GET", "/v1/recordings/{id}/frf", status, &media, &problem);
+    let detail = problem["detail"].as_str().unwrap();
+    assert!(
+        detail.contains("detrend") && detail.contains("linear"),
+        "{detail}"
+    );
+    server.stop().await;
+}

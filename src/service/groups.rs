@@ -44,7 +44,7 @@ pub struct GroupRequest {
     pub f_max_hz: Option<f64>,
     /// `none`, `mean` (default) or `linear`, for every member.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub detrend: Option<swayid_core::spectral::Detrend>,
+    pub detrend: Option<String>,
 }
 
 impl GroupRequest {
@@ -53,7 +53,7 @@ impl GroupRequest {
             binning: self.binning.clone(),
             points_per_decade: self.points_per_decade,
             f_max_hz: self.f_max_hz,
-            detrend: self.detrend,
+            detrend: self.detrend.clone(),
         }
     }
 

@@ -440,9 +440,10 @@ pub struct FrfQuery {
     pub points_per_decade: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_max_hz: Option<f64>,
-    /// `none`, `mean` (default) or `linear`.
+    /// `none`, `mean` (default) or `linear` ([`Detrend`]), read by
+    /// [`FrfQuery::options`] so that a wrong value names the field.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub detrend: Option<Detrend>,
+    pub detrend: Option<String>,
 }
 
 impl FrfQuery {
@@ -457,7 +458,16 @@ impl FrfQuery {
         Ok(FrfOptions {
             binning,
             f_max_hz: self.f_max_hz,
-            detrend: self.detrend.unwrap_or_default(),
+            detrend: match &self.detrend {
+                None => Detrend::default(),
+                Some(name) => Detrend::parse(name).ok_or_else(|| {
+                    ApiError::malformed(format!(
+                        "detrend: {name:?} is not allowed; allowed: {}",
+                        Detrend::NAMES.join(", ")
+                    ))
+                    .with_field("detrend")
+                })?,
+            },
         })
     }
 }
