@@ -407,7 +407,7 @@ fn the_default_band_starts_at_the_lowest_excited_harmonic() {
     assert_eq!(below[0], [1]);
     assert_eq!(below[1], [3]);
     assert_eq!(result.fit.frequencies_used, below.len());
-    assert_eq!(result.fit.band_hz, [0.0, 2.05]);
+    assert_eq!(result.fit.band_hz, [result.frf.frequencies[0].f_hz, 2.05]);
     // The seed paper's 0.05 Hz start drops exactly those two.
     let options = FitOptions {
         band_hz: (0.05, 2.05),

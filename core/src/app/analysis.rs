@@ -111,7 +111,15 @@ pub fn fit_frf(
         Some(&frf.cycle_average),
         &by_harmonic,
     )?;
-    fit.band_hz = [options.band_hz.0, options.band_hz.1];
+    // Reported as asked, except that a low end below the lowest FRF point
+    // (the default 0) is reported as that point's frequency.
+    fit.band_hz = [
+        options
+            .band_hz
+            .0
+            .max(by_harmonic.band_hz.0.min(options.band_hz.1)),
+        options.band_hz.1,
+    ];
     fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
     Ok(fit)
 }
