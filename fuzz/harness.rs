@@ -73,7 +73,9 @@ fn analyse(recording: &Recording) {
     if let Ok(frf) = frequency_response(recording, &FrfOptions::default()) {
         // Every number the answer carries is finite: serde_json writes a
         // non-finite f64 as null, so the only nulls allowed are the
-        // documented optional bands (no band from a single cycle).
+        // documented optional ones: the bands (none from a single cycle),
+        // the detrend slope (only with `detrend = linear`) and a warning's
+        // value and threshold (not every check has one).
         let value = serde_json::to_value(&frf).expect("an FRF serialises");
         if let Some(path) = unexplained_null(&value, "frf") {
             panic!("null (a non-finite number) at {path}");
@@ -83,7 +85,13 @@ fn analyse(recording: &Recording) {
 
 /// The path of the first null outside the fields documented as nullable.
 fn unexplained_null(value: &serde_json::Value, path: &str) -> Option<String> {
-    const NULLABLE: [&str; 2] = ["gain_ci95", "phase_ci95_deg"];
+    const NULLABLE: [&str; 5] = [
+        "gain_ci95",
+        "phase_ci95_deg",
+        "detrend_slope_per_s",
+        "value",
+        "threshold",
+    ];
     match value {
         serde_json::Value::Null => Some(path.to_string()),
         serde_json::Value::Array(items) => items

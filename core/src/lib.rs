@@ -23,6 +23,7 @@ pub mod limits;
 pub mod model;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod quality;
 pub mod recording;
 pub mod simulate;
 pub mod spectral;

@@ -93,6 +93,7 @@ fn analyse(r: &Recording, binning: Binning) -> Frf {
         &FrfOptions {
             binning,
             f_max_hz: None,
+            ..FrfOptions::default()
         },
     )
     .unwrap()
@@ -342,12 +343,24 @@ fn a_stimulus_with_power_on_even_harmonics_is_rejected_with_the_issue_message() 
     // Half a period too long: the cycles no longer match the PRTS.
     r.cycle_samples = Some(600);
     let e = frequency_response(&r, &FrfOptions::default()).unwrap_err();
-    assert_eq!(e.to_string(), NOT_ODD_HARMONIC_MESSAGE);
+    let message = e.to_string();
+    assert!(message.starts_with(NOT_ODD_HARMONIC_MESSAGE), "{message}");
     assert_eq!(e.field(), "stimulus");
-    let SpectralError::NotOddHarmonic { even_power_pct } = e else {
+    let SpectralError::NotOddHarmonic {
+        even_power_pct,
+        limit_pct,
+        ..
+    } = e
+    else {
         panic!("{e:?}")
     };
     assert!(even_power_pct > 1.0);
+    assert_eq!(limit_pct, 1.0);
+    assert!(
+        message.contains(&format!("{even_power_pct:.3} %")),
+        "{message}"
+    );
+    assert!(message.contains("limit 1 %"), "{message}");
 }
 
 #[test]
@@ -359,6 +372,7 @@ fn analysis_option_errors_are_precise() {
         &FrfOptions {
             binning: Binning::None,
             f_max_hz: Some(0.01),
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -373,6 +387,7 @@ fn analysis_option_errors_are_precise() {
         &FrfOptions {
             binning: Binning::None,
             f_max_hz: Some(-1.0),
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -384,6 +399,7 @@ fn analysis_option_errors_are_precise() {
                 points_per_decade: 0.5,
             },
             f_max_hz: None,
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -409,6 +425,7 @@ fn analysis_option_errors_are_precise() {
         &FrfOptions {
             binning: Binning::Peterka,
             f_max_hz: None,
+            ..FrfOptions::default()
         },
     )
     .unwrap_err();
@@ -424,6 +441,7 @@ fn f_max_limits_the_band() {
         &FrfOptions {
             binning: Binning::None,
             f_max_hz: Some(1.0),
+            ..FrfOptions::default()
         },
     )
     .unwrap();

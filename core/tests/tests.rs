@@ -2,4 +2,5 @@
 
 mod dependencies;
 mod fuzz_replay;
+mod quality;
 mod spectral;

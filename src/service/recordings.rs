@@ -14,7 +14,7 @@ use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
 use swayid_core::recording::{CsvColumns, CsvOptions, Recording};
-use swayid_core::spectral::{frequency_response, Binning, Frf, FrfOptions};
+use swayid_core::spectral::{frequency_response, Binning, Detrend, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
 fn utf8(bytes: &[u8]) -> Result<&str, ApiError> {
@@ -440,6 +440,10 @@ pub struct FrfQuery {
     pub points_per_decade: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub f_max_hz: Option<f64>,
+    /// `none`, `mean` (default) or `linear` ([`Detrend`]), read by
+    /// [`FrfQuery::options`] so that a wrong value names the field.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub detrend: Option<String>,
 }
 
 impl FrfQuery {
@@ -454,6 +458,16 @@ impl FrfQuery {
         Ok(FrfOptions {
             binning,
             f_max_hz: self.f_max_hz,
+            detrend: match &self.detrend {
+                None => Detrend::default(),
+                Some(name) => Detrend::parse(name).ok_or_else(|| {
+                    ApiError::malformed(format!(
+                        "detrend: {name:?} is not allowed; allowed: {}",
+                        Detrend::NAMES.join(", ")
+                    ))
+                    .with_field("detrend")
+                })?,
+            },
         })
     }
 }

@@ -10,6 +10,7 @@ use crate::error::{nested, ErrorKind, InputError};
 use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::Model;
+use crate::quality;
 use crate::recording::{Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
 use std::borrow::Cow;
@@ -102,14 +103,61 @@ pub fn fit_frf(
     cancel: &Cancel,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
-    Ok(fit_with_vaf(
+    let by_harmonic = FitOptions {
+        band_hz: band_by_harmonic(frf, options.band_hz),
+        ..options.clone()
+    };
+    let mut fit = fit_with_vaf(
         model,
         &body,
         &FrfData::from_frf(frf),
         &frf.cycle_average,
-        options,
+        &by_harmonic,
         cancel,
-    )?)
+    )?;
+    // Reported as asked, except that a low end below the lowest FRF point
+    // (the default 0) is reported as that point's frequency.
+    fit.band_hz = [
+        options
+            .band_hz
+            .0
+            .max(by_harmonic.band_hz.0.min(options.band_hz.1)),
+        options.band_hz.1,
+    ];
+    fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
+    Ok(fit)
+}
+
+/// The band `(low, high)` in Hz as the frequencies of the first and last FRF
+/// points it holds, the points chosen by harmonic index: harmonics
+/// k_low = ⌈low/f0⌉ … k_high = ⌊high/f0⌋ (up to rounding of the division),
+/// and a point (one harmonic, or a group of them) belongs when its mean
+/// harmonic lies in that range, an integer comparison. The fit's own
+/// frequency test then holds exactly these points, whatever the rounding of
+/// k·f0 (a band edge on a harmonic is never lost to it). With fewer than two
+/// points the band is left as given for the fit to refuse.
+fn band_by_harmonic(frf: &Frf, (low, high): (f64, f64)) -> (f64, f64) {
+    let f0 = frf.fundamental_hz;
+    let valid = low.is_finite() && high.is_finite() && 0.0 <= low && low < high && f0 > 0.0;
+    if !valid {
+        return (low, high);
+    }
+    let k_low = (low / f0 * (1.0 - 1e-12)).ceil();
+    let k_high = (high / f0 * (1.0 + 1e-12)).floor();
+    let inside: Vec<f64> = frf
+        .frequencies
+        .iter()
+        .filter(|p| {
+            let count = p.harmonics.len() as f64;
+            let sum = p.harmonics.iter().sum::<usize>() as f64;
+            count > 0.0 && sum >= k_low * count && sum <= k_high * count
+        })
+        .map(|p| p.f_hz)
+        .collect();
+    match (inside.first(), inside.last()) {
+        (Some(&first), Some(&last)) if first < last => (first, last),
+        _ => (low, high),
+    }
 }
 
 /// The averaged FRF of `members` (name, recording), each analysed with

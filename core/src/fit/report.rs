@@ -136,6 +136,10 @@ pub struct FitReport {
     pub termination: String,
     /// The fitted model at every measured frequency.
     pub frf_model: Vec<FrfPoint>,
+    /// Quality checks of the fit ([`crate::quality::fit_warnings`]), after
+    /// those of the FRF it was fitted to when the caller adds them.
+    #[serde(default)]
+    pub warnings: Vec<crate::quality::Warning>,
 }
 
 impl FitReport {

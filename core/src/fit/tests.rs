@@ -716,6 +716,13 @@ fn the_reported_optimum_is_stable_unless_allowed_otherwise() {
     assert!((report.parameter("Kp").unwrap().value - 400.0).abs() < 1e-6);
     assert_eq!(roots(&report), 1);
     assert!(!report.stable && report.stability_note.is_some());
+    let unstable: Vec<_> = report
+        .warnings
+        .iter()
+        .filter(|w| w.code.as_str() == "unstable_optimum")
+        .collect();
+    assert_eq!(unstable.len(), 1, "{:?}", report.warnings);
+    assert_eq!(unstable[0].severity, crate::quality::Severity::Warning);
     assert!((report.vaf_pct.unwrap() - 100.0).abs() < 1e-6);
     assert!((report.vaf_measured_pct.unwrap() - 100.0).abs() < 1e-6);
 
@@ -729,6 +736,11 @@ fn the_reported_optimum_is_stable_unless_allowed_otherwise() {
     )
     .unwrap();
     assert_eq!(report.stable, roots(&report) == 0, "{report:?}");
+    let flagged = report
+        .warnings
+        .iter()
+        .any(|w| w.code.as_str() == "unstable_optimum");
+    assert_eq!(flagged, !report.stable);
     if report.stable {
         assert!(report.vaf_pct.is_some() && report.stability_note.is_none());
     } else {
