@@ -205,6 +205,77 @@ fn batch_fits_a_group_with_the_study_defaults_not_its_first_member_settings() {
     assert_eq!(
         group["fit"]["parameters"]["Kf"]["value"].as_f64(),
         Some(0.0)
+/// The simulated recording as a lab exports it: a comment, a header
+/// `time,platform_deg,cog_deg` with a units row, time in ms.
+fn lab_export(plain: &[u8]) -> String {
+    let text = String::from_utf8_lossy(plain);
+    let mut out =
+        String::from("# exported by the lab's tool\ntime,platform_deg,cog_deg\nms,deg,deg\n");
+    for line in text.lines().skip(1) {
+        let mut cells = line.split(',');
+        let t: f64 = cells.next().unwrap().parse().unwrap();
+        let rest: Vec<&str> = cells.collect();
+        out.push_str(&format!("{},{}\n", t * 1000.0, rest.join(",")));
+    }
+    out
+}
+
+#[test]
+fn batch_reads_lab_headed_files_with_the_configs_input_options() {
+    let dir = scratch_dir("batch-lab");
+    std::fs::create_dir_all(dir.join("plain")).unwrap();
+    std::fs::create_dir_all(dir.join("lab")).unwrap();
+    let plain = simulate_noisy_subject(&dir, "5", &[]);
+    std::fs::write(dir.join("plain/s05.csv"), &plain).unwrap();
+    std::fs::write(dir.join("lab/s05.csv"), lab_export(&plain)).unwrap();
+    let common = "[defaults]\nf_max_hz = 2.5\nsubject = { mass_kg = 75, height_m = 1.8 }\n";
+    std::fs::write(
+        dir.join("plain/study.toml"),
+        format!("{common}[defaults.recording]\npreset = \"prts-80\"\n"),
+    )
+    .unwrap();
+    // The response by position (3), the old `prts` spelling still accepted.
+    std::fs::write(
+        dir.join("lab/study.toml"),
+        format!("{common}[defaults.recording]\nprts = \"prts-80\"\nstimulus_column = \"platform_deg\"\nresponse_column = \"3\"\ncomment = \"#\"\nunits_row = true\n"),
+    )
+    .unwrap();
+    for study in ["plain", "lab"] {
+        let out = swayid(&dir, &["batch", study, "--jobs", "1"]);
+        assert_success(&out);
+    }
+    // The same samples, read either way, give the same fit (the rate from
+    // the time column in ms × 1e-3 is the same double here).
+    let plain = std::fs::read_to_string(dir.join("plain/results/results.csv")).unwrap();
+    let lab = std::fs::read_to_string(dir.join("lab/results/results.csv")).unwrap();
+    let fields = |text: &str| -> Vec<String> {
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+        header
+            .iter()
+            .zip(row)
+            .filter(|(h, _)| {
+                ["status", "tau_d", "Kp", "vaf_pct", "cycles_analysed"].contains(&h.as_str())
+            })
+            .map(|(h, v)| format!("{h}={v}"))
+            .collect()
+    };
+    assert_eq!(fields(&lab), fields(&plain));
+    assert!(fields(&lab).contains(&"status=ok".to_string()), "{lab}");
+    // Without the options the lab's file fails, and the error names the
+    // option and the columns found.
+    std::fs::write(
+        dir.join("lab/study.toml"),
+        format!("{common}[defaults.recording]\npreset = \"prts-80\"\n"),
+    )
+    .unwrap();
+    let out = swayid(&dir, &["batch", "lab", "--jobs", "1"]);
+    assert_eq!(out.status.code(), Some(1));
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        log.contains("stimulus_column") || log.contains("response_column"),
+        "{log}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -9,10 +9,30 @@ use swayid_core::recording::RecordingError;
 use swayid_core::InputError;
 
 /// Field → flag, for fields a flag sets directly.
-const FIELD_FLAGS: [(&str, &str); 36] = [
+const FIELD_FLAGS: &[(&str, &str)] = &[
     ("sample_rate_hz", "--sample-rate"),
     ("cycle_samples", "--cycle-samples"),
-    ("skip_cycles", "--skip"),
+    ("skip_cycles", "--skip-cycles"),
+    ("cycle_starts", "--cycle-starts"),
+    ("stimulus_column", "--stimulus-column"),
+    ("response_column", "--response-column"),
+    ("time_column", "--time-column"),
+    ("hip_column", "--hip-column"),
+    ("shoulder_column", "--shoulder-column"),
+    ("hip_height_m", "--hip-height"),
+    ("shoulder_height_m", "--shoulder-height"),
+    ("skip_rows", "--skip-rows"),
+    ("comment", "--comment"),
+    ("units_row", "--units-row"),
+    ("time_unit", "--time-unit"),
+    ("marker_unit", "--marker-unit"),
+    ("resample_hz", "--resample-hz"),
+    ("gaps", "--gaps"),
+    ("max_gap_samples", "--max-gap-samples"),
+    ("align", "--align"),
+    ("variable", "--variable"),
+    ("platform_markers", "--platform-markers"),
+    ("ap_axis", "--ap-axis"),
     ("start_sample", "--start-sample"),
     ("stimulus_lag_samples", "--stimulus-lag"),
     ("stimulus_amplitude_pp", "--stimulus-amplitude-pp"),
@@ -99,9 +119,13 @@ pub fn flagged_recording(error: RecordingError) -> anyhow::Error {
         JsonSyntax { .. }
         | JsonShape { .. }
         | CsvSyntax { .. }
-        | CsvMissingColumn { .. }
         | CsvNotNumber { .. }
-        | CsvEmpty => anyhow::Error::new(error),
+        | CsvEmpty
+        | Gap { .. }
+        | GapTooLong { .. }
+        | GapAtEdge { .. }
+        | TimeJitter { .. }
+        | TimeNotIncreasing { .. } => anyhow::Error::new(error),
         _ => flagged(error),
     }
 }

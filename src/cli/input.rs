@@ -9,8 +9,9 @@ use std::path::{Path, PathBuf};
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::fit::{FitOptions, DEFAULT_STARTS};
 use swayid_core::model::{model_by_name, Model};
-use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
-use swayid_core::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};
+use swayid_core::recording::markers::SwayAngle;
+use swayid_core::recording::options::{Align, GapPolicy, LengthUnit, TimeUnit};
+use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::spectral::{Binning, FrfOptions};
 use swayid_core::units::AngleUnit;
 
@@ -19,9 +20,10 @@ use swayid_core::units::AngleUnit;
 pub struct RecordingArgs {
     /// Recording file: CSV with a header row (columns `time` in seconds,
     /// optional; `stimulus`; `response`, or `hip` and `shoulder` with
-    /// --hip-height/--shoulder-height; comma, semicolon or tab separated)
-    /// or the canonical JSON recording (by the .json extension or a leading
-    /// `{`). Flags below override the file's fields.
+    /// --hip-height/--shoulder-height; other names or positions with the
+    /// --*-column flags; comma, semicolon or tab separated) or the canonical
+    /// JSON recording (by the .json extension or a leading `{`). Flags below
+    /// override the file's fields.
     pub recording: PathBuf,
     #[command(flatten)]
     pub fields: RecordingFieldArgs,
@@ -34,21 +36,28 @@ impl RecordingArgs {
     }
 }
 
-/// The flags that complete or override a recording file's fields.
+/// The input options as flags: the recording's field names without the unit
+/// suffix and with dashes (the same options as a study's
+/// `[defaults.recording]` and the HTTP query parameters).
 #[derive(Debug, Args)]
 pub struct RecordingFieldArgs {
-    /// Sample rate, in Hz [CSV: default derived from the time column].
+    /// Sample rate, in Hz [CSV: default derived from the time column; both
+    /// given must agree within 0.1 %].
     #[arg(long = "sample-rate", value_name = "HZ")]
     pub sample_rate: Option<f64>,
     /// Samples per stimulus period (cycle).
     #[arg(long = "cycle-samples", value_name = "SAMPLES")]
     pub cycle_samples: Option<usize>,
     /// Leading cycles discarded as transient [file's value, else 1].
-    #[arg(long, value_name = "CYCLES")]
-    pub skip: Option<usize>,
+    #[arg(long = "skip-cycles", alias = "skip", value_name = "CYCLES")]
+    pub skip_cycles: Option<usize>,
     /// Sample at which the first cycle starts [file's value, else 0].
     #[arg(long = "start-sample", value_name = "SAMPLE")]
     pub start_sample: Option<usize>,
+    /// Explicit response-window starts, comma-separated sample indices
+    /// (instead of --start-sample and --skip-cycles).
+    #[arg(long = "cycle-starts", value_name = "SAMPLES", value_delimiter = ',')]
+    pub cycle_starts: Option<Vec<usize>>,
     /// Stimulus windows start this many samples after the response windows
     /// (negative: before).
     #[arg(
@@ -57,29 +66,29 @@ pub struct RecordingFieldArgs {
         allow_hyphen_values = true
     )]
     pub stimulus_lag: Option<i64>,
-    /// Angle unit of the series (deg or rad) [file's value, else deg].
+    /// Angle unit of the series (deg or rad) [file's value or units row, else deg].
     #[arg(long)]
     pub unit: Option<AngleUnit>,
-    /// PRTS preset the platform played (prts-80, prts-242): gives the cycle
-    /// length, and the ideal stimulus when the file has none.
-    #[arg(long)]
-    pub prts: Option<String>,
+    /// Named PRTS design the platform played (prts-80, prts-242): gives the
+    /// cycle length, and the ideal stimulus when the file has none.
+    #[arg(long, alias = "prts")]
+    pub preset: Option<String>,
     /// Peak-to-peak amplitude of the ideal PRTS stimulus, in the unit of
     /// --unit (only used when the file has no stimulus).
     #[arg(long = "stimulus-amplitude-pp", value_name = "ANGLE")]
     pub stimulus_amplitude_pp: Option<f64>,
-    /// CSV column holding the stimulus.
-    #[arg(long = "stimulus-column", default_value = "stimulus")]
-    pub stimulus_column: String,
-    /// CSV column holding the response.
-    #[arg(long = "response-column", default_value = "response")]
-    pub response_column: String,
-    /// CSV column holding the time, in seconds.
-    #[arg(long = "time-column", default_value = "time")]
-    pub time_column: String,
-    /// CSV: compute the response (body-sway angle) from hip and shoulder
-    /// marker columns (AP displacement, m); the hip marker's height above the
-    /// ankle axis, in m (with --shoulder-height).
+    /// Column holding the stimulus: a name or a 1-based position [stimulus].
+    #[arg(long = "stimulus-column", value_name = "NAME|N")]
+    pub stimulus_column: Option<String>,
+    /// Column holding the response: a name or a 1-based position [response].
+    #[arg(long = "response-column", value_name = "NAME|N")]
+    pub response_column: Option<String>,
+    /// Column holding the time: a name or a 1-based position [time].
+    #[arg(long = "time-column", value_name = "NAME|N")]
+    pub time_column: Option<String>,
+    /// Compute the response (body-sway angle) from hip and shoulder
+    /// marker columns (AP displacement, in --marker-unit); the hip marker's
+    /// height above the ankle axis, in m (with --shoulder-height).
     #[arg(long = "hip-height", value_name = "M", requires = "shoulder_height")]
     pub hip_height: Option<f64>,
     /// Height of the shoulder marker above the ankle axis, in m.
@@ -89,15 +98,50 @@ pub struct RecordingFieldArgs {
     #[arg(long = "marker-body-height", value_name = "M")]
     pub marker_body_height: Option<f64>,
     /// Which angle the markers give as the response: com (whole-body CoM
-    /// without feet, the seed's body sway), leg or trunk.
-    #[arg(long = "sway-angle", default_value = "com", value_parser = parse_sway_angle)]
-    pub sway_angle: SwayAngle,
-    /// CSV column holding the hip marker displacement, in m.
-    #[arg(long = "hip-column", default_value = "hip")]
-    pub hip_column: String,
-    /// CSV column holding the shoulder marker displacement, in m.
-    #[arg(long = "shoulder-column", default_value = "shoulder")]
-    pub shoulder_column: String,
+    /// without feet, the seed's body sway), leg or trunk [com].
+    #[arg(long = "sway-angle", value_parser = parse_sway_angle)]
+    pub sway_angle: Option<SwayAngle>,
+    /// Column holding the hip marker displacement [hip].
+    #[arg(long = "hip-column", value_name = "NAME|N")]
+    pub hip_column: Option<String>,
+    /// Column holding the shoulder marker displacement [shoulder].
+    #[arg(long = "shoulder-column", value_name = "NAME|N")]
+    pub shoulder_column: Option<String>,
+    /// Lines before the header row to skip.
+    #[arg(long = "skip-rows", value_name = "LINES")]
+    pub skip_rows: Option<usize>,
+    /// Lines starting with this character are comments (e.g. '#').
+    #[arg(long, value_name = "CHAR")]
+    pub comment: Option<String>,
+    /// The line after the header gives each column's unit (e.g. s,deg,deg).
+    #[arg(long = "units-row")]
+    pub units_row: bool,
+    /// Unit of the time column: s or ms [s].
+    #[arg(long = "time-unit", value_name = "s|ms")]
+    pub time_unit: Option<TimeUnit>,
+    /// Unit of the marker columns: m or mm [m].
+    #[arg(long = "marker-unit", value_name = "m|mm")]
+    pub marker_unit: Option<LengthUnit>,
+    /// Numbers use a decimal comma [default: only in ;-separated files].
+    #[arg(long = "decimal-comma")]
+    pub decimal_comma: bool,
+    /// Resample irregular time stamps onto a uniform grid at this rate, in
+    /// Hz (linear interpolation; needs a time column).
+    #[arg(long = "resample-hz", value_name = "HZ")]
+    pub resample_hz: Option<f64>,
+    /// Missing samples (blank or NaN cells): refuse, or interpolate runs of
+    /// up to --max-gap-samples linearly [refuse].
+    #[arg(long, value_name = "refuse|interpolate")]
+    pub gaps: Option<GapPolicy>,
+    /// Longest run of missing samples --gaps interpolate fills [10].
+    #[arg(long = "max-gap-samples", value_name = "SAMPLES")]
+    pub max_gap_samples: Option<usize>,
+    /// none, or auto: find the first full PRTS cycle in the recorded stimulus [none].
+    #[arg(long, value_name = "none|auto")]
+    pub align: Option<Align>,
+    /// MAT files: the variable holding the recording.
+    #[arg(long, value_name = "NAME")]
+    pub variable: Option<String>,
 }
 
 fn parse_sway_angle(text: &str) -> Result<SwayAngle, String> {
@@ -110,37 +154,40 @@ fn parse_sway_angle(text: &str) -> Result<SwayAngle, String> {
 }
 
 impl RecordingFieldArgs {
-    /// The overrides these flags give; `body_height_m` (e.g. --height) is
-    /// the marker geometry's body height unless --marker-body-height is set.
-    pub fn overrides(&self, body_height_m: Option<f64>) -> RecordingOverrides {
-        RecordingOverrides {
+    /// The input options these flags give; `body_height_m` (e.g. --height)
+    /// is the marker geometry's body height unless --marker-body-height is set.
+    pub fn options(&self, body_height_m: Option<f64>) -> InputOptions {
+        InputOptions {
             sample_rate_hz: self.sample_rate,
             cycle_samples: self.cycle_samples,
-            skip_cycles: self.skip,
+            skip_cycles: self.skip_cycles,
             start_sample: self.start_sample,
+            cycle_starts: self.cycle_starts.clone(),
             stimulus_lag_samples: self.stimulus_lag,
             unit: self.unit,
-            prts: self.prts.clone(),
+            preset: self.preset.clone(),
             stimulus_amplitude_pp: self.stimulus_amplitude_pp,
-            markers: match (self.hip_height, self.shoulder_height) {
-                (Some(hip_height_m), Some(shoulder_height_m)) => Some(MarkerGeometry {
-                    hip_height_m,
-                    shoulder_height_m,
-                    height_m: self.marker_body_height.or(body_height_m),
-                    angle: self.sway_angle,
-                }),
-                _ => None,
-            },
-        }
-    }
-
-    pub fn columns(&self) -> CsvColumns {
-        CsvColumns {
-            time: self.time_column.clone(),
-            stimulus: self.stimulus_column.clone(),
-            response: self.response_column.clone(),
-            hip: self.hip_column.clone(),
-            shoulder: self.shoulder_column.clone(),
+            stimulus_column: self.stimulus_column.clone(),
+            response_column: self.response_column.clone(),
+            time_column: self.time_column.clone(),
+            hip_column: self.hip_column.clone(),
+            shoulder_column: self.shoulder_column.clone(),
+            hip_height_m: self.hip_height,
+            shoulder_height_m: self.shoulder_height,
+            marker_body_height_m: self.marker_body_height.or(body_height_m),
+            sway_angle: self.sway_angle,
+            skip_rows: self.skip_rows,
+            comment: self.comment.clone(),
+            units_row: self.units_row.then_some(true),
+            time_unit: self.time_unit,
+            marker_unit: self.marker_unit,
+            decimal_comma: self.decimal_comma.then_some(true),
+            resample_hz: self.resample_hz,
+            gaps: self.gaps,
+            max_gap_samples: self.max_gap_samples,
+            align: self.align,
+            variable: self.variable.clone(),
+            ..InputOptions::default()
         }
     }
 
@@ -149,14 +196,9 @@ impl RecordingFieldArgs {
         let text =
             std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let format = RecordingFormat::detect(&path.to_string_lossy(), &text);
-        Recording::from_text(
-            &text,
-            format,
-            &self.overrides(body_height_m),
-            &self.columns(),
-        )
-        .map_err(flagged_recording)
-        .with_context(|| format!("reading {}", path.display()))
+        Recording::from_text(&text, format, &self.options(body_height_m))
+            .map_err(flagged_recording)
+            .with_context(|| format!("reading {}", path.display()))
     }
 }
 

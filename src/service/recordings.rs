@@ -12,8 +12,7 @@ use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
-use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
-use swayid_core::recording::{CsvColumns, CsvOptions, Recording};
+use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::spectral::{frequency_response, Binning, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
@@ -114,32 +113,11 @@ fn summary_json(meta: &RecordingMeta) -> Result<Vec<u8>, ApiError> {
     to_json(&SummaryResource::new(meta, &summary))
 }
 
-/// The options of a CSV recording, as query parameters (names as in the JSON
-/// recording).
+/// What a query string adds to a posted file besides the input options:
+/// the subject, label and condition.
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CsvQuery {
-    sample_rate_hz: Option<f64>,
-    #[serde(default)]
-    unit: AngleUnit,
-    time_column: Option<String>,
-    stimulus_column: Option<String>,
-    response_column: Option<String>,
-    hip_column: Option<String>,
-    shoulder_column: Option<String>,
-    hip_height_m: Option<f64>,
-    shoulder_height_m: Option<f64>,
-    sway_angle: Option<SwayAngle>,
-    cycle_samples: Option<usize>,
-    skip_cycles: Option<usize>,
-    start_sample: Option<usize>,
-    /// Comma-separated sample indices.
-    cycle_starts: Option<String>,
-    stimulus_lag_samples: Option<i64>,
-    preset: Option<String>,
-    order: Option<u8>,
-    state_duration_s: Option<f64>,
-    stimulus_amplitude_pp: Option<f64>,
+pub struct UploadExtras {
     mass_kg: Option<f64>,
     height_m: Option<f64>,
     m_kg: Option<f64>,
@@ -150,83 +128,37 @@ pub struct CsvQuery {
     condition: Option<String>,
 }
 
-impl CsvQuery {
-    fn recording(self, text: &str) -> Result<Recording, ApiError> {
-        let mut columns = CsvColumns::default();
-        if let Some(name) = self.time_column {
-            columns.time = name;
+const EXTRA_PARAMETERS: [&str; 7] = [
+    "mass_kg",
+    "height_m",
+    "m_kg",
+    "h_m",
+    "J_kgm2",
+    "label",
+    "condition",
+];
+
+/// The query string of an upload: the input options (the same names as a
+/// study's `[defaults.recording]`) and the extras.
+fn upload_query(query: &str) -> Result<(InputOptions, UploadExtras), ApiError> {
+    let mut options = form_urlencoded::Serializer::new(String::new());
+    let mut extras = form_urlencoded::Serializer::new(String::new());
+    for (key, value) in form_urlencoded::parse(query.as_bytes()) {
+        if EXTRA_PARAMETERS.contains(&key.as_ref()) {
+            extras.append_pair(&key, &value);
+        } else {
+            options.append_pair(&key, &value);
         }
-        if let Some(name) = self.stimulus_column {
-            columns.stimulus = name;
-        }
-        if let Some(name) = self.response_column {
-            columns.response = name;
-        }
-        if let Some(name) = self.hip_column {
-            columns.hip = name;
-        }
-        if let Some(name) = self.shoulder_column {
-            columns.shoulder = name;
-        }
-        // The markers' body height is the subject's (`height_m`).
-        let markers = match (self.hip_height_m, self.shoulder_height_m) {
-            (Some(hip_height_m), Some(shoulder_height_m)) => Some(MarkerGeometry {
-                hip_height_m,
-                shoulder_height_m,
-                height_m: self.height_m,
-                angle: self.sway_angle.unwrap_or_default(),
-            }),
-            (None, None) if self.sway_angle.is_none() => None,
-            _ => {
-                return Err(ApiError::malformed(
-                    "markers: give hip_height_m and shoulder_height_m together (sway_angle only with them)",
-                )
-                .with_field(if self.hip_height_m.is_none() {
-                    "hip_height_m"
-                } else {
-                    "shoulder_height_m"
-                }))
-            }
-        };
-        let options = CsvOptions {
-            sample_rate_hz: self.sample_rate_hz,
-            columns,
-            unit: self.unit,
-            markers,
-        };
-        let mut recording = Recording::from_csv_str(text, &options)?;
-        recording.cycle_samples = self.cycle_samples;
-        if let Some(skip) = self.skip_cycles {
-            recording.skip_cycles = skip;
-        }
-        if let Some(start) = self.start_sample {
-            recording.start_sample = start;
-        }
-        if let Some(starts) = self.cycle_starts {
-            recording.cycle_starts = Some(
-                starts
-                    .split(',')
-                    .map(|s| {
-                        s.trim().parse::<usize>().map_err(|_| {
-                            ApiError::malformed(format!(
-                                "cycle_starts: {s:?} is not a sample index; give comma-separated non-negative integers"
-                            ))
-                            .with_field("cycle_starts")
-                        })
-                    })
-                    .collect::<Result<_, _>>()?,
-            );
-        }
-        if let Some(lag) = self.stimulus_lag_samples {
-            recording.stimulus_lag_samples = lag;
-        }
-        recording.prts = swayid_core::app::signal_document::choose_spec(
-            self.preset.as_deref(),
-            self.order,
-            self.state_duration_s,
-        )
-        .map_err(|e| ApiError::from(e).with_field("preset"))?;
-        recording.stimulus_amplitude_pp = self.stimulus_amplitude_pp;
+    }
+    let mut options: InputOptions = parse_query(&options.finish())?;
+    let extras: UploadExtras = parse_query(&extras.finish())?;
+    // The markers' body height is the subject's unless given.
+    options.marker_body_height_m = options.marker_body_height_m.or(extras.height_m);
+    Ok((options, extras))
+}
+
+impl UploadExtras {
+    fn apply(self, recording: &mut Recording) -> Result<(), ApiError> {
         recording.subject = subject_from_parts(
             self.mass_kg,
             self.height_m,
@@ -236,7 +168,7 @@ impl CsvQuery {
         )?;
         recording.label = self.label;
         recording.condition = self.condition;
-        Ok(recording)
+        Ok(())
     }
 }
 
@@ -272,7 +204,10 @@ fn prepare(
 ) -> Result<(NewRecording, Recording), ApiError> {
     let text = utf8(bytes)?;
     let recording = if media_type == CSV {
-        parse_query::<CsvQuery>(query.unwrap_or(""))?.recording(text)?
+        let (options, extras) = upload_query(query.unwrap_or(""))?;
+        let mut recording = Recording::from_text(text, RecordingFormat::Csv, &options)?;
+        extras.apply(&mut recording)?;
+        recording
     } else {
         if query.is_some_and(|q| !q.is_empty()) {
             return Err(ApiError::malformed(

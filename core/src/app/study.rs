@@ -17,12 +17,16 @@
 //! binning = "none"                # none, peterka, log (+ points_per_decade)
 //! f_max_hz = 2.5
 //! subject = { mass_kg = 75, height_m = 1.8 }
-//! [defaults.recording]            # the recording's own field names
-//! sample_rate_hz = 100
-//! cycle_samples = 2000
+//! [defaults.recording]            # input options (`InputOptions`): the
+//! sample_rate_hz = 100            # recording's field names, and how to
+//! cycle_samples = 2000            # read the file
 //! skip_cycles = 1
-//! prts = "prts-80"
-//! markers = { hip_height_m = 0.92, shoulder_height_m = 1.45 }
+//! preset = "prts-80"              # (older spelling: prts)
+//! time_column = "time"            # by name or 1-based position ("1")
+//! stimulus_column = "platform_deg"
+//! response_column = "cog_deg"
+//! hip_height_m = 0.92             # response from hip/shoulder markers
+//! shoulder_height_m = 1.45
 //! [defaults.fit]                  # FitOptions: band_hz, starts, fixed, bounds, initial
 //! fixed = { Kf = 0 }
 //!
@@ -40,7 +44,7 @@ use crate::cancel::Cancel;
 use crate::error::InputError;
 use crate::fit::FitOptions;
 use crate::model::model_by_name;
-use crate::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};
+use crate::recording::{InputOptions, Recording, RecordingFormat};
 use crate::spectral::{Binning, Frf, FrfOptions};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -70,7 +74,7 @@ pub enum GroupBy {
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FileSettings {
-    pub recording: RecordingOverrides,
+    pub recording: InputOptions,
     pub subject: Option<Subject>,
     pub condition: Option<String>,
     pub model: Option<String>,
@@ -189,25 +193,6 @@ impl StudyConfig {
     }
 }
 
-impl RecordingOverrides {
-    /// These overrides, with `fallback`'s where these have none.
-    pub fn or(&self, fallback: &RecordingOverrides) -> RecordingOverrides {
-        RecordingOverrides {
-            sample_rate_hz: self.sample_rate_hz.or(fallback.sample_rate_hz),
-            cycle_samples: self.cycle_samples.or(fallback.cycle_samples),
-            skip_cycles: self.skip_cycles.or(fallback.skip_cycles),
-            start_sample: self.start_sample.or(fallback.start_sample),
-            stimulus_lag_samples: self.stimulus_lag_samples.or(fallback.stimulus_lag_samples),
-            unit: self.unit.or(fallback.unit),
-            prts: self.prts.clone().or_else(|| fallback.prts.clone()),
-            stimulus_amplitude_pp: self
-                .stimulus_amplitude_pp
-                .or(fallback.stimulus_amplitude_pp),
-            markers: self.markers.or(fallback.markers),
-        }
-    }
-}
-
 impl SubjectTable {
     /// Reads `file,mass_kg,height_m[,condition]` rows (header names matched
     /// ignoring case).
@@ -281,7 +266,7 @@ impl SubjectTable {
 /// Everything needed to analyse one file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
-    pub recording: RecordingOverrides,
+    pub recording: InputOptions,
     pub subject: Option<Subject>,
     /// From the file's entry or the subjects table: wins over the recording's.
     pub condition_override: Option<String>,
@@ -317,14 +302,14 @@ pub fn analyse_file(
     cancel: &Cancel,
 ) -> Result<FileAnalysis, AnalysisError> {
     let format = RecordingFormat::detect(file_name, text);
-    let mut overrides = settings.recording.clone();
+    let mut options = settings.recording.clone();
     // The marker geometry's body height defaults to the subject's.
-    if let (Some(markers), Some(Subject::Size(size))) =
-        (overrides.markers.as_mut(), &settings.subject)
-    {
-        markers.height_m = markers.height_m.or(Some(size.height_m));
+    if let (None, Some(Subject::Size(size))) = (options.marker_body_height_m, &settings.subject) {
+        if options.markers.is_none_or(|m| m.height_m.is_none()) {
+            options.marker_body_height_m = Some(size.height_m);
+        }
     }
-    let recording = Recording::from_text(text, format, &overrides, &CsvColumns::default())?;
+    let recording = Recording::from_text(text, format, &options)?;
     // The settings name the model; an unknown one was refused by settings_for.
     let model = model_by_name(&settings.model).map_err(|e| {
         AnalysisError::Fit(crate::fit::FitError::Invalid {
@@ -384,6 +369,7 @@ subject = { mass_kg = 70, height_m = 1.7 }
 sample_rate_hz = 100
 skip_cycles = 1
 prts = "prts-80"
+stimulus_column = "platform_deg"
 [defaults.fit]
 fixed = { Kf = 0 }
 
@@ -406,7 +392,8 @@ skip_cycles = 2
         assert_eq!(a.model, "ic-passive");
         assert_eq!(a.recording.skip_cycles, Some(2));
         assert_eq!(a.recording.sample_rate_hz, Some(100.0));
-        assert_eq!(a.recording.prts.as_deref(), Some("prts-80"));
+        assert_eq!(a.recording.preset.as_deref(), Some("prts-80"));
+        assert_eq!(a.recording.stimulus_column.as_deref(), Some("platform_deg"));
         assert_eq!(a.condition_override.as_deref(), Some("eyes-open"));
         assert_eq!(a.fit.fixed.get("Kf"), Some(&0.0));
         assert_eq!(a.frf.f_max_hz, Some(2.5));

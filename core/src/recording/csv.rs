@@ -1,167 +1,210 @@
-//! Reading a recording from CSV text: a header row, then one row per sample
-//! with a stimulus and a response column and optionally a time column in
-//! seconds. Comma, semicolon and tab separators are recognised from the
-//! header row; with semicolons, a decimal comma is accepted too.
+//! Reading a recording from CSV text: optional lines to skip, a header row,
+//! optionally a units row, then one row per sample. Columns are chosen by
+//! name or 1-based position ([`InputOptions`]); comment lines are skipped
+//! when a comment character is given. Comma, semicolon and tab separators
+//! are recognised from the header row; with semicolons, a decimal comma is
+//! accepted too (and with `decimal_comma` for any separator). Blank and NaN
+//! cells are gaps, handled by [`Table::into_recording`].
 
-use super::{sample_rate, Recording, RecordingError};
-use crate::recording::markers::{MarkerGeometry, MarkerSway};
+use super::options::{ColumnChoice, InputOptions, LengthUnit, TimeUnit};
+use super::table::{Locator, Series, StatedUnits, Table};
+use super::{Recording, RecordingError};
 use crate::units::AngleUnit;
-
-/// Which header names hold which series (matched ignoring case and
-/// surrounding spaces).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CsvColumns {
-    /// Time in seconds; optional in the file.
-    pub time: String,
-    /// Support-surface angle. When the file has no such column the recording
-    /// has no stimulus and needs a PRTS spec.
-    pub stimulus: String,
-    /// Body-sway angle; required unless the response comes from markers.
-    pub response: String,
-    /// Hip and shoulder marker displacements, m (read with
-    /// [`CsvOptions::markers`] instead of the response).
-    pub hip: String,
-    pub shoulder: String,
-}
-
-impl Default for CsvColumns {
-    fn default() -> Self {
-        CsvColumns {
-            time: "time".into(),
-            stimulus: "stimulus".into(),
-            response: "response".into(),
-            hip: "hip".into(),
-            shoulder: "shoulder".into(),
-        }
-    }
-}
-
-/// What the CSV text itself does not say.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct CsvOptions {
-    /// Sample rate in Hz; when `None` it is derived from the time column,
-    /// which must then be uniform.
-    pub sample_rate_hz: Option<f64>,
-    pub columns: CsvColumns,
-    /// Angle unit of the stimulus and response columns.
-    pub unit: AngleUnit,
-    /// When given, the response is computed from the hip and shoulder
-    /// columns with this geometry ([`crate::recording::markers`]); a response column is
-    /// then not read.
-    pub markers: Option<MarkerGeometry>,
-}
-
-/// Largest deviation of one time step from the mean step that still counts as
-/// uniform sampling: generous enough for time stamps printed with few
-/// decimals, strict enough to catch a dropped sample (a step of 2×).
-const TIME_STEP_TOLERANCE: f64 = 0.25;
 
 impl Recording {
     /// Reads the series of a recording from CSV text. The cycle fields are
     /// left at their defaults (set them before analysing); the samples and
     /// the sample rate are validated. A file without a stimulus column gives
     /// a recording without stimulus, to be completed with a PRTS spec.
-    pub fn from_csv_str(text: &str, options: &CsvOptions) -> Result<Recording, RecordingError> {
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let delimiter = detect_delimiter(text);
-        let mut reader = ::csv::ReaderBuilder::new()
-            .delimiter(delimiter)
-            .trim(::csv::Trim::All)
-            .from_reader(text.as_bytes());
-        let headers: Vec<String> = reader
-            .headers()
-            .map_err(csv_syntax)?
-            .iter()
-            .map(|h| h.to_string())
-            .collect();
-        let find = |name: &str| {
-            headers
-                .iter()
-                .position(|h| h.trim().eq_ignore_ascii_case(name.trim()))
-        };
-        let required = |name: &String| {
-            find(name).ok_or_else(|| RecordingError::CsvMissingColumn {
-                column: name.clone(),
-                available: headers.clone(),
-            })
-        };
-        // The columns that make the response: the response itself, or the
-        // hip and shoulder markers.
-        let response_cols = match options.markers {
-            None => vec![(
-                required(&options.columns.response)?,
-                &options.columns.response,
-            )],
-            Some(_) => vec![
-                (required(&options.columns.hip)?, &options.columns.hip),
-                (
-                    required(&options.columns.shoulder)?,
-                    &options.columns.shoulder,
-                ),
-            ],
-        };
-        let stimulus_col = find(&options.columns.stimulus);
-        let time_col = find(&options.columns.time);
-        let decimal_comma = delimiter == b';';
-
-        let mut series: Vec<Vec<f64>> = vec![Vec::new(); response_cols.len()];
-        let mut stimulus = stimulus_col.map(|_| Vec::new());
-        let mut time = time_col.map(|_| Vec::new());
-        let mut record = ::csv::StringRecord::new();
-        while reader.read_record(&mut record).map_err(csv_syntax)? {
-            let line = record.position().map_or(0, |p| p.line());
-            let index = series[0].len();
-            let cell = |col: usize, name: &str| {
-                number(record.get(col).unwrap_or(""), decimal_comma).ok_or_else(|| {
-                    RecordingError::CsvNotNumber {
-                        column: name.to_string(),
-                        index,
-                        line,
-                        text: record.get(col).unwrap_or("").to_string(),
-                    }
-                })
-            };
-            for ((col, name), values) in response_cols.iter().zip(series.iter_mut()) {
-                values.push(cell(*col, name)?);
-            }
-            if let (Some(col), Some(series)) = (stimulus_col, stimulus.as_mut()) {
-                series.push(cell(col, &options.columns.stimulus)?);
-            }
-            if let (Some(col), Some(series)) = (time_col, time.as_mut()) {
-                series.push((cell(col, &options.columns.time)?, line));
-            }
-        }
-        let samples = series[0].len();
-        if samples == 0 {
-            return Err(RecordingError::CsvEmpty);
-        }
-        // A given rate wins: the time column is then not used (time stamps
-        // of a logging clock may jitter while the samples are uniform).
-        let sample_rate_hz = match (options.sample_rate_hz, &time) {
-            (Some(given), _) => sample_rate("sample_rate_hz", given)?,
-            (None, Some(time)) => sample_rate_from_time(time)?,
-            (None, None) => return Err(RecordingError::NoSampleRate),
-        };
-        let mut recording = Recording::new(sample_rate_hz, Vec::new(), Vec::new());
-        recording.stimulus = stimulus;
-        recording.unit = options.unit;
-        match options.markers {
-            None => recording.response = series.swap_remove(0),
-            Some(geometry) => {
-                let shoulder = series.swap_remove(1);
-                let hip = series.swap_remove(0);
-                recording.response_from_markers = Some(MarkerSway::new(geometry, hip, shoulder));
-            }
-        }
-        recording.apply_markers()?;
-        recording.validate_samples()?;
-        Ok(recording)
+    pub fn from_csv_str(text: &str, options: &InputOptions) -> Result<Recording, RecordingError> {
+        read_table(text, options)?.into_recording(options)
     }
 }
 
-/// The separator that occurs most often in the header row (comma on a tie).
-fn detect_delimiter(text: &str) -> u8 {
-    let header = text.lines().next().unwrap_or("");
+/// The columns `options` choose from CSV `text`, as read.
+fn read_table(text: &str, options: &InputOptions) -> Result<Table, RecordingError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let skip = options.skip_rows.unwrap_or(0);
+    let text = skip_lines(text, skip)?;
+    let line_offset = skip as u64;
+    let comment = comment_byte(options.comment.as_deref())?;
+    let delimiter = detect_delimiter(text, comment);
+    let mut reader = ::csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .comment(comment)
+        .trim(::csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let syntax = |error: ::csv::Error| csv_syntax(error, line_offset);
+    let headers: Vec<String> = reader
+        .headers()
+        .map_err(syntax)?
+        .iter()
+        .map(|h| h.to_string())
+        .collect();
+    let markers = options.marker_geometry(None)?.is_some();
+    let choices = options.columns(markers);
+    let resolve = |choice: &ColumnChoice| -> Result<Option<(usize, String)>, RecordingError> {
+        Ok(choice
+            .resolve(&headers)?
+            .map(|index| (index, headers[index].trim().to_string())))
+    };
+    let time_col = resolve(&choices.time)?;
+    let stimulus_col = resolve(&choices.stimulus)?;
+    let mut response_cols = Vec::with_capacity(choices.response.len());
+    for choice in &choices.response {
+        // Required choices resolve to Some or fail.
+        if let Some(col) = resolve(choice)? {
+            response_cols.push(col);
+        }
+    }
+    let decimal_comma = options.decimal_comma.unwrap_or(delimiter == b';');
+
+    let mut record = ::csv::StringRecord::new();
+    let mut stated = StatedUnits::default();
+    if options.units_row == Some(true) {
+        if !reader.read_record(&mut record).map_err(syntax)? {
+            return Err(RecordingError::NoUnitsRow);
+        }
+        stated = stated_units(&record, &time_col, &stimulus_col, &response_cols, markers)?;
+    }
+
+    let mut lines = Vec::new();
+    let mut time = time_col.as_ref().map(|_| Vec::new());
+    let mut stimulus = stimulus_col.as_ref().map(|_| Vec::new());
+    let mut response: Vec<Vec<f64>> = vec![Vec::new(); response_cols.len()];
+    while reader.read_record(&mut record).map_err(syntax)? {
+        let line = record.position().map_or(0, |p| p.line()) + line_offset;
+        let index = lines.len();
+        let cell = |(col, name): &(usize, String)| {
+            let text = record.get(*col).unwrap_or("");
+            number(text, decimal_comma).ok_or_else(|| RecordingError::CsvNotNumber {
+                column: name.clone(),
+                index,
+                line,
+                text: text.to_string(),
+            })
+        };
+        for (col, values) in response_cols.iter().zip(response.iter_mut()) {
+            values.push(cell(col)?);
+        }
+        if let (Some(col), Some(values)) = (&stimulus_col, stimulus.as_mut()) {
+            values.push(cell(col)?);
+        }
+        if let (Some(col), Some(values)) = (&time_col, time.as_mut()) {
+            values.push(cell(col)?);
+        }
+        lines.push(line);
+    }
+    let series = |col: Option<(usize, String)>, values: Option<Vec<f64>>| {
+        col.zip(values)
+            .map(|((_, name), values)| Series { name, values })
+    };
+    Ok(Table {
+        time: series(time_col, time),
+        stimulus: series(stimulus_col, stimulus),
+        response: response_cols
+            .into_iter()
+            .zip(response)
+            .map(|((_, name), values)| Series { name, values })
+            .collect(),
+        stated,
+        locator: Locator::Lines(lines),
+    })
+}
+
+/// `text` after its first `skip` lines.
+fn skip_lines(text: &str, skip: usize) -> Result<&str, RecordingError> {
+    let mut rest = text;
+    for skipped in 0..skip {
+        match rest.find('\n') {
+            Some(end) => rest = &rest[end + 1..],
+            None => {
+                return Err(RecordingError::SkipRowsPastEnd {
+                    skip,
+                    lines: skipped + usize::from(!rest.is_empty()),
+                })
+            }
+        }
+    }
+    Ok(rest)
+}
+
+/// The comment character: one ASCII character, or none.
+fn comment_byte(comment: Option<&str>) -> Result<Option<u8>, RecordingError> {
+    match comment {
+        None => Ok(None),
+        Some(text) if text.len() == 1 && text.is_ascii() => Ok(Some(text.as_bytes()[0])),
+        Some(text) => Err(RecordingError::CommentPrefix {
+            value: text.to_string(),
+        }),
+    }
+}
+
+/// The units a units row states for the chosen columns.
+fn stated_units(
+    record: &::csv::StringRecord,
+    time_col: &Option<(usize, String)>,
+    stimulus_col: &Option<(usize, String)>,
+    response_cols: &[(usize, String)],
+    markers: bool,
+) -> Result<StatedUnits, RecordingError> {
+    fn parse<T: std::str::FromStr>(
+        record: &::csv::StringRecord,
+        (col, name): &(usize, String),
+        allowed: &'static str,
+    ) -> Result<Option<T>, RecordingError> {
+        let text = record.get(*col).unwrap_or("").trim();
+        if text.is_empty() {
+            return Ok(None);
+        }
+        text.parse()
+            .map(Some)
+            .map_err(|_| RecordingError::UnitsRow {
+                column: name.clone(),
+                text: text.to_string(),
+                allowed,
+            })
+    }
+    let mut stated = StatedUnits::default();
+    if let Some(col) = time_col {
+        stated.time = parse::<TimeUnit>(record, col, "s, ms")?;
+    }
+    let stimulus = match stimulus_col {
+        Some(col) => parse::<AngleUnit>(record, col, "deg, rad")?,
+        None => None,
+    };
+    if markers {
+        for col in response_cols {
+            if let Some(unit) = parse::<LengthUnit>(record, col, "m, mm")? {
+                stated.marker = Some(unit);
+            }
+        }
+        stated.angle = stimulus;
+    } else {
+        let response = match response_cols.first() {
+            Some(col) => parse::<AngleUnit>(record, col, "deg, rad")?,
+            None => None,
+        };
+        stated.angle = match (stimulus, response) {
+            (Some(s), Some(r)) if s != r => {
+                return Err(RecordingError::UnitsDisagree {
+                    stimulus: s.symbol(),
+                    response: r.symbol(),
+                })
+            }
+            (s, r) => s.or(r),
+        };
+    }
+    Ok(stated)
+}
+
+/// The separator that occurs most often in the first non-comment line
+/// (comma on a tie).
+fn detect_delimiter(text: &str, comment: Option<u8>) -> u8 {
+    let header = text
+        .lines()
+        .find(|line| comment.is_none_or(|c| !line.as_bytes().starts_with(&[c])))
+        .unwrap_or("");
     let count = |c: char| header.matches(c).count();
     [(b'\t', count('\t')), (b';', count(';')), (b',', count(','))]
         .into_iter()
@@ -170,8 +213,12 @@ fn detect_delimiter(text: &str) -> u8 {
         .map_or(b',', |(d, _)| d)
 }
 
+/// The number in a cell; NaN for a blank or NaN cell (a gap).
 fn number(text: &str, decimal_comma: bool) -> Option<f64> {
     let text = text.trim();
+    if text.is_empty() {
+        return Some(f64::NAN);
+    }
     text.parse().ok().or_else(|| {
         decimal_comma
             .then(|| text.replace(',', "."))
@@ -179,39 +226,10 @@ fn number(text: &str, decimal_comma: bool) -> Option<f64> {
     })
 }
 
-fn csv_syntax(error: ::csv::Error) -> RecordingError {
-    let line = error.position().map_or(0, |p| p.line());
+fn csv_syntax(error: ::csv::Error, line_offset: u64) -> RecordingError {
+    let line = error.position().map_or(0, |p| p.line()) + line_offset;
     RecordingError::CsvSyntax {
         line,
         message: error.to_string(),
     }
-}
-
-/// 1 / mean time step, after checking that every step is within
-/// [`TIME_STEP_TOLERANCE`] of the mean and positive.
-fn sample_rate_from_time(time: &[(f64, u64)]) -> Result<f64, RecordingError> {
-    if let Some(index) = time.iter().position(|(t, _)| !t.is_finite()) {
-        return Err(RecordingError::NotFinite {
-            series: "time",
-            index,
-            value: time[index].0,
-        });
-    }
-    if time.len() < 2 {
-        return Err(RecordingError::NoSampleRate);
-    }
-    let mean_step_s = (time[time.len() - 1].0 - time[0].0) / (time.len() - 1) as f64;
-    for (index, pair) in time.windows(2).enumerate() {
-        let step_s = pair[1].0 - pair[0].0;
-        if !(mean_step_s > 0.0 && (step_s - mean_step_s).abs() <= TIME_STEP_TOLERANCE * mean_step_s)
-        {
-            return Err(RecordingError::NonUniformTime {
-                index: index + 1,
-                line: pair[1].1,
-                step_s,
-                mean_step_s,
-            });
-        }
-    }
-    Ok(1.0 / mean_step_s)
 }

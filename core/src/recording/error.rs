@@ -20,8 +20,9 @@ pub enum RecordingError {
     /// CSV that cannot be split into rows and fields.
     #[error("csv: malformed CSV at line {line}: {message}")]
     CsvSyntax { line: u64, message: String },
-    #[error("{column}: the CSV header row has no such column; columns found: {available:?} (name the columns with the stimulus/response/time column options)")]
-    CsvMissingColumn {
+    #[error("{option}: the file has no column {column:?}; columns found: {available:?} (choose the column by name or 1-based position with {option})")]
+    MissingColumn {
+        option: &'static str,
         column: String,
         available: Vec<String>,
     },
@@ -34,13 +35,76 @@ pub enum RecordingError {
     },
     #[error("csv: no data rows after the header; at least one sample is needed")]
     CsvEmpty,
-    #[error("time[{index}]: the time column is not uniformly sampled: the step to row {index} (line {line}) is {step_s} s, the mean step is {mean_step_s} s (allowed: within 25 %); resample the recording or give sample_rate_hz")]
-    NonUniformTime {
+    #[error("time[{index}]: the time stamps are irregular: the step to {at} is {step_s} s against a sample interval of {interval_s} s (more than 1 % off); give resample_hz to resample onto a uniform grid, or fix the time column")]
+    TimeJitter {
         index: usize,
-        line: u64,
+        at: String,
         step_s: f64,
-        mean_step_s: f64,
+        interval_s: f64,
     },
+    #[error("time[{index}]: the time stamp at {at} is not after the one before it; time must increase from row to row")]
+    TimeNotIncreasing { index: usize, at: String },
+    #[error("sample_rate_hz: {given_hz} Hz is given, but the time column gives {time_hz} Hz (they differ by more than 0.1 %); leave sample_rate_hz out, or correct it or the time column{hint}")]
+    RateMismatch {
+        given_hz: f64,
+        time_hz: f64,
+        hint: &'static str,
+    },
+    #[error("time_unit: the time column's median step is {median_step} (read as seconds), which looks like milliseconds; give time_unit = \"ms\" (or time_unit = \"s\" if seconds are meant)")]
+    TimeLooksLikeMs { median_step: f64 },
+    #[error("resample_hz: resampling needs a time column (time_column, default `time`); the file has none")]
+    ResampleWithoutTime,
+    #[error("resample_hz: resampling {duration_s} s at {rate_hz} Hz gives {samples} samples, more than the {max} allowed (16 × the file's samples)")]
+    ResampleTooLong {
+        duration_s: f64,
+        rate_hz: f64,
+        samples: f64,
+        max: usize,
+    },
+    #[error("{column}[{index}]: the cell at {at} is missing (blank or NaN); give gaps = \"interpolate\" to fill short gaps, or fix the file")]
+    Gap {
+        column: String,
+        index: usize,
+        at: String,
+    },
+    #[error("{column}[{index}]: {len} missing samples from {at} on are more than max_gap_samples = {max}; raise max_gap_samples or fix the file")]
+    GapTooLong {
+        column: String,
+        index: usize,
+        len: usize,
+        max: usize,
+        at: String,
+    },
+    #[error("{column}[{index}]: the gap at {at} reaches the {edge} of the series and cannot be interpolated; trim the file")]
+    GapAtEdge {
+        column: String,
+        index: usize,
+        at: String,
+        edge: &'static str,
+    },
+    #[error("max_gap_samples: {value} is more than the {max} allowed")]
+    MaxGapTooLarge { value: usize, max: usize },
+    #[error("{column}: the units row says {text:?}; allowed: {allowed} (or give the unit option, which wins over the units row)")]
+    UnitsRow {
+        column: String,
+        text: String,
+        allowed: &'static str,
+    },
+    #[error("unit: the units row gives {stimulus} for the stimulus and {response} for the response; give unit to say which applies")]
+    UnitsDisagree {
+        stimulus: &'static str,
+        response: &'static str,
+    },
+    #[error("comment: {value:?} is not allowed; give one ASCII character, e.g. \"#\" or \"%\"")]
+    CommentPrefix { value: String },
+    #[error("skip_rows: the file has only {lines} lines, fewer than the {skip} to skip before the header")]
+    SkipRowsPastEnd { skip: usize, lines: usize },
+    #[error("csv: no units row after the header (units_row = true)")]
+    NoUnitsRow,
+    #[error("{missing}: hip_height_m and shoulder_height_m go together (the response is computed from both markers)")]
+    MarkerHeightsUnpaired { missing: &'static str },
+    #[error("order: a PRTS order needs state_duration_s (s), or give a preset instead")]
+    OrderWithoutDuration,
     #[error("sample_rate_hz: not given and no time column to derive it from; give sample_rate_hz (Hz) or a uniform time column in seconds")]
     NoSampleRate,
     #[error("{field}: {value} is not allowed; it must be a finite number greater than zero")]
@@ -151,9 +215,23 @@ impl InputError for RecordingError {
         match self {
             JsonSyntax { field, .. } | JsonShape { field, .. } => field.as_str().into(),
             CsvSyntax { .. } | CsvEmpty => "csv".into(),
-            CsvMissingColumn { column, .. } => column.as_str().into(),
-            CsvNotNumber { column, index, .. } => format!("{column}[{index}]").into(),
-            NonUniformTime { index, .. } => format!("time[{index}]").into(),
+            MissingColumn { option, .. } => (*option).into(),
+            CsvNotNumber { column, index, .. }
+            | Gap { column, index, .. }
+            | GapTooLong { column, index, .. }
+            | GapAtEdge { column, index, .. } => format!("{column}[{index}]").into(),
+            TimeJitter { index, .. } | TimeNotIncreasing { index, .. } => format!("time[{index}]").into(),
+            RateMismatch { .. } => "sample_rate_hz".into(),
+            TimeLooksLikeMs { .. } => "time_unit".into(),
+            ResampleWithoutTime | ResampleTooLong { .. } => "resample_hz".into(),
+            MaxGapTooLarge { .. } => "max_gap_samples".into(),
+            UnitsRow { column, .. } => column.as_str().into(),
+            UnitsDisagree { .. } => "unit".into(),
+            CommentPrefix { .. } => "comment".into(),
+            SkipRowsPastEnd { .. } => "skip_rows".into(),
+            NoUnitsRow => "units_row".into(),
+            MarkerHeightsUnpaired { missing } => (*missing).into(),
+            OrderWithoutDuration => "order".into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),
             NotFinite { series, index, .. } | AngleOutOfRange { series, index, .. } => {
@@ -189,7 +267,11 @@ impl InputError for RecordingError {
     fn kind(&self) -> ErrorKind {
         use RecordingError::*;
         match self {
-            JsonSyntax { .. } | CsvSyntax { .. } => ErrorKind::Malformed,
+            JsonSyntax { .. }
+            | CsvSyntax { .. }
+            | CommentPrefix { .. }
+            | MarkerHeightsUnpaired { .. }
+            | OrderWithoutDuration => ErrorKind::Malformed,
             _ => ErrorKind::Invalid,
         }
     }

@@ -21,11 +21,12 @@
 mod csv;
 mod error;
 pub mod markers;
-mod overrides;
+pub mod options;
+pub mod resample;
+pub mod table;
 
-pub use self::csv::{CsvColumns, CsvOptions};
 pub use error::{ErrorKind, RecordingError};
-pub use overrides::{RecordingFormat, RecordingOverrides};
+pub use options::{InputOptions, RecordingFormat};
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
 use crate::limits;
@@ -97,6 +98,36 @@ pub struct Recording {
     /// Free-form data kept with the recording and not interpreted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub metadata: Option<serde_json::Map<String, serde_json::Value>>,
+    /// What reading the file changed (gaps filled, resampling), kept with
+    /// the recording and reported with its FRF.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<InputReport>,
+}
+
+/// What reading a file did to its samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputReport {
+    /// Missing samples filled by linear interpolation (`gaps = "interpolate"`).
+    #[serde(default)]
+    pub gaps_filled: usize,
+    /// Set when irregular time stamps were resampled (`resample_hz`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resampled: Option<Resampling>,
+}
+
+/// How irregular time stamps were put on a uniform grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resampling {
+    /// `linear`: linear interpolation between the neighbouring stamps.
+    pub method: String,
+    /// The uniform rate, in Hz (the recording's `sample_rate_hz`).
+    pub rate_hz: f64,
+    /// Samples in the file before resampling.
+    pub original_samples: usize,
+    /// Largest step between two time stamps of the file, in s.
+    pub largest_original_step_s: f64,
 }
 
 fn default_skip_cycles() -> usize {
@@ -146,6 +177,7 @@ impl Recording {
             condition: None,
             label: None,
             metadata: None,
+            input: None,
         }
     }
 
@@ -256,7 +288,7 @@ impl Recording {
 
     /// The sample rate and the samples that are there: finite, within
     /// [`limits::MAX_ABS_ANGLE_DEG`], equally long.
-    fn validate_samples(&self) -> Result<(), RecordingError> {
+    pub(crate) fn validate_samples(&self) -> Result<(), RecordingError> {
         sample_rate("sample_rate_hz", self.sample_rate_hz)?;
         if self.response.is_empty() {
             return Err(RecordingError::EmptySeries { series: "response" });

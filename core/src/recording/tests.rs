@@ -1,5 +1,6 @@
 //! Unit tests of recording parsing, validation and cycle resolution.
 
+use super::options::{GapPolicy, TimeUnit};
 use super::*;
 use crate::error::{ErrorKind, InputError};
 
@@ -248,10 +249,17 @@ fn missing_stimulus_needs_a_prts_spec_and_amplitude_and_uses_the_ideal_signal() 
     assert_eq!(ideal[..100], period[300..]);
 }
 
+fn rate(hz: f64) -> InputOptions {
+    InputOptions {
+        sample_rate_hz: Some(hz),
+        ..InputOptions::default()
+    }
+}
+
 #[test]
 fn csv_with_commas_time_column_and_default_names() {
     let text = "time,stimulus,response\n0.00,1,0.5\n0.01,-1,0.25\n0.02,2,1e-3\n";
-    let r = Recording::from_csv_str(text, &CsvOptions::default()).unwrap();
+    let r = Recording::from_csv_str(text, &InputOptions::default()).unwrap();
     assert!((r.sample_rate_hz - 100.0).abs() < 1e-9);
     assert_eq!(r.stimulus, Some(vec![1.0, -1.0, 2.0]));
     assert_eq!(r.response, vec![0.5, 0.25, 1e-3]);
@@ -260,33 +268,34 @@ fn csv_with_commas_time_column_and_default_names() {
 #[test]
 fn csv_semicolons_with_decimal_commas_and_tabs_are_recognised() {
     let text = "Time ; Stimulus ; Response\n0 ; 1,5 ; -0,25\n0,5 ; 2 ; 3\n";
-    let r = Recording::from_csv_str(text, &CsvOptions::default()).unwrap();
+    let r = Recording::from_csv_str(text, &InputOptions::default()).unwrap();
     assert_eq!(r.sample_rate_hz, 2.0);
     assert_eq!(r.stimulus, Some(vec![1.5, 2.0]));
     assert_eq!(r.response, vec![-0.25, 3.0]);
     let text = "stimulus\tresponse\n1\t2\n3\t4\n";
-    let options = CsvOptions {
-        sample_rate_hz: Some(50.0),
-        ..Default::default()
-    };
-    let r = Recording::from_csv_str(text, &options).unwrap();
+    let r = Recording::from_csv_str(text, &rate(50.0)).unwrap();
     assert_eq!(r.sample_rate_hz, 50.0);
     assert_eq!(r.response, vec![2.0, 4.0]);
+    // A decimal comma in a tab-separated file, when asked for.
+    let text = "stimulus\tresponse\n1,5\t2\n3\t4,25\n";
+    let options = InputOptions {
+        decimal_comma: Some(true),
+        ..rate(50.0)
+    };
+    let r = Recording::from_csv_str(text, &options).unwrap();
+    assert_eq!(r.stimulus, Some(vec![1.5, 3.0]));
+    assert_eq!(r.response, vec![2.0, 4.25]);
 }
 
 #[test]
 fn csv_named_columns_and_unit() {
     let text = "t,ss_deg,bs_deg,extra\n0,1,2,x\n0.1,3,4,y\n";
-    let options = CsvOptions {
-        sample_rate_hz: None,
-        columns: CsvColumns {
-            time: "t".into(),
-            stimulus: "ss_deg".into(),
-            response: "BS_DEG".into(),
-            ..CsvColumns::default()
-        },
-        unit: AngleUnit::Rad,
-        markers: None,
+    let options = InputOptions {
+        time_column: Some("t".into()),
+        stimulus_column: Some("ss_deg".into()),
+        response_column: Some("BS_DEG".into()),
+        unit: Some(AngleUnit::Rad),
+        ..InputOptions::default()
     };
     let r = Recording::from_csv_str(text, &options).unwrap();
     assert!((r.sample_rate_hz - 10.0).abs() < 1e-9);
@@ -296,37 +305,194 @@ fn csv_named_columns_and_unit() {
 }
 
 #[test]
+fn csv_columns_by_position_with_comments_skipped_rows_and_a_units_row() {
+    let text = "exported by LabTool 3.1\n# subject s01\ntime,platform_deg,cog_deg\ns,rad,rad\n# calibration ok\n0,1,2\n0.1,3,4\n";
+    let options = InputOptions {
+        skip_rows: Some(1),
+        comment: Some("#".into()),
+        units_row: Some(true),
+        time_column: Some("1".into()),
+        stimulus_column: Some("2".into()),
+        response_column: Some("cog_deg".into()),
+        ..InputOptions::default()
+    };
+    let r = Recording::from_csv_str(text, &options).unwrap();
+    assert!((r.sample_rate_hz - 10.0).abs() < 1e-9);
+    assert_eq!(r.stimulus, Some(vec![1.0, 3.0]));
+    assert_eq!(r.response, vec![2.0, 4.0]);
+    // The units row's rad is used unless the unit option says otherwise.
+    assert_eq!(r.unit, AngleUnit::Rad);
+    let deg = InputOptions {
+        unit: Some(AngleUnit::Deg),
+        ..options.clone()
+    };
+    assert_eq!(
+        Recording::from_csv_str(text, &deg).unwrap().unit,
+        AngleUnit::Deg
+    );
+    // An unknown unit in the units row names the column.
+    let bad = text.replace("s,rad,rad", "s,rad,furlong");
+    let e = Recording::from_csv_str(&bad, &options).unwrap_err();
+    assert_eq!(e.field(), "cog_deg");
+    assert!(e.to_string().contains("\"furlong\""), "{e}");
+    // Position 4 of three columns lists what is there.
+    let e = Recording::from_csv_str(
+        text,
+        &InputOptions {
+            response_column: Some("4".into()),
+            ..options
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "response_column");
+    assert!(
+        e.to_string()
+            .contains(r#"["time", "platform_deg", "cog_deg"]"#),
+        "{e}"
+    );
+}
+
+#[test]
+fn csv_time_in_ms_and_markers_in_mm_are_converted() {
+    // 10 ms steps: 100 Hz. Markers 9 mm and 14.5 mm at heights 0.9 and
+    // 1.45 m: both segments tilt by 0.01 rad (sin⁻¹ of 9/900), so does the CoM.
+    let text = "time,stimulus,hip,shoulder\n0,1,0,0\n10,-1,9,14.5\n";
+    let options = InputOptions {
+        time_unit: Some(TimeUnit::Ms),
+        marker_unit: Some(options::LengthUnit::Mm),
+        hip_height_m: Some(0.9),
+        shoulder_height_m: Some(1.45),
+        marker_body_height_m: Some(1.8),
+        unit: Some(AngleUnit::Rad),
+        ..InputOptions::default()
+    };
+    let r = Recording::from_csv_str(text, &options).unwrap();
+    assert!((r.sample_rate_hz - 100.0).abs() < 1e-9);
+    assert!(
+        (r.response[1] - (0.01f64).asin()).abs() < 1e-12,
+        "{}",
+        r.response[1]
+    );
+    // The same file with time read as seconds: the median step of 10
+    // looks like milliseconds and is refused with the hint.
+    let e = Recording::from_csv_str(
+        text,
+        &InputOptions {
+            time_unit: None,
+            ..options
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "time_unit");
+    assert!(e.to_string().contains("looks like milliseconds"), "{e}");
+}
+
+#[test]
+fn a_time_column_must_agree_with_the_given_rate() {
+    let text = "time,stimulus,response\n0,0,0\n0.01,0,0\n0.02,0,0\n0.03,0,0\n";
+    // 100 Hz from the time column; 100.05 Hz given is within 0.1 %.
+    assert_eq!(
+        Recording::from_csv_str(text, &rate(100.05))
+            .unwrap()
+            .sample_rate_hz,
+        100.05
+    );
+    let e = Recording::from_csv_str(text, &rate(100.2)).unwrap_err();
+    assert_eq!(e.field(), "sample_rate_hz");
+    assert!(e.to_string().contains("100.2 Hz is given"), "{e}");
+    assert!(e.to_string().contains("gives 100"), "{e}");
+    // Time stamps in ms against a rate in Hz: the hint says so.
+    let ms = "time,stimulus,response\n0,0,0\n10,0,0\n20,0,0\n";
+    let e = Recording::from_csv_str(
+        ms,
+        &InputOptions {
+            time_unit: Some(TimeUnit::S),
+            ..rate(100.0)
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("looks like milliseconds"), "{e}");
+}
+
+#[test]
+fn irregular_time_is_refused_naming_resample_hz_or_resampled() {
+    // Steps 10, 13, 7, 10 ms: 30 % jitter.
+    let text = "time,stimulus,response\n0,0,0\n0.010,1,10\n0.023,2.3,23\n0.030,3,30\n0.040,4,40\n";
+    let e = Recording::from_csv_str(text, &InputOptions::default()).unwrap_err();
+    assert_eq!(e.field(), "time[2]");
+    assert!(e.to_string().contains("line 4"), "{e}");
+    assert!(e.to_string().contains("resample_hz"), "{e}");
+    let options = InputOptions {
+        resample_hz: Some(100.0),
+        ..InputOptions::default()
+    };
+    let r = Recording::from_csv_str(text, &options).unwrap();
+    assert_eq!(r.sample_rate_hz, 100.0);
+    // Stimulus = 100 t, response = 1000 t: linear, so exact on the grid.
+    let want: Vec<f64> = (0..5).map(|k| k as f64).collect();
+    for (got, want) in r.stimulus.as_ref().unwrap().iter().zip(&want) {
+        assert!((got - want).abs() < 1e-12, "{got} {want}");
+    }
+    assert!((r.response[4] - 40.0).abs() < 1e-12);
+    let report = r.input.as_ref().unwrap().resampled.as_ref().unwrap();
+    assert_eq!(report.original_samples, 5);
+    assert!((report.largest_original_step_s - 0.013).abs() < 1e-12);
+    assert_eq!(report.method, "linear");
+    // Time going backwards is refused with its line.
+    let back = text.replace("0.023", "0.005");
+    let e = Recording::from_csv_str(&back, &options).unwrap_err();
+    assert_eq!(e.field(), "time[2]");
+    assert!(e.to_string().contains("line 4"), "{e}");
+}
+
+#[test]
+fn gaps_are_refused_by_default_and_short_ones_interpolated() {
+    let text = "stimulus,response\n0,0\n1,\n2,NaN\n3,6\n4,8\n";
+    let e = Recording::from_csv_str(text, &rate(10.0)).unwrap_err();
+    assert_eq!(e.field(), "response[1]");
+    assert!(e.to_string().contains("line 3"), "{e}");
+    assert!(e.to_string().contains("gaps = \"interpolate\""), "{e}");
+    let options = InputOptions {
+        gaps: Some(GapPolicy::Interpolate),
+        ..rate(10.0)
+    };
+    let r = Recording::from_csv_str(text, &options).unwrap();
+    assert_eq!(r.response, vec![0.0, 2.0, 4.0, 6.0, 8.0]);
+    assert_eq!(r.input.as_ref().unwrap().gaps_filled, 2);
+    let e = Recording::from_csv_str(
+        text,
+        &InputOptions {
+            max_gap_samples: Some(1),
+            ..options.clone()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "response[1]");
+    assert!(
+        e.to_string().contains("2 missing samples from line 3"),
+        "{e}"
+    );
+    let e = Recording::from_csv_str("stimulus,response\n0,\n1,2\n", &options).unwrap_err();
+    assert!(e.to_string().contains("start of the series"), "{e}");
+}
+
+#[test]
 fn csv_errors_are_precise() {
-    let defaults = CsvOptions::default();
+    let defaults = InputOptions::default();
     // A dropped sample: the step to data row 3 is 0.02 s.
     let text = "time,stimulus,response\n0,0,0\n0.01,0,0\n0.02,0,0\n0.04,0,0\n0.05,0,0\n";
     let e = Recording::from_csv_str(text, &defaults).unwrap_err();
     assert_eq!(e.field(), "time[3]");
-    assert!(e.to_string().contains("(line 5)"), "{e}");
-    // A given sample rate overrides the time column.
-    let given = CsvOptions {
-        sample_rate_hz: Some(100.0),
-        ..Default::default()
-    };
-    assert_eq!(
-        Recording::from_csv_str(text, &given)
-            .unwrap()
-            .sample_rate_hz,
-        100.0
-    );
+    assert!(e.to_string().contains("line 5"), "{e}");
+    // ... also with a given rate: the time column is checked against it.
+    let e = Recording::from_csv_str(text, &rate(100.0)).unwrap_err();
+    assert_eq!(e.field(), "time[3]");
 
     let e = Recording::from_csv_str("stimulus,sway\n1,2\n", &defaults).unwrap_err();
-    assert_eq!(e.field(), "response");
+    assert_eq!(e.field(), "response_column");
     assert!(e.to_string().contains(r#"["stimulus", "sway"]"#), "{e}");
 
-    let e = Recording::from_csv_str(
-        "stimulus,response\n1,2\n1,abc\n",
-        &CsvOptions {
-            sample_rate_hz: Some(1.0),
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
+    let e = Recording::from_csv_str("stimulus,response\n1,2\n1,abc\n", &rate(1.0)).unwrap_err();
     assert_eq!(e.field(), "response[1]");
     assert_eq!(e.kind(), ErrorKind::Invalid);
     assert!(e.to_string().contains("line 3"), "{e}");
@@ -338,19 +504,22 @@ fn csv_errors_are_precise() {
     assert_eq!(e.kind(), ErrorKind::Malformed);
     assert_eq!(e.field(), "csv");
 
-    let e = Recording::from_csv_str(
-        "stimulus,response\n1,NaN\n",
-        &CsvOptions {
-            sample_rate_hz: Some(1.0),
-            ..Default::default()
-        },
-    )
-    .unwrap_err();
+    let e = Recording::from_csv_str("stimulus,response\n1,inf\n", &rate(1.0)).unwrap_err();
     assert_eq!(e.field(), "response[0]");
     assert_eq!(e.kind(), ErrorKind::Invalid);
 
     let e = Recording::from_csv_str("stimulus,response\n", &defaults).unwrap_err();
     assert_eq!(e, RecordingError::CsvEmpty);
+
+    let e = Recording::from_csv_str(
+        "stimulus,response\n1,2\n",
+        &InputOptions {
+            comment: Some("//".into()),
+            ..rate(1.0)
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "comment");
 }
 
 #[test]
@@ -437,22 +606,19 @@ fn csv_hip_and_shoulder_columns_give_the_response() {
         0.9 * t.sin(),
         1.45 * t.sin()
     );
-    let options = CsvOptions {
-        markers: Some(crate::recording::markers::MarkerGeometry {
-            hip_height_m: 0.9,
-            shoulder_height_m: 1.45,
-            height_m: Some(1.8),
-            angle: crate::recording::markers::SwayAngle::Com,
-        }),
-        unit: AngleUnit::Rad,
-        ..CsvOptions::default()
+    let options = InputOptions {
+        hip_height_m: Some(0.9),
+        shoulder_height_m: Some(1.45),
+        marker_body_height_m: Some(1.8),
+        unit: Some(AngleUnit::Rad),
+        ..InputOptions::default()
     };
     let recording = Recording::from_csv_str(&text, &options).unwrap();
     assert_eq!(recording.response[0], 0.0);
     assert!((recording.response[1] - t).abs() < 1e-12);
     let missing = "time,stimulus,hip\n0,1,0\n";
     let e = Recording::from_csv_str(missing, &options).unwrap_err();
-    assert_eq!(e.field(), "shoulder");
+    assert_eq!(e.field(), "shoulder_column");
 }
 
 #[test]

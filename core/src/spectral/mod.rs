@@ -87,6 +87,9 @@ pub struct Frf {
     pub stimulus_even_harmonic_power_pct: f64,
     /// Which windows were analysed.
     pub cycles: Cycles,
+    /// What reading the file changed (gaps filled, resampling), if anything.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub input: Option<crate::recording::InputReport>,
     #[serde(skip)]
     pub cycle_average: CycleAverage,
 }
@@ -340,6 +343,7 @@ pub fn frequency_response(
         f_max_hz: k_top as f64 * f0,
         stimulus_even_harmonic_power_pct: stimulus_even_pct,
         cycles,
+        input: recording.input.clone(),
         cycle_average,
     })
 }
