@@ -158,6 +158,7 @@ paths:
         the document: a JSON post with query parameters is 400 on `query`).
       operationId: postRecording
       parameters:
+<<<<<<< HEAD
         - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: sample rate, in Hz (default: derived from a uniform time column in s)." }
         - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "CSV: angle unit of the stimulus and response columns." }
         - { name: time_column, in: query, schema: { type: string, default: time }, description: "CSV: header of the time column (s)." }
@@ -184,6 +185,45 @@ paths:
         - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
         - { name: label, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: free label (e.g. subject id), filterable." }
         - { name: condition, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: condition label, filterable." }
+=======
+        - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: sample rate, in Hz (default: derived from a uniform time column; with a time column the two must agree within 0.1 %)." }
+        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "Input option: angle unit of the stimulus and response columns (default: the units row's, else deg)." }
+        - { name: time_column, in: query, schema: { type: string, default: time }, description: "Input option: the time column, by header name or 1-based position (an all-digit value)." }
+        - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "Input option: the support-surface angle column, by name or 1-based position. A name that is not there is 422 listing the columns found." }
+        - { name: response_column, in: query, schema: { type: string, default: response }, description: "Input option: the body-sway angle column, by name or 1-based position." }
+        - { name: hip_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: compute the response from hip and shoulder marker columns (AP displacement, in marker_unit) instead of reading it (Winter's segment table; body height from marker_body_height_m, else height_m); height of the hip marker above the ankle axis, in m (with shoulder_height_m)." }
+        - { name: shoulder_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: height of the shoulder marker above the ankle axis, in m (with hip_height_m)." }
+        - { name: marker_body_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: body height for the marker geometry, in m (default: height_m)." }
+        - { name: hip_column, in: query, schema: { type: string, default: hip }, description: "Input option: the hip marker column, by name or 1-based position." }
+        - { name: shoulder_column, in: query, schema: { type: string, default: shoulder }, description: "Input option: the shoulder marker column, by name or 1-based position." }
+        - { name: sway_angle, in: query, schema: { type: string, enum: [com, leg, trunk], default: com }, description: "Input option: which angle the markers give as the response: whole-body CoM (without feet) about the ankle, or the leg or trunk segment." }
+        - { name: skip_rows, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Input option: lines before the header row to skip." }
+        - { name: comment, in: query, schema: { type: string, minLength: 1, maxLength: 1 }, description: "Input option: lines starting with this ASCII character are comments (e.g. #)." }
+        - { name: units_row, in: query, schema: { type: boolean, default: false }, description: "Input option: the line after the header holds each column's unit (s/ms, deg/rad, m/mm); used unless the unit options say otherwise." }
+        - { name: time_unit, in: query, schema: { type: string, enum: [s, ms], default: s }, description: "Input option: unit of the time column. A median step of 1 or more read as seconds is refused as looking like milliseconds." }
+        - { name: marker_unit, in: query, schema: { type: string, enum: [m, mm], default: m }, description: "Input option: unit of the marker columns." }
+        - { name: decimal_comma, in: query, schema: { type: boolean }, description: "Input option: numbers use a decimal comma (default: only in semicolon-separated files)." }
+        - { name: resample_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: resample irregular time stamps onto a uniform grid at this rate, in Hz, by linear interpolation (at most 16 × the file's samples); the recording's `input.resampled` and the FRF record it with the largest original step. Without it, time steps more than 1 % off the sample interval are 422 on `time[k]`." }
+        - { name: gaps, in: query, schema: { type: string, enum: [refuse, interpolate], default: refuse }, description: "Input option: blank or NaN cells are refused (422 naming the column and line), or runs of up to max_gap_samples are filled linearly (counted in `input.gaps_filled`)." }
+        - { name: max_gap_samples, in: query, schema: { type: integer, minimum: 0, maximum: 10000, default: 10 }, description: "Input option: longest run of missing samples gaps=interpolate fills; longer runs are 422 with their position." }
+        - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle in the recorded stimulus." }
+        - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "Input option: samples per stimulus cycle." }
+        - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "Input option: leading cycles discarded as transient." }
+        - { name: start_sample, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Input option: first sample of the first cycle." }
+        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "Input option: explicit cycle start samples, comma separated (takes precedence)." }
+        - { name: stimulus_lag_samples, in: query, schema: { type: integer, default: 0 }, description: "Input option: stimulus windows start this many samples after the response windows." }
+        - { name: preset, in: query, schema: { type: string, enum: [prts-80, prts-242] }, description: "Input option: the named PRTS design used (gives the cycle length; with stimulus_amplitude_pp replaces a missing stimulus column). `prts` is accepted as an older spelling." }
+        - { name: order, in: query, schema: { type: integer, minimum: 2, maximum: 7 }, description: "Input option: PRTS order, with state_duration_s (instead of preset)." }
+        - { name: state_duration_s, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: PRTS state duration, in s." }
+        - { name: stimulus_amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: peak-to-peak amplitude of the ideal PRTS stimulus, in unit (when there is no stimulus column)." }
+        - { name: mass_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: subject body mass, in kg (with height_m)." }
+        - { name: height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: subject height, in m (with mass_kg)." }
+        - { name: m_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
+        - { name: h_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: centre-of-mass height above the ankle, in m." }
+        - { name: J_kgm2, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
+        - { name: label, in: query, schema: { type: string }, description: "CSV: free label (e.g. subject id), filterable." }
+        - { name: condition, in: query, schema: { type: string }, description: "CSV: condition label, filterable." }
+>>>>>>> 0c045fd (HTTP uploads take the input options as query parameters (openapi documents them once, with the recording's and FRF's input report); gaps and resampling recorded)
       requestBody:
         required: true
         content:
@@ -1227,9 +1267,32 @@ components:
         prts: { $ref: "#/components/schemas/PrtsSpec" }
         stimulus_amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, description: "Peak-to-peak amplitude of the ideal PRTS stimulus used when stimulus is omitted, in unit (at most 10⁶ deg)." }
         subject: { $ref: "#/components/schemas/Subject" }
+<<<<<<< HEAD
         condition: { type: string, maxLength: 256 }
         label: { type: string, maxLength: 256 }
         metadata: { type: object, description: "Free metadata, stored as given; at most 65536 bytes as compact JSON." }
+=======
+        condition: { type: string }
+        label: { type: string }
+        metadata: { type: object, description: "Free metadata, stored as given." }
+        input: { $ref: "#/components/schemas/InputReport" }
+
+    InputReport:
+      type: object
+      description: What reading the file changed in its samples; kept with the recording and repeated in its FRF.
+      additionalProperties: false
+      properties:
+        gaps_filled: { type: integer, minimum: 0, description: "Missing samples filled by linear interpolation (gaps=interpolate)." }
+        resampled:
+          type: object
+          additionalProperties: false
+          required: [method, rate_hz, original_samples, largest_original_step_s]
+          properties:
+            method: { type: string, enum: [linear], description: "Linear interpolation between the neighbouring time stamps." }
+            rate_hz: { type: number, description: "The uniform rate resampled to, in Hz." }
+            original_samples: { type: integer, description: "Samples in the file before resampling." }
+            largest_original_step_s: { type: number, description: "Largest step between two time stamps of the file, in s." }
+>>>>>>> 0c045fd (HTTP uploads take the input options as query parameters (openapi documents them once, with the recording's and FRF's input report); gaps and resampling recorded)
 
     RecordingSummary:
       type: object
@@ -1313,6 +1376,7 @@ components:
         f_max_hz: { type: number, description: "Highest harmonic analysed, in Hz." }
         stimulus_even_harmonic_power_pct: { type: number, description: "In %." }
         cycles: { type: object, description: "The analysed windows (sample indices) and how they were found." }
+        input: { $ref: "#/components/schemas/InputReport" }
 
     ParameterBounds:
       type: object

@@ -370,3 +370,73 @@ async fn csv_markers_give_the_response() {
         (400, Some("shoulder_height_m"))
     );
 }
+
+/// A lab-style CSV: comment, header `time,platform_deg,cog_deg`, units row,
+/// time in ms at 100 Hz; stimulus a square wave of 8 samples (odd harmonics
+/// 1 and 3), response half of it, with one blank response cell inside a
+/// flat run (so that the straight-line fill restores it exactly).
+fn lab_csv() -> String {
+    let mut csv = String::from("# trial 1\ntime,platform_deg,cog_deg\nms,deg,deg\n");
+    for i in 0..32 {
+        let s = if i % 8 < 4 { 1.0 } else { -1.0 };
+        let r = if i == 9 { String::new() } else { format!("{}", 0.5 * s) };
+        csv.push_str(&format!("{},{s},{r}\n", i * 10));
+    }
+    csv
+}
+
+#[tokio::test]
+async fn csv_input_options_from_the_query_read_a_lab_file_and_record_the_filled_gap() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let post = |query: &'static str| {
+        let url = server.url(&format!("/v1/recordings?{query}"));
+        async move {
+            let response = client()
+                .post(url)
+                .header("content-type", "text/csv")
+                .body(lab_csv())
+                .send()
+                .await
+                .unwrap();
+            json_response(response).await
+        }
+    };
+    // Without gaps=interpolate the blank cell is refused, naming its line.
+    let (status, media, problem) = post(
+        "comment=%23&units_row=true&stimulus_column=platform_deg&response_column=3&cycle_samples=8&skip_cycles=0",
+    )
+    .await;
+    assert_eq!(status, 422, "{problem}");
+    assert_eq!(problem["field"], "cog_deg[9]");
+    assert!(problem["detail"].as_str().unwrap().contains("line 13"), "{problem}");
+    spec.check("POST", "/v1/recordings", status, &media, &problem);
+    assert_eq!(total(&server).await, 0);
+
+    let (status, media, summary) = post(
+        "comment=%23&units_row=true&stimulus_column=platform_deg&response_column=3&cycle_samples=8&skip_cycles=0&gaps=interpolate",
+    )
+    .await;
+    assert_eq!(status, 201, "{summary}");
+    spec.check("POST", "/v1/recordings", status, &media, &summary);
+    assert_eq!(summary["summary"]["sample_rate_hz"], 100.0);
+    let id = summary["id"].as_str().unwrap();
+    let (status, media, stored) = get(&server, &format!("/v1/recordings/{id}")).await;
+    assert_eq!(status, 200);
+    spec.check("GET", "/v1/recordings/{id}", status, &media, &stored);
+    assert_eq!(stored["recording"]["input"]["gaps_filled"], 1);
+    assert_eq!(stored["recording"]["response"][9], 0.5);
+    let (status, media, frf) = get(&server, &format!("/v1/recordings/{id}/frf")).await;
+    assert_eq!(status, 200, "{frf}");
+    spec.check("GET", "/v1/recordings/{id}/frf", status, &media, &frf);
+    assert_eq!(frf["input"]["gaps_filled"], 1);
+    for p in frf["frequencies"].as_array().unwrap() {
+        assert!((p["re"].as_f64().unwrap() - 0.5).abs() < 1e-12, "{p}");
+    }
+    // An unknown option is 400 naming it.
+    let (status, _, problem) = post("time_units=ms").await;
+    assert_eq!(status, 400, "{problem}");
+    assert!(problem["detail"].as_str().unwrap().contains("time_units"), "{problem}");
+    server.stop().await;
+}
