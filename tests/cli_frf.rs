@@ -83,3 +83,55 @@ fn bad_input_exits_with_the_precise_message() {
         "{err}"
     );
 }
+
+#[test]
+fn convert_writes_what_was_read_from_a_lab_file() {
+    let dir = crate::common::cli::scratch_dir("convert");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("trial.csv");
+    std::fs::write(
+        &file,
+        "% lab export\nT_ms;Platform;Sway\nms;deg;deg\n0;1,5;0,25\n20;-1,5;\n40;1,5;0,75\n",
+    )
+    .unwrap();
+    let path = file.to_string_lossy().into_owned();
+    let args = [
+        "convert",
+        &path,
+        "--comment",
+        "%",
+        "--units-row",
+        "--time-column",
+        "1",
+        "--stimulus-column",
+        "platform",
+        "--response-column",
+        "SWAY",
+        "--gaps",
+        "interpolate",
+        "--preset",
+        "prts-80",
+    ];
+    let out = swayid(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // 20 ms steps: 50 Hz; the blank cell is the mean of its neighbours.
+    assert_eq!(doc["sample_rate_hz"], 50.0);
+    assert_eq!(doc["stimulus"], serde_json::json!([1.5, -1.5, 1.5]));
+    assert_eq!(doc["response"], serde_json::json!([0.25, 0.5, 0.75]));
+    assert_eq!(doc["input"]["gaps_filled"], 1);
+    assert_eq!(doc["prts"]["order"], 4);
+    let mut csv_args = args.to_vec();
+    csv_args.extend(["--format", "csv"]);
+    let out = swayid(&csv_args);
+    assert!(out.status.success());
+    assert_eq!(
+        String::from_utf8(out.stdout).unwrap(),
+        "time,stimulus,response\n0.0,1.5,0.25\n0.02,-1.5,0.5\n0.04,1.5,0.75\n"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

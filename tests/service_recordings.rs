@@ -379,7 +379,11 @@ fn lab_csv() -> String {
     let mut csv = String::from("# trial 1\ntime,platform_deg,cog_deg\nms,deg,deg\n");
     for i in 0..32 {
         let s = if i % 8 < 4 { 1.0 } else { -1.0 };
-        let r = if i == 9 { String::new() } else { format!("{}", 0.5 * s) };
+        let r = if i == 9 {
+            String::new()
+        } else {
+            format!("{}", 0.5 * s)
+        };
         csv.push_str(&format!("{},{s},{r}\n", i * 10));
     }
     csv
@@ -410,7 +414,10 @@ async fn csv_input_options_from_the_query_read_a_lab_file_and_record_the_filled_
     .await;
     assert_eq!(status, 422, "{problem}");
     assert_eq!(problem["field"], "cog_deg[9]");
-    assert!(problem["detail"].as_str().unwrap().contains("line 13"), "{problem}");
+    assert!(
+        problem["detail"].as_str().unwrap().contains("line 13"),
+        "{problem}"
+    );
     spec.check("POST", "/v1/recordings", status, &media, &problem);
     assert_eq!(total(&server).await, 0);
 
@@ -437,6 +444,9 @@ async fn csv_input_options_from_the_query_read_a_lab_file_and_record_the_filled_
     // An unknown option is 400 naming it.
     let (status, _, problem) = post("time_units=ms").await;
     assert_eq!(status, 400, "{problem}");
-    assert!(problem["detail"].as_str().unwrap().contains("time_units"), "{problem}");
+    assert!(
+        problem["detail"].as_str().unwrap().contains("time_units"),
+        "{problem}"
+    );
     server.stop().await;
 }

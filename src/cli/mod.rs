@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 pub mod batch;
 pub mod figure;
+pub mod convert;
 pub mod fit;
 pub mod flags;
 pub mod frf;
@@ -51,6 +52,9 @@ pub enum Command {
     /// Draw one Bode figure of several FRF, fit or group JSON files, overlaid
     /// with a legend, as SVG, PNG or PDF.
     Plot(plot::PlotArgs),
+    /// Read a recording file with the input options and write the canonical
+    /// recording that would be analysed and stored (JSON or CSV).
+    Convert(Box<convert::ConvertArgs>),
     /// Run the HTTP service (JSON API described by openapi.yaml) on a SQLite database.
     Serve(serve::ServeArgs),
 }
@@ -71,6 +75,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Batch(args) => batch::run(args),
         Command::Group(args) => group::run(*args),
         Command::Plot(args) => plot::run(args),
+        Command::Convert(args) => convert::run(*args),
         Command::Serve(args) => serve::run(args),
     }
 }
