@@ -1,4 +1,4 @@
-//! `swayid batch`: every recording (CSV or JSON) in a study folder, FRF and
+//! `swayid batch`: every recording (CSV, JSON or MAT) in a study folder, FRF and
 //! fit for each in parallel, with a progress bar on a terminal and plain log
 //! lines otherwise; writes results.csv, one JSON per recording (+ plots), and
 //! group averages per condition. A failing file gets a row with its error
@@ -32,7 +32,7 @@ use swayid_core::InputError;
 
 #[derive(Debug, Args)]
 pub struct BatchArgs {
-    /// Folder holding the recordings (*.csv, *.json; the subjects table and
+    /// Folder holding the recordings (*.csv, *.json, *.mat; the subjects table and
     /// the config are not recordings).
     pub study_dir: PathBuf,
     /// Study config (TOML) [default: STUDY_DIR/study.toml when it exists].
@@ -208,9 +208,11 @@ fn recording_files(dir: &Path, exclude: &[Option<&Path>]) -> anyhow::Result<Vec<
     for entry in std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))? {
         let entry = entry?;
         let path = entry.path();
-        let is_recording = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("csv") || e.eq_ignore_ascii_case("json"));
+        let is_recording = path.extension().is_some_and(|e| {
+            ["csv", "json", "mat"]
+                .iter()
+                .any(|x| e.eq_ignore_ascii_case(x))
+        });
         if !is_recording || !path.is_file() || excluded.contains(&entry.file_name()) {
             continue;
         }
@@ -232,8 +234,8 @@ fn analyse_one(dir: &Path, file: &str, config: &StudyConfig, subjects: &SubjectT
         }
     };
     let condition = condition_before_parsing(&settings);
-    let text = match std::fs::read_to_string(dir.join(file)) {
-        Ok(text) => text,
+    let bytes = match std::fs::read(dir.join(file)) {
+        Ok(bytes) => bytes,
         Err(e) => {
             return Outcome {
                 file: file.into(),
@@ -242,7 +244,7 @@ fn analyse_one(dir: &Path, file: &str, config: &StudyConfig, subjects: &SubjectT
             }
         }
     };
-    match analyse_file(file, &text, &settings, &Cancel::never()) {
+    match analyse_file(file, &bytes, &settings, &Cancel::never()) {
         Ok(analysis) => Outcome {
             file: file.into(),
             condition: analysis.condition.clone(),

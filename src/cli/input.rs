@@ -193,10 +193,9 @@ impl RecordingFieldArgs {
 
     /// The recording in `path`, with the flags applied.
     pub fn load(&self, path: &Path, body_height_m: Option<f64>) -> anyhow::Result<Recording> {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let format = RecordingFormat::detect(&path.to_string_lossy(), &text);
-        Recording::from_text(&text, format, &self.options(body_height_m))
+        let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let format = RecordingFormat::detect(&path.to_string_lossy(), &bytes);
+        Recording::from_bytes(&bytes, format, &self.options(body_height_m))
             .map_err(flagged_recording)
             .with_context(|| format!("reading {}", path.display()))
     }

@@ -294,14 +294,14 @@ pub fn condition_before_parsing(settings: &Settings) -> Option<String> {
         .or_else(|| settings.default_condition.clone())
 }
 
-/// Parses and fits one file's text.
+/// Parses and fits one file's contents.
 pub fn analyse_file(
     file_name: &str,
-    text: &str,
+    bytes: &[u8],
     settings: &Settings,
     cancel: &Cancel,
 ) -> Result<FileAnalysis, AnalysisError> {
-    let format = RecordingFormat::detect(file_name, text);
+    let format = RecordingFormat::detect(file_name, bytes);
     let mut options = settings.recording.clone();
     // The marker geometry's body height defaults to the subject's.
     if let (None, Some(Subject::Size(size))) = (options.marker_body_height_m, &settings.subject) {
@@ -309,7 +309,7 @@ pub fn analyse_file(
             options.marker_body_height_m = Some(size.height_m);
         }
     }
-    let recording = Recording::from_text(text, format, &options)?;
+    let recording = Recording::from_bytes(bytes, format, &options)?;
     // The settings name the model; an unknown one was refused by settings_for.
     let model = model_by_name(&settings.model).map_err(|e| {
         AnalysisError::Fit(crate::fit::FitError::Invalid {

@@ -103,6 +103,15 @@ pub enum RecordingError {
     NoUnitsRow,
     #[error("{missing}: hip_height_m and shoulder_height_m go together (the response is computed from both markers)")]
     MarkerHeightsUnpaired { missing: &'static str },
+    #[error("file: not UTF-8 text (byte {at}); CSV and JSON recordings must be UTF-8")]
+    NotUtf8 { at: usize },
+    #[error("{variable}: {message}")]
+    Mat { variable: String, message: String },
+    #[error("variable: {variable:?} is not a variable of the MAT file; variables found: {available:?} (choose one with variable)")]
+    MatVariable {
+        variable: String,
+        available: Vec<String>,
+    },
     #[error("order: a PRTS order needs state_duration_s (s), or give a preset instead")]
     OrderWithoutDuration,
     #[error("sample_rate_hz: not given and no time column to derive it from; give sample_rate_hz (Hz) or a uniform time column in seconds")]
@@ -232,6 +241,9 @@ impl InputError for RecordingError {
             NoUnitsRow => "units_row".into(),
             MarkerHeightsUnpaired { missing } => (*missing).into(),
             OrderWithoutDuration => "order".into(),
+            Mat { variable, .. } => variable.clone(),
+            NotUtf8 { .. } => "file".into(),
+            MatVariable { .. } => "variable".into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),
             NotFinite { series, index, .. } | AngleOutOfRange { series, index, .. } => {
@@ -271,7 +283,9 @@ impl InputError for RecordingError {
             | CsvSyntax { .. }
             | CommentPrefix { .. }
             | MarkerHeightsUnpaired { .. }
-            | OrderWithoutDuration => ErrorKind::Malformed,
+            | OrderWithoutDuration
+            | Mat { .. }
+            | NotUtf8 { .. } => ErrorKind::Malformed,
             _ => ErrorKind::Invalid,
         }
     }

@@ -21,6 +21,7 @@
 mod csv;
 mod error;
 pub mod markers;
+pub mod mat;
 pub mod options;
 pub mod resample;
 pub mod table;

@@ -442,15 +442,24 @@ impl InputOptions {
 pub enum RecordingFormat {
     Json,
     Csv,
+    /// MATLAB level-5 MAT file ([`crate::recording::mat`]).
+    Mat,
 }
 
+/// The text every level-5 MAT file's header starts with.
+const MAT_MAGIC: &[u8] = b"MATLAB 5.0 MAT-file";
+
 impl RecordingFormat {
-    /// JSON by a `.json` name or a leading `{`, else CSV.
-    pub fn detect(file_name: &str, text: &str) -> RecordingFormat {
-        let json_name = std::path::Path::new(file_name)
+    /// MAT by a `.mat` name or its header, JSON by a `.json` name or a
+    /// leading `{`, else CSV.
+    pub fn detect(file_name: &str, bytes: &[u8]) -> RecordingFormat {
+        let extension = std::path::Path::new(file_name)
             .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-        if json_name || text.trim_start().starts_with('{') {
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if extension.as_deref() == Some("mat") || bytes.starts_with(MAT_MAGIC) {
+            RecordingFormat::Mat
+        } else if extension.as_deref() == Some("json") || bytes.trim_ascii_start().starts_with(b"{")
+        {
             RecordingFormat::Json
         } else {
             RecordingFormat::Csv
@@ -466,9 +475,25 @@ impl Recording {
         format: RecordingFormat,
         options: &InputOptions,
     ) -> Result<Recording, RecordingError> {
+        Recording::from_bytes(text.as_bytes(), format, options)
+    }
+
+    /// Parses the bytes of a file as `format` with `options`; text formats
+    /// must be UTF-8.
+    pub fn from_bytes(
+        bytes: &[u8],
+        format: RecordingFormat,
+        options: &InputOptions,
+    ) -> Result<Recording, RecordingError> {
+        let text = || {
+            std::str::from_utf8(bytes).map_err(|e| RecordingError::NotUtf8 {
+                at: e.valid_up_to(),
+            })
+        };
         let mut recording = match format {
-            RecordingFormat::Json => Recording::parse_json_str(text)?,
-            RecordingFormat::Csv => Recording::from_csv_str(text, options)?,
+            RecordingFormat::Json => Recording::parse_json_str(text()?)?,
+            RecordingFormat::Csv => Recording::from_csv_str(text()?, options)?,
+            RecordingFormat::Mat => Recording::from_mat_bytes(bytes, options)?,
         };
         options.apply(&mut recording)?;
         Ok(recording)

@@ -700,4 +700,141 @@ fn labels_metadata_and_rates_are_bounded() {
     )
     .unwrap_err();
     assert_eq!(e.field(), "sample_rate_hz");
+
+/// A MAT fixture written by scipy.io.savemat (fixtures/make_mat.py).
+fn mat_fixture(name: &str) -> Vec<u8> {
+    let path = format!("{}/../fixtures/mat/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// The fixtures' contents in closed form (see fixtures/make_mat.py).
+fn mat_expected() -> (Vec<f64>, Vec<f64>) {
+    let stimulus: Vec<f64> = (0..16)
+        .map(|i| if i % 8 < 4 { 1.0 } else { -1.0 })
+        .collect();
+    let response = stimulus
+        .iter()
+        .enumerate()
+        .map(|(i, s)| 0.5 * s + i as f64 / 1000.0)
+        .collect();
+    (stimulus, response)
+}
+
+#[test]
+fn mat_structs_with_padded_labels_and_info_are_read_by_label() {
+    let (stimulus, response) = mat_expected();
+    let options = InputOptions {
+        variable: Some("trial".into()),
+        stimulus_column: Some("platform".into()),
+        response_column: Some("SWAY".into()),
+        ..InputOptions::default()
+    };
+    for file in ["comtest_struct.mat", "comtest_char_labels.mat"] {
+        let bytes = mat_fixture(file);
+        assert_eq!(RecordingFormat::detect(file, &bytes), RecordingFormat::Mat);
+        let r = Recording::from_bytes(&bytes, RecordingFormat::Mat, &options).unwrap();
+        assert!((r.sample_rate_hz - 100.0).abs() < 1e-9, "{file}");
+        assert_eq!(r.stimulus.as_ref(), Some(&stimulus), "{file}");
+        assert_eq!(r.response, response, "{file}");
+        assert_eq!(
+            r.subject,
+            Some(Subject::Size(BodySize {
+                mass_kg: 75.0,
+                height_m: 1.8
+            })),
+            "{file}"
+        );
+    }
+    // Two variables and none chosen: the error lists them.
+    let bytes = mat_fixture("comtest_struct.mat");
+    let e =
+        Recording::from_bytes(&bytes, RecordingFormat::Mat, &InputOptions::default()).unwrap_err();
+    assert_eq!(e.field(), "variable");
+    assert!(e.to_string().contains(r#"["trial", "note"]"#), "{e}");
+    // A label that is not there lists the labels, trimmed.
+    let e = Recording::from_bytes(
+        &bytes,
+        RecordingFormat::Mat,
+        &InputOptions {
+            response_column: Some("cog".into()),
+            ..options
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "response_column");
+    assert!(
+        e.to_string().contains(r#"["time", "platform", "sway"]"#),
+        "{e}"
+    );
+}
+
+#[test]
+fn mat_matrices_by_position_and_vectors_by_name() {
+    let (stimulus, response) = mat_expected();
+    let r = Recording::from_bytes(
+        &mat_fixture("matrix.mat"),
+        RecordingFormat::Mat,
+        &InputOptions {
+            stimulus_column: Some("1".into()),
+            response_column: Some("2".into()),
+            ..rate(100.0)
+        },
+    )
+    .unwrap();
+    assert_eq!(r.stimulus.as_ref(), Some(&stimulus));
+    // Single precision: the response values are float32-rounded.
+    for (got, want) in r.response.iter().zip(&response) {
+        assert_eq!(*got, *want as f32 as f64);
+    }
+    let r = Recording::from_bytes(
+        &mat_fixture("vectors.mat"),
+        RecordingFormat::Mat,
+        &InputOptions::default(),
+    )
+    .unwrap();
+    assert!((r.sample_rate_hz - 100.0).abs() < 1e-9);
+    assert_eq!(r.stimulus, Some(stimulus));
+    assert_eq!(r.response, response);
+}
+
+#[test]
+fn broken_mat_files_are_refused_precisely_without_panicking() {
+    let bytes = mat_fixture("comtest_struct.mat");
+    let e = Recording::from_bytes(
+        &bytes[..100],
+        RecordingFormat::Mat,
+        &InputOptions::default(),
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "file");
+    // Every truncation and a byte flipped anywhere: an error, never a panic.
+    for file in [
+        "comtest_struct.mat",
+        "comtest_char_labels.mat",
+        "matrix.mat",
+    ] {
+        let bytes = mat_fixture(file);
+        for end in (0..bytes.len()).step_by(7) {
+            let _ = Recording::from_bytes(
+                &bytes[..end],
+                RecordingFormat::Mat,
+                &InputOptions::default(),
+            );
+        }
+        for at in 128..bytes.len() {
+            let mut broken = bytes.clone();
+            broken[at] ^= 0xa5;
+            let _ = Recording::from_bytes(&broken, RecordingFormat::Mat, &InputOptions::default());
+        }
+    }
+    let e = Recording::from_bytes(
+        &bytes[..200],
+        RecordingFormat::Mat,
+        &InputOptions {
+            variable: Some("trial".into()),
+            ..InputOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.kind(), ErrorKind::Malformed, "{e}");
 }
