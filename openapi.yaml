@@ -206,6 +206,7 @@ paths:
         - { name: resample_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: resample irregular time stamps onto a uniform grid at this rate, in Hz, by linear interpolation (at most 16 × the file's samples); the recording's `input.resampled` and the FRF record it with the largest original step. Without it, time steps more than 1 % off the sample interval are 422 on `time[k]`." }
         - { name: gaps, in: query, schema: { type: string, enum: [refuse, interpolate], default: refuse }, description: "Input option: blank or NaN cells are refused (422 naming the column and line), or runs of up to max_gap_samples are filled linearly (counted in `input.gaps_filled`)." }
         - { name: max_gap_samples, in: query, schema: { type: integer, minimum: 0, maximum: 10000, default: 10 }, description: "Input option: longest run of missing samples gaps=interpolate fills; longer runs are 422 with their position." }
+        - { name: variable, in: query, schema: { type: string }, description: "Input option, MAT files: the variable holding the recording (422 listing the variables when it is not there, or when the file has several and none is named)." }
         - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle in the recorded stimulus." }
         - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "Input option: samples per stimulus cycle." }
         - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "Input option: leading cycles discarded as transient." }
@@ -240,6 +241,8 @@ paths:
               label: fixture
           text/csv:
             schema: { type: string }
+          application/x-matlab-data:
+            schema: { type: string, format: binary, description: "A MATLAB level-5 MAT file (v7, compressed or not; not v7.3/HDF5): the variable named by `variable` (or the only one) is a numeric matrix (samples × columns, chosen by 1-based position), a struct with a numeric `data` matrix, `columnlabels` (cell of strings or char matrix; padding ignored; columns chosen by label) and optional `info` with the subject's `mass` (kg) and `height` (m); or, with no `variable`, equally long numeric vectors, one column per variable name. Stored as the decoded signals." }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }

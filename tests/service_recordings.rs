@@ -450,3 +450,54 @@ async fn csv_input_options_from_the_query_read_a_lab_file_and_record_the_filled_
     );
     server.stop().await;
 }
+
+#[tokio::test]
+async fn mat_files_are_posted_with_options_in_the_query_and_stored_decoded() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let bytes = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/mat/comtest_struct.mat"),
+    )
+    .unwrap();
+    let post = |query: &'static str, body: Vec<u8>| {
+        let url = server.url(&format!("/v1/recordings?{query}"));
+        async move {
+            let response = client()
+                .post(url)
+                .header("content-type", "application/x-matlab-data")
+                .body(body)
+                .send()
+                .await
+                .unwrap();
+            json_response(response).await
+        }
+    };
+    // Truncated: 400 naming the variable's element, nothing stored.
+    let (status, media, problem) = post("variable=trial", bytes[..300].to_vec()).await;
+    assert_eq!(status, 400, "{problem}");
+    spec.check("POST", "/v1/recordings", status, &media, &problem);
+    assert_eq!(total(&server).await, 0);
+
+    let (status, media, summary) = post(
+        "variable=trial&stimulus_column=platform&response_column=sway&cycle_samples=8&skip_cycles=0&label=s01",
+        bytes,
+    )
+    .await;
+    assert_eq!(status, 201, "{summary}");
+    spec.check("POST", "/v1/recordings", status, &media, &summary);
+    let id = summary["id"].as_str().unwrap();
+    let (_, _, stored) = get(&server, &format!("/v1/recordings/{id}")).await;
+    let recording = &stored["recording"];
+    // The decoded signals (fixtures/make_mat.py): time i/100, a square wave
+    // of 8 samples, half of it plus i/1000; the subject from `info`.
+    assert_eq!(recording["sample_rate_hz"], 100.0);
+    assert_eq!(recording["stimulus"][4], -1.0);
+    assert_eq!(recording["response"][3], 0.5 + 0.003);
+    assert_eq!(
+        recording["subject"],
+        json!({"mass_kg": 75.0, "height_m": 1.8})
+    );
+    assert_eq!(recording["label"], "s01");
+    server.stop().await;
+}

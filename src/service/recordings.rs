@@ -158,16 +158,24 @@ fn upload_query(query: &str) -> Result<(InputOptions, UploadExtras), ApiError> {
 }
 
 impl UploadExtras {
+    /// Sets what the query gives over what the file gave (a MAT file's
+    /// `info` may carry the subject).
     fn apply(self, recording: &mut Recording) -> Result<(), ApiError> {
-        recording.subject = subject_from_parts(
+        if let Some(subject) = subject_from_parts(
             self.mass_kg,
             self.height_m,
             self.m_kg,
             self.h_m,
             self.j_kgm2,
-        )?;
-        recording.label = self.label;
-        recording.condition = self.condition;
+        )? {
+            recording.subject = Some(subject);
+        }
+        if self.label.is_some() {
+            recording.label = self.label;
+        }
+        if self.condition.is_some() {
+            recording.condition = self.condition;
+        }
         Ok(())
     }
 }
@@ -196,19 +204,27 @@ pub(super) fn subject_from_parts(
     }
 }
 
+/// A MATLAB level-5 MAT file as a request body.
+pub const MAT: &str = "application/x-matlab-data";
+
 /// Reads, validates and analyses a posted recording; what the store keeps.
 fn prepare(
     media_type: &str,
     query: Option<&str>,
     bytes: &[u8],
 ) -> Result<(NewRecording, Recording), ApiError> {
-    let text = utf8(bytes)?;
-    let recording = if media_type == CSV {
+    let file_format = match media_type {
+        CSV => Some(RecordingFormat::Csv),
+        MAT => Some(RecordingFormat::Mat),
+        _ => None,
+    };
+    let recording = if let Some(format) = file_format {
         let (options, extras) = upload_query(query.unwrap_or(""))?;
-        let mut recording = Recording::from_text(text, RecordingFormat::Csv, &options)?;
+        let mut recording = Recording::from_bytes(bytes, format, &options)?;
         extras.apply(&mut recording)?;
         recording
     } else {
+        let text = utf8(bytes)?;
         if query.is_some_and(|q| !q.is_empty()) {
             return Err(ApiError::malformed(
                 "query parameters are for text/csv bodies; a JSON recording carries its options in the document",
@@ -242,7 +258,7 @@ pub async fn post_recording(
     RawQuery(query): RawQuery,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
-    let media_type = content_type(&headers, &[JSON, CSV])?;
+    let media_type = content_type(&headers, &[JSON, CSV, MAT])?;
     let (new, recording) = state
         .heavy(move |_| prepare(media_type, query.as_deref(), &bytes))
         .await?;
