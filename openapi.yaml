@@ -207,6 +207,8 @@ paths:
         - { name: gaps, in: query, schema: { type: string, enum: [refuse, interpolate], default: refuse }, description: "Input option: blank or NaN cells are refused (422 naming the column and line), or runs of up to max_gap_samples are filled linearly (counted in `input.gaps_filled`)." }
         - { name: max_gap_samples, in: query, schema: { type: integer, minimum: 0, maximum: 10000, default: 10 }, description: "Input option: longest run of missing samples gaps=interpolate fills; longer runs are 422 with their position." }
         - { name: variable, in: query, schema: { type: string }, description: "Input option, MAT files: the variable holding the recording (422 listing the variables when it is not there, or when the file has several and none is named)." }
+        - { name: platform_markers, in: query, schema: { type: string, pattern: "^[^,]+,[^,]+$" }, description: "Input option, C3D files: the stimulus as the platform angle from two platform marker labels A,B: atan(Δvertical / ΔAP), in unit." }
+        - { name: ap_axis, in: query, schema: { type: string, enum: [x, y, z], default: x }, description: "Input option, C3D files: the anterior–posterior axis of the marker coordinates (the vertical is z, or y when the AP axis is z)." }
         - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle in the recorded stimulus." }
         - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "Input option: samples per stimulus cycle." }
         - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "Input option: leading cycles discarded as transient." }
@@ -243,6 +245,8 @@ paths:
             schema: { type: string }
           application/x-matlab-data:
             schema: { type: string, format: binary, description: "A MATLAB level-5 MAT file (v7, compressed or not; not v7.3/HDF5): the variable named by `variable` (or the only one) is a numeric matrix (samples × columns, chosen by 1-based position), a struct with a numeric `data` matrix, `columnlabels` (cell of strings or char matrix; padding ignored; columns chosen by label) and optional `info` with the subject's `mass` (kg) and `height` (m); or, with no `variable`, equally long numeric vectors, one column per variable name. Stored as the decoded signals." }
+          application/x-c3d:
+            schema: { type: string, format: binary, description: "A C3D file: stimulus_column/response_column name analog channels (ANALOG:LABELS; (raw − OFFSET) × SCALE × GEN_SCALE applied); platform_markers gives the stimulus from two markers; hip_height_m/shoulder_height_m with hip_column/shoulder_column (POINT:LABELS) the sway from markers (AP position minus its mean over the trial). The rate is the analog rate when both signals are analog, else the frame rate (analog channels averaged over each frame). Invalid points are gaps. Stored as the decoded signals." }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }

@@ -501,3 +501,29 @@ async fn mat_files_are_posted_with_options_in_the_query_and_stored_decoded() {
     assert_eq!(recording["label"], "s01");
     server.stop().await;
 }
+
+#[tokio::test]
+async fn c3d_files_are_posted_with_options_in_the_query() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let bytes = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/c3d/trial.c3d"),
+    )
+    .unwrap();
+    // 32 analog samples at 200 Hz: a square wave of 16 samples, 2 cycles.
+    let response = client()
+        .post(server.url(
+            "/v1/recordings?stimulus_column=platform&response_column=sway&cycle_samples=16&skip_cycles=0",
+        ))
+        .header("content-type", "application/x-c3d")
+        .body(bytes)
+        .send()
+        .await
+        .unwrap();
+    let (status, media, summary) = json_response(response).await;
+    assert_eq!(status, 201, "{summary}");
+    Spec::load().check("POST", "/v1/recordings", status, &media, &summary);
+    assert_eq!(summary["summary"]["sample_rate_hz"], 200.0);
+    assert_eq!(summary["summary"]["samples"], 32);
+    server.stop().await;
+}

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::fit::{FitOptions, DEFAULT_STARTS};
 use swayid_core::model::{model_by_name, Model};
+use swayid_core::recording::c3d::Axis;
 use swayid_core::recording::markers::SwayAngle;
 use swayid_core::recording::options::{Align, GapPolicy, LengthUnit, TimeUnit};
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
@@ -21,9 +22,11 @@ pub struct RecordingArgs {
     /// Recording file: CSV with a header row (columns `time` in seconds,
     /// optional; `stimulus`; `response`, or `hip` and `shoulder` with
     /// --hip-height/--shoulder-height; other names or positions with the
-    /// --*-column flags; comma, semicolon or tab separated) or the canonical
-    /// JSON recording (by the .json extension or a leading `{`). Flags below
-    /// override the file's fields.
+    /// --*-column flags; comma, semicolon or tab separated), the canonical
+    /// JSON recording (by the .json extension or a leading `{`), a MATLAB
+    /// level-5 MAT file (.mat; --variable) or a C3D file (.c3d; analog
+    /// channels by label, --platform-markers, hip/shoulder markers). Flags
+    /// below override the file's fields.
     pub recording: PathBuf,
     #[command(flatten)]
     pub fields: RecordingFieldArgs,
@@ -142,6 +145,14 @@ pub struct RecordingFieldArgs {
     /// MAT files: the variable holding the recording.
     #[arg(long, value_name = "NAME")]
     pub variable: Option<String>,
+    /// C3D files: the stimulus as the platform angle from two platform
+    /// marker labels, A,B (atan of their vertical over their AP distance).
+    #[arg(long = "platform-markers", value_name = "A,B")]
+    pub platform_markers: Option<String>,
+    /// C3D files: the anterior–posterior axis of the marker coordinates
+    /// (the vertical is z, or y when the AP axis is z) [x].
+    #[arg(long = "ap-axis", value_name = "x|y|z")]
+    pub ap_axis: Option<Axis>,
 }
 
 fn parse_sway_angle(text: &str) -> Result<SwayAngle, String> {
@@ -187,6 +198,8 @@ impl RecordingFieldArgs {
             max_gap_samples: self.max_gap_samples,
             align: self.align,
             variable: self.variable.clone(),
+            platform_markers: self.platform_markers.clone(),
+            ap_axis: self.ap_axis,
             ..InputOptions::default()
         }
     }

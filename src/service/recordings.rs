@@ -207,6 +207,9 @@ pub(super) fn subject_from_parts(
 /// A MATLAB level-5 MAT file as a request body.
 pub const MAT: &str = "application/x-matlab-data";
 
+/// A C3D motion-capture file as a request body.
+pub const C3D: &str = "application/x-c3d";
+
 /// Reads, validates and analyses a posted recording; what the store keeps.
 fn prepare(
     media_type: &str,
@@ -216,6 +219,7 @@ fn prepare(
     let file_format = match media_type {
         CSV => Some(RecordingFormat::Csv),
         MAT => Some(RecordingFormat::Mat),
+        C3D => Some(RecordingFormat::C3d),
         _ => None,
     };
     let recording = if let Some(format) = file_format {
@@ -258,7 +262,7 @@ pub async fn post_recording(
     RawQuery(query): RawQuery,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
-    let media_type = content_type(&headers, &[JSON, CSV, MAT])?;
+    let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D])?;
     let (new, recording) = state
         .heavy(move |_| prepare(media_type, query.as_deref(), &bytes))
         .await?;

@@ -103,6 +103,8 @@ pub enum RecordingError {
     NoUnitsRow,
     #[error("{missing}: hip_height_m and shoulder_height_m go together (the response is computed from both markers)")]
     MarkerHeightsUnpaired { missing: &'static str },
+    #[error("{what}: {message}")]
+    C3d { what: String, message: String },
     #[error("file: not UTF-8 text (byte {at}); CSV and JSON recordings must be UTF-8")]
     NotUtf8 { at: usize },
     #[error("{variable}: {message}")]
@@ -243,6 +245,7 @@ impl InputError for RecordingError {
             OrderWithoutDuration => "order".into(),
             Mat { variable, .. } => variable.clone(),
             NotUtf8 { .. } => "file".into(),
+            C3d { what, .. } => what.clone(),
             MatVariable { .. } => "variable".into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),
@@ -286,6 +289,7 @@ impl InputError for RecordingError {
             | OrderWithoutDuration
             | Mat { .. }
             | NotUtf8 { .. } => ErrorKind::Malformed,
+            C3d { what, .. } if what == "file" => ErrorKind::Malformed,
             _ => ErrorKind::Invalid,
         }
     }

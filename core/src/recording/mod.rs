@@ -18,6 +18,7 @@
 //!
 //! Stimulus window k starts `stimulus_lag_samples` after response window k.
 
+pub mod c3d;
 mod csv;
 mod error;
 pub mod markers;

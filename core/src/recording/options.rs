@@ -95,6 +95,12 @@ pub struct InputOptions {
     pub align: Option<Align>,
     /// MAT files: the variable holding the recording.
     pub variable: Option<String>,
+    /// C3D files: the stimulus as the platform angle from two platform
+    /// markers, `A,B` (their labels).
+    pub platform_markers: Option<String>,
+    /// C3D files: the anterior–posterior axis of the marker coordinates
+    /// (`x`, default, `y` or `z`).
+    pub ap_axis: Option<crate::recording::c3d::Axis>,
 }
 
 /// Unit of a time column.
@@ -320,7 +326,9 @@ impl InputOptions {
             gaps,
             max_gap_samples,
             align,
-            variable
+            variable,
+            platform_markers,
+            ap_axis
         )
     }
 
@@ -444,20 +452,24 @@ pub enum RecordingFormat {
     Csv,
     /// MATLAB level-5 MAT file ([`crate::recording::mat`]).
     Mat,
+    /// C3D motion-capture file ([`crate::recording::c3d`]).
+    C3d,
 }
 
 /// The text every level-5 MAT file's header starts with.
 const MAT_MAGIC: &[u8] = b"MATLAB 5.0 MAT-file";
 
 impl RecordingFormat {
-    /// MAT by a `.mat` name or its header, JSON by a `.json` name or a
-    /// leading `{`, else CSV.
+    /// MAT by a `.mat` name or its header, C3D by a `.c3d` name, JSON by a
+    /// `.json` name or a leading `{`, else CSV.
     pub fn detect(file_name: &str, bytes: &[u8]) -> RecordingFormat {
         let extension = std::path::Path::new(file_name)
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase());
         if extension.as_deref() == Some("mat") || bytes.starts_with(MAT_MAGIC) {
             RecordingFormat::Mat
+        } else if extension.as_deref() == Some("c3d") {
+            RecordingFormat::C3d
         } else if extension.as_deref() == Some("json") || bytes.trim_ascii_start().starts_with(b"{")
         {
             RecordingFormat::Json
@@ -494,6 +506,7 @@ impl Recording {
             RecordingFormat::Json => Recording::parse_json_str(text()?)?,
             RecordingFormat::Csv => Recording::from_csv_str(text()?, options)?,
             RecordingFormat::Mat => Recording::from_mat_bytes(bytes, options)?,
+            RecordingFormat::C3d => Recording::from_c3d_bytes(bytes, options)?,
         };
         options.apply(&mut recording)?;
         Ok(recording)

@@ -838,3 +838,109 @@ fn broken_mat_files_are_refused_precisely_without_panicking() {
     .unwrap_err();
     assert_eq!(e.kind(), ErrorKind::Malformed, "{e}");
 }
+
+/// The C3D fixture written by the `c3d` package (fixtures/make_c3d.py).
+fn c3d_fixture() -> Vec<u8> {
+    let path = format!("{}/../fixtures/c3d/trial.c3d", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+#[test]
+fn c3d_analog_channels_give_both_signals_at_the_analog_rate() {
+    let options = InputOptions {
+        stimulus_column: Some("platform".into()),
+        response_column: Some("SWAY".into()),
+        ..InputOptions::default()
+    };
+    assert_eq!(
+        RecordingFormat::detect("trial.C3D", &c3d_fixture()),
+        RecordingFormat::C3d
+    );
+    let r = Recording::from_bytes(&c3d_fixture(), RecordingFormat::C3d, &options).unwrap();
+    // (raw − offset) × 0.25 × 2 gives back exactly what the writer was given.
+    assert_eq!(r.sample_rate_hz, 200.0);
+    let platform: Vec<f64> = (0..32)
+        .map(|k| if k % 16 < 8 { 1.0 } else { -1.0 })
+        .collect();
+    let sway: Vec<f64> = platform
+        .iter()
+        .enumerate()
+        .map(|(k, p)| 0.5 * p + 0.5 * (k % 4) as f64)
+        .collect();
+    assert_eq!(r.stimulus, Some(platform));
+    assert_eq!(r.response, sway);
+    let e = Recording::from_bytes(
+        &c3d_fixture(),
+        RecordingFormat::C3d,
+        &InputOptions {
+            response_column: Some("cop".into()),
+            ..options
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.field(), "response_column");
+    assert!(e.to_string().contains(r#"["platform", "sway"]"#), "{e}");
+}
+
+#[test]
+fn c3d_markers_give_the_platform_angle_and_the_sway_at_the_frame_rate() {
+    let options = InputOptions {
+        platform_markers: Some("PLAT_F,PLAT_B".into()),
+        hip_column: Some("HIP".into()),
+        shoulder_column: Some("sho".into()),
+        hip_height_m: Some(0.9),
+        shoulder_height_m: Some(1.45),
+        marker_body_height_m: Some(1.8),
+        unit: Some(AngleUnit::Rad),
+        ..InputOptions::default()
+    };
+    let r = Recording::from_bytes(&c3d_fixture(), RecordingFormat::C3d, &options).unwrap();
+    assert_eq!(r.sample_rate_hz, 100.0);
+    let stimulus = r.stimulus.as_ref().unwrap();
+    assert_eq!(stimulus.len(), 16);
+    for (f, s) in stimulus.iter().enumerate() {
+        let sign = if f % 8 < 4 { 1.0 } else { -1.0 };
+        assert!(
+            (s - (7.0 * sign / 400.0f64).atan()).abs() < 1e-15,
+            "{f}: {s}"
+        );
+    }
+    // Hip and shoulder alternate 0 / 9 mm and 0 / 14.5 mm: about their means
+    // ±4.5 mm and ±7.25 mm, the same tilt asin(0.005) of both segments.
+    for (f, r) in r.response.iter().enumerate() {
+        let sign = if f % 2 == 1 { 1.0 } else { -1.0 };
+        assert!((r - sign * 0.005f64.asin()).abs() < 1e-12, "{f}: {r}");
+    }
+    // The analog channels averaged over each frame's two samples.
+    let mixed = Recording::from_bytes(
+        &c3d_fixture(),
+        RecordingFormat::C3d,
+        &InputOptions {
+            response_column: Some("sway".into()),
+            hip_height_m: None,
+            shoulder_height_m: None,
+            ..options
+        },
+    )
+    .unwrap();
+    assert_eq!(mixed.sample_rate_hz, 100.0);
+    // Frame 0 holds analog samples 0 and 1: sway 0.5 and 1.0, mean 0.75.
+    assert_eq!(mixed.response[0], 0.75);
+    assert_eq!(mixed.response.len(), 16);
+}
+
+#[test]
+fn broken_c3d_files_are_refused_without_panicking() {
+    let bytes = c3d_fixture();
+    let options = InputOptions {
+        stimulus_column: Some("platform".into()),
+        response_column: Some("sway".into()),
+        ..InputOptions::default()
+    };
+    let e = Recording::from_bytes(&bytes[..600], RecordingFormat::C3d, &options).unwrap_err();
+    assert_eq!(e.field(), "file");
+    assert_eq!(e.kind(), ErrorKind::Malformed);
+    for end in (0..bytes.len()).step_by(64) {
+        let _ = Recording::from_bytes(&bytes[..end], RecordingFormat::C3d, &options);
+    }
+}
