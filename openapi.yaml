@@ -158,34 +158,6 @@ paths:
         the document: a JSON post with query parameters is 400 on `query`).
       operationId: postRecording
       parameters:
-<<<<<<< HEAD
-        - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: sample rate, in Hz (default: derived from a uniform time column in s)." }
-        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "CSV: angle unit of the stimulus and response columns." }
-        - { name: time_column, in: query, schema: { type: string, default: time }, description: "CSV: header of the time column (s)." }
-        - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "CSV: header of the support-surface angle column." }
-        - { name: response_column, in: query, schema: { type: string, default: response }, description: "CSV: header of the body-sway angle column." }
-        - { name: hip_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: compute the response from hip and shoulder marker columns (AP displacement, m) instead of reading it (Winter's segment table; body height from height_m); height of the hip marker above the ankle axis, in m (with shoulder_height_m)." }
-        - { name: shoulder_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: height of the shoulder marker above the ankle axis, in m (with hip_height_m)." }
-        - { name: hip_column, in: query, schema: { type: string, default: hip }, description: "CSV: header of the hip marker column (m)." }
-        - { name: shoulder_column, in: query, schema: { type: string, default: shoulder }, description: "CSV: header of the shoulder marker column (m)." }
-        - { name: sway_angle, in: query, schema: { type: string, enum: [com, leg, trunk], default: com }, description: "CSV: which angle the markers give as the response: whole-body CoM (without feet) about the ankle, or the leg or trunk segment." }
-        - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "CSV: samples per stimulus cycle." }
-        - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "CSV: leading cycles discarded as transient." }
-        - { name: start_sample, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "CSV: first sample of the first cycle." }
-        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "CSV: explicit cycle start samples, comma separated, strictly increasing (takes precedence)." }
-        - { name: stimulus_lag_samples, in: query, schema: { type: integer, default: 0 }, description: "CSV: stimulus windows start this many samples after the response windows." }
-        - { name: preset, in: query, schema: { type: string, enum: [prts-80, prts-242] }, description: "CSV: the PRTS used (gives the cycle length; with stimulus_amplitude_pp replaces a missing stimulus column)." }
-        - { name: order, in: query, schema: { type: integer, minimum: 2, maximum: 7 }, description: "CSV: PRTS order, with state_duration_s (instead of preset)." }
-        - { name: state_duration_s, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: PRTS state duration, in s." }
-        - { name: stimulus_amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: peak-to-peak amplitude of the ideal PRTS stimulus, in unit (when there is no stimulus column)." }
-        - { name: mass_kg, in: query, schema: { type: number, minimum: 10, maximum: 300 }, description: "CSV: subject body mass, in kg (with height_m)." }
-        - { name: height_m, in: query, schema: { type: number, minimum: 0.5, maximum: 2.5 }, description: "CSV: subject height, in m (with mass_kg)." }
-        - { name: m_kg, in: query, schema: { type: number, minimum: 5, maximum: 300 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
-        - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CSV: centre-of-mass height above the ankle, in m." }
-        - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
-        - { name: label, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: free label (e.g. subject id), filterable." }
-        - { name: condition, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: condition label, filterable." }
-=======
         - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: sample rate, in Hz (default: derived from a uniform time column; with a time column the two must agree within 0.1 %)." }
         - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "Input option: angle unit of the stimulus and response columns (default: the units row's, else deg)." }
         - { name: time_column, in: query, schema: { type: string, default: time }, description: "Input option: the time column, by header name or 1-based position (an all-digit value)." }
@@ -209,24 +181,23 @@ paths:
         - { name: variable, in: query, schema: { type: string }, description: "Input option, MAT files: the variable holding the recording (422 listing the variables when it is not there, or when the file has several and none is named)." }
         - { name: platform_markers, in: query, schema: { type: string, pattern: "^[^,]+,[^,]+$" }, description: "Input option, C3D files: the stimulus as the platform angle from two platform marker labels A,B: atan(Δvertical / ΔAP), in unit." }
         - { name: ap_axis, in: query, schema: { type: string, enum: [x, y, z], default: x }, description: "Input option, C3D files: the anterior–posterior axis of the marker coordinates (the vertical is z, or y when the AP axis is z)." }
-        - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle in the recorded stimulus." }
+        - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle of the recorded stimulus by cross-correlating it with the ideal sequence (needs a preset and a recorded stimulus; not with start_sample or cycle_starts) and sets start_sample (never the stimulus lag); reported in `input.alignment`; 422 on `align` when the peak is not clear." }
         - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "Input option: samples per stimulus cycle." }
         - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "Input option: leading cycles discarded as transient." }
         - { name: start_sample, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Input option: first sample of the first cycle." }
-        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "Input option: explicit cycle start samples, comma separated (takes precedence)." }
+        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "Input option: explicit cycle start samples, comma separated, strictly increasing (takes precedence)." }
         - { name: stimulus_lag_samples, in: query, schema: { type: integer, default: 0 }, description: "Input option: stimulus windows start this many samples after the response windows." }
         - { name: preset, in: query, schema: { type: string, enum: [prts-80, prts-242] }, description: "Input option: the named PRTS design used (gives the cycle length; with stimulus_amplitude_pp replaces a missing stimulus column). `prts` is accepted as an older spelling." }
         - { name: order, in: query, schema: { type: integer, minimum: 2, maximum: 7 }, description: "Input option: PRTS order, with state_duration_s (instead of preset)." }
         - { name: state_duration_s, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: PRTS state duration, in s." }
         - { name: stimulus_amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: peak-to-peak amplitude of the ideal PRTS stimulus, in unit (when there is no stimulus column)." }
-        - { name: mass_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: subject body mass, in kg (with height_m)." }
-        - { name: height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: subject height, in m (with mass_kg)." }
-        - { name: m_kg, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
-        - { name: h_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: centre-of-mass height above the ankle, in m." }
-        - { name: J_kgm2, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
-        - { name: label, in: query, schema: { type: string }, description: "CSV: free label (e.g. subject id), filterable." }
-        - { name: condition, in: query, schema: { type: string }, description: "CSV: condition label, filterable." }
->>>>>>> 0c045fd (HTTP uploads take the input options as query parameters (openapi documents them once, with the recording's and FRF's input report); gaps and resampling recorded)
+        - { name: mass_kg, in: query, schema: { type: number, minimum: 10, maximum: 300 }, description: "CSV: subject body mass, in kg (with height_m)." }
+        - { name: height_m, in: query, schema: { type: number, minimum: 0.5, maximum: 2.5 }, description: "CSV: subject height, in m (with mass_kg)." }
+        - { name: m_kg, in: query, schema: { type: number, minimum: 5, maximum: 300 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
+        - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CSV: centre-of-mass height above the ankle, in m." }
+        - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
+        - { name: label, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: free label (e.g. subject id), filterable." }
+        - { name: condition, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: condition label, filterable." }
       requestBody:
         required: true
         content:
@@ -1274,14 +1245,9 @@ components:
         prts: { $ref: "#/components/schemas/PrtsSpec" }
         stimulus_amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, description: "Peak-to-peak amplitude of the ideal PRTS stimulus used when stimulus is omitted, in unit (at most 10⁶ deg)." }
         subject: { $ref: "#/components/schemas/Subject" }
-<<<<<<< HEAD
         condition: { type: string, maxLength: 256 }
         label: { type: string, maxLength: 256 }
         metadata: { type: object, description: "Free metadata, stored as given; at most 65536 bytes as compact JSON." }
-=======
-        condition: { type: string }
-        label: { type: string }
-        metadata: { type: object, description: "Free metadata, stored as given." }
         input: { $ref: "#/components/schemas/InputReport" }
 
     InputReport:
@@ -1299,7 +1265,15 @@ components:
             rate_hz: { type: number, description: "The uniform rate resampled to, in Hz." }
             original_samples: { type: integer, description: "Samples in the file before resampling." }
             largest_original_step_s: { type: number, description: "Largest step between two time stamps of the file, in s." }
->>>>>>> 0c045fd (HTTP uploads take the input options as query parameters (openapi documents them once, with the recording's and FRF's input report); gaps and resampling recorded)
+        alignment:
+          type: object
+          additionalProperties: false
+          required: [start_sample, correlation_peak, second_peak_ratio]
+          description: "What align=auto found: the first full PRTS cycle of the recorded stimulus, by cross-correlation with the ideal sequence."
+          properties:
+            start_sample: { type: integer, minimum: 0, description: "The first full cycle's first sample (set as the recording's start_sample)." }
+            correlation_peak: { type: number, description: "Normalised cross-correlation at the peak (1: identical shape; at least 0.5 accepted)." }
+            second_peak_ratio: { type: number, description: "The highest peak more than one PRTS state away, relative to the peak (at most 0.6 accepted)." }
 
     RecordingSummary:
       type: object

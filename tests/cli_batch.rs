@@ -205,6 +205,10 @@ fn batch_fits_a_group_with_the_study_defaults_not_its_first_member_settings() {
     assert_eq!(
         group["fit"]["parameters"]["Kf"]["value"].as_f64(),
         Some(0.0)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The simulated recording as a lab exports it: a comment, a header
 /// `time,platform_deg,cog_deg` with a units row, time in ms.
 fn lab_export(plain: &[u8]) -> String {

@@ -105,6 +105,10 @@ pub enum RecordingError {
     MarkerHeightsUnpaired { missing: &'static str },
     #[error("{what}: {message}")]
     C3d { what: String, message: String },
+    #[error("align: the recorded stimulus does not clearly match the PRTS (normalised correlation peak {peak:.3}, needs at least 0.5; second peak {second_peak_ratio:.2} of it, allowed at most 0.6); check the preset and the stimulus column, or give start_sample instead of align = \"auto\"")]
+    AlignUnclear { peak: f64, second_peak_ratio: f64 },
+    #[error("align: {message}; align = \"auto\" cannot be used here")]
+    Align { message: String },
     #[error("file: not UTF-8 text (byte {at}); CSV and JSON recordings must be UTF-8")]
     NotUtf8 { at: usize },
     #[error("{variable}: {message}")]
@@ -246,6 +250,7 @@ impl InputError for RecordingError {
             Mat { variable, .. } => variable.clone(),
             NotUtf8 { .. } => "file".into(),
             C3d { what, .. } => what.clone(),
+            AlignUnclear { .. } | Align { .. } => "align".into(),
             MatVariable { .. } => "variable".into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),

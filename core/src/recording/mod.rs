@@ -18,6 +18,7 @@
 //!
 //! Stimulus window k starts `stimulus_lag_samples` after response window k.
 
+pub mod align;
 pub mod c3d;
 mod csv;
 mod error;
@@ -116,6 +117,9 @@ pub struct InputReport {
     /// Set when irregular time stamps were resampled (`resample_hz`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resampled: Option<Resampling>,
+    /// Set when the first PRTS cycle was found by `align = "auto"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alignment: Option<align::Alignment>,
 }
 
 /// How irregular time stamps were put on a uniform grid.

@@ -441,6 +441,28 @@ impl InputOptions {
         if let Some(v) = self.stimulus_amplitude_pp {
             recording.stimulus_amplitude_pp = Some(v);
         }
+        if self.align == Some(Align::Auto) {
+            self.align_auto(recording)?;
+        }
+        Ok(())
+    }
+
+    /// `align = "auto"`: only where no window was given.
+    fn align_auto(&self, recording: &mut Recording) -> Result<(), RecordingError> {
+        if self.start_sample.is_some() || recording.cycle_starts.is_some() {
+            return Err(RecordingError::Align {
+                message: "start_sample or cycle_starts is given".into(),
+            });
+        }
+        let alignment = recording.align_to_prts()?;
+        recording
+            .input
+            .get_or_insert_with(|| super::InputReport {
+                gaps_filled: 0,
+                resampled: None,
+                alignment: None,
+            })
+            .alignment = Some(alignment);
         Ok(())
     }
 }

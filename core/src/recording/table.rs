@@ -135,6 +135,7 @@ impl Table {
             recording.input = Some(InputReport {
                 gaps_filled,
                 resampled,
+                alignment: None,
             });
         }
         recording.apply_markers()?;
