@@ -101,9 +101,11 @@ impl Recording {
         check_header(bytes)?;
         // The parser indexes into the file by its own header; a file that
         // contradicts itself is refused here rather than panicking.
-        let parsed = std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes))
-            .map_err(|_| c3d_error("file", "the file contradicts its own header"))?
-            .map_err(|e| c3d_error("file", format!("not a readable C3D file: {e}")))?;
+        let parsed = std::panic::catch_unwind(|| {
+            c3dio::C3d::from_bytes(bytes).map_err(|e| format!("not a readable C3D file: {e}"))
+        })
+        .map_err(|_| c3d_error("file", "the file contradicts its own header"))?
+        .map_err(|message| c3d_error("file", message))?;
         let analog_labels: Vec<String> = parsed
             .analog
             .labels

@@ -333,7 +333,7 @@ fn matrix(data: &[u8], little: bool, depth: usize) -> Result<(String, MatValue),
                     .collect(),
             };
             let rows = dims.first().copied().unwrap_or(0);
-            let cols = if rows == 0 { 0 } else { units.len() / rows };
+            let cols = units.len().checked_div(rows).unwrap_or(0);
             let strings = (0..rows)
                 .map(|i| {
                     (0..cols)
@@ -369,7 +369,7 @@ fn numbers(kind: u32, bytes: &[u8], little: bool) -> Result<Vec<f64>, String> {
     macro_rules! read {
         ($t:ty) => {{
             const N: usize = std::mem::size_of::<$t>();
-            if bytes.len() % N != 0 {
+            if !bytes.chunks_exact(N).remainder().is_empty() {
                 return Err(format!(
                     "{} bytes are not a whole number of values",
                     bytes.len()

@@ -457,7 +457,7 @@ impl InputOptions {
         let alignment = recording.align_to_prts()?;
         recording
             .input
-            .get_or_insert_with(|| super::InputReport {
+            .get_or_insert(super::InputReport {
                 gaps_filled: 0,
                 resampled: None,
                 alignment: None,
