@@ -1249,6 +1249,18 @@ components:
         label: { type: string, maxLength: 256 }
         metadata: { type: object, description: "Free metadata, stored as given; at most 65536 bytes as compact JSON." }
         input: { $ref: "#/components/schemas/InputReport" }
+        truth:
+          type: object
+          additionalProperties: false
+          description: "Simulated recordings: what they were simulated with (not used by the analysis)."
+          required: [model, parameters, subject, noise_torque_rms_nm, noise_sensor_rms, seed]
+          properties:
+            model: { type: string, description: "Model family (ic, ic-passive)." }
+            parameters: { type: object, additionalProperties: { type: number }, description: "Every model parameter by id, in its SI unit (Kp N·m/rad, tau_d s, …)." }
+            subject: { $ref: "#/components/schemas/Subject" }
+            noise_torque_rms_nm: { type: number, description: "RMS of the pink torque noise, in N·m." }
+            noise_sensor_rms: { type: number, description: "RMS of the pink sensor noise, in unit." }
+            seed: { type: integer, minimum: 0 }
 
     InputReport:
       type: object

@@ -55,3 +55,46 @@ fn json_recording_and_errors() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unstable closed loop"));
 }
+
+#[test]
+fn simulate_keeps_the_truth_in_json_and_in_a_side_file_for_csv() {
+    let dir = crate::common::cli::scratch_dir("truth");
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = [
+        "simulate",
+        "--mass",
+        "75",
+        "--height",
+        "1.8",
+        "--cycles",
+        "2",
+        "--param",
+        "Kp=950",
+        "--noise-torque",
+        "1.5",
+        "--seed",
+        "7",
+    ];
+    let mut json_args = base.to_vec();
+    json_args.extend(["--format", "json"]);
+    let out = crate::common::cli::run_ok(&dir, &json_args, &[]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let truth = &doc["truth"];
+    assert_eq!(truth["model"], "ic");
+    assert_eq!(truth["parameters"]["Kp"], 950.0);
+    assert_eq!(truth["seed"], 7);
+    assert_eq!(truth["noise_torque_rms_nm"], 1.5);
+    assert_eq!(
+        truth["subject"],
+        serde_json::json!({"mass_kg": 75.0, "height_m": 1.8})
+    );
+    let mut csv_args = base.to_vec();
+    csv_args.extend(["--truth-out", "truth.json"]);
+    let out = crate::common::cli::run_ok(&dir, &csv_args, &[]);
+    // The CSV itself stays a plain table.
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("time,stimulus,response\n"));
+    let side: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("truth.json")).unwrap()).unwrap();
+    assert_eq!(&side, truth);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

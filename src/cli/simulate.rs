@@ -3,7 +3,7 @@
 
 use super::flags::flagged;
 use super::input::{parameter_value, SubjectArgs};
-use super::output::{write_csv_columns, write_json};
+use super::output::{json_line, write_csv_columns, write_file, write_json};
 use super::Format;
 use clap::Args;
 use std::process::ExitCode;
@@ -50,9 +50,15 @@ pub struct SimulateArgs {
     /// Leading cycles the analysis should skip as transient (recorded in JSON).
     #[arg(long = "skip-cycles", default_value_t = 1)]
     pub skip_cycles: usize,
-    /// csv: header `time,stimulus,response`; json: the recording document.
+    /// csv: header `time,stimulus,response`; json: the recording document
+    /// (with `truth`: the true parameters, subject, noise and seed).
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     pub format: Format,
+    /// Also write the truth (model, every parameter in SI units, subject,
+    /// noise, seed) as JSON to this file; for CSV output, which has no room
+    /// for it.
+    #[arg(long = "truth-out", value_name = "FILE.json")]
+    pub truth_out: Option<std::path::PathBuf>,
 }
 
 impl SimulateArgs {
@@ -81,6 +87,9 @@ impl SimulateArgs {
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let SimulatedRecording { recording, time_s } =
         args.request()?.run(&Cancel::never()).map_err(flagged)?;
+    if let (Some(path), Some(truth)) = (&args.truth_out, &recording.truth) {
+        write_file(path, &json_line(truth)?)?;
+    }
     match args.format {
         Format::Csv => {
             let stimulus = recording.stimulus.as_deref().unwrap_or_default();

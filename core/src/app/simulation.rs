@@ -266,6 +266,19 @@ impl SimulationRequest {
         recording.subject = Some(self.subject);
         recording.label = self.label.clone();
         recording.condition = self.condition.clone();
+        recording.truth = Some(crate::recording::Truth {
+            model: model.name().to_string(),
+            parameters: model
+                .parameters()
+                .iter()
+                .zip(&p)
+                .map(|(spec, &value)| (spec.id.to_string(), value))
+                .collect(),
+            subject: self.subject,
+            noise_torque_rms_nm: self.noise_torque_rms_nm,
+            noise_sensor_rms: self.noise_sensor_rms,
+            seed: self.seed,
+        });
         Ok(SimulatedRecording {
             recording,
             time_s: run.time_s,

@@ -105,6 +105,27 @@ pub struct Recording {
     /// the recording and reported with its FRF.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input: Option<InputReport>,
+    /// For simulated recordings: what they were simulated with, so that a
+    /// fit can be checked against it. Not used by the analysis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<Truth>,
+}
+
+/// The true values behind a simulated recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truth {
+    /// Model family (`ic`, `ic-passive`).
+    pub model: String,
+    /// Every model parameter by id, in its SI unit (`Kp` N·m/rad, `tau_d` s, …).
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    pub subject: Subject,
+    /// RMS of the pink torque noise, in N·m.
+    pub noise_torque_rms_nm: f64,
+    /// RMS of the pink sensor noise, in the recording's `unit`.
+    pub noise_sensor_rms: f64,
+    /// Seed of the noise generator.
+    pub seed: u64,
 }
 
 /// What reading a file did to its samples.
@@ -184,6 +205,7 @@ impl Recording {
             label: None,
             metadata: None,
             input: None,
+            truth: None,
         }
     }
 
