@@ -283,3 +283,37 @@ fn batch_reads_lab_headed_files_with_the_configs_input_options() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_example_study_runs_as_the_readme_says_and_init_writes_a_valid_template() {
+    let dir = scratch_dir("example-study");
+    let study = dir.join("study");
+    std::fs::create_dir_all(&study).unwrap();
+    let example = crate::common::cli::package_root().join("examples/study");
+    for file in ["make.sh", "study.toml", "subjects.csv"] {
+        std::fs::copy(example.join(file), study.join(file)).unwrap();
+    }
+    let status = std::process::Command::new("bash")
+        .arg(study.join("make.sh"))
+        .env("SWAYID", env!("CARGO_BIN_EXE_swayid"))
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = swayid(&dir, &["batch", "study"]);
+    assert_success(&out);
+    let results = std::fs::read_to_string(study.join("results/results.csv")).unwrap();
+    assert_eq!(results.lines().count(), 5, "{results}");
+    let groups = std::fs::read_to_string(study.join("results/groups.csv")).unwrap();
+    assert!(
+        groups.contains("eyes-closed") && groups.contains("eyes-open"),
+        "{groups}"
+    );
+    // --init writes the template once and refuses to overwrite it.
+    let out = swayid(&dir, &["batch", "--init", "new"]);
+    assert_success(&out);
+    let template = std::fs::read_to_string(dir.join("new/study.toml")).unwrap();
+    assert!(template.contains("[defaults.recording]"));
+    let out = swayid(&dir, &["batch", "--init", "new"]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -20,7 +20,7 @@ use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::{fit_group_frf, RecordingFit};
 use swayid_core::app::study::{
     analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
-    SubjectTable,
+    SubjectTable, CONFIG_TEMPLATE,
 };
 use swayid_core::cancel::Cancel;
 use swayid_core::export::{optional_number, write_csv_records};
@@ -32,9 +32,14 @@ use swayid_core::InputError;
 
 #[derive(Debug, Args)]
 pub struct BatchArgs {
-    /// Folder holding the recordings (*.csv, *.json, *.mat; the subjects table and
+    /// Folder holding the recordings (*.csv, *.json, *.mat, *.c3d; the subjects table and
     /// the config are not recordings).
-    pub study_dir: PathBuf,
+    #[arg(required_unless_present = "init")]
+    pub study_dir: Option<PathBuf>,
+    /// Write a commented template study.toml into DIR (created if missing;
+    /// an existing study.toml is not overwritten) and exit.
+    #[arg(long, value_name = "DIR", conflicts_with = "study_dir")]
+    pub init: Option<PathBuf>,
     /// Study config (TOML) [default: STUDY_DIR/study.toml when it exists].
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
@@ -82,7 +87,12 @@ struct GroupDocument<'a> {
 }
 
 pub fn run(args: BatchArgs) -> anyhow::Result<ExitCode> {
-    let dir = &args.study_dir;
+    if let Some(dir) = &args.init {
+        return init(dir);
+    }
+    let Some(dir) = &args.study_dir else {
+        anyhow::bail!("give the study folder (or --init DIR)");
+    };
     let config_path = args.config.clone().or_else(|| {
         let default = dir.join("study.toml");
         default.exists().then_some(default)
@@ -197,6 +207,18 @@ pub fn run(args: BatchArgs) -> anyhow::Result<ExitCode> {
     })
 }
 
+/// `--init DIR`: the template config, never over an existing one.
+fn init(dir: &Path) -> anyhow::Result<ExitCode> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join("study.toml");
+    if path.exists() {
+        anyhow::bail!("--init: {} exists; not overwritten", path.display());
+    }
+    write_file(&path, CONFIG_TEMPLATE.as_bytes())?;
+    eprintln!("swayid batch: wrote {}", path.display());
+    Ok(ExitCode::SUCCESS)
+}
+
 /// The recording files of `dir`, sorted by name, without `exclude`.
 fn recording_files(dir: &Path, exclude: &[Option<&Path>]) -> anyhow::Result<Vec<String>> {
     let excluded: Vec<std::ffi::OsString> = exclude
@@ -209,7 +231,7 @@ fn recording_files(dir: &Path, exclude: &[Option<&Path>]) -> anyhow::Result<Vec<
         let entry = entry?;
         let path = entry.path();
         let is_recording = path.extension().is_some_and(|e| {
-            ["csv", "json", "mat"]
+            ["csv", "json", "mat", "c3d"]
                 .iter()
                 .any(|x| e.eq_ignore_ascii_case(x))
         });

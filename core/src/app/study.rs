@@ -49,6 +49,45 @@ use crate::spectral::{Binning, Frf, FrfOptions};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
+/// The commented config `swayid batch --init` writes: every section, the
+/// common keys set to their defaults or commented out.
+pub const CONFIG_TEMPLATE: &str = r##"# swayid study config: every key is optional.
+# subjects_csv = "subjects.csv"   # columns file, mass_kg, height_m[, condition]
+# group_by = "condition"          # average the FRFs per condition and fit each
+plots = false                     # Bode and time plots per recording
+
+[defaults]                        # for every file
+model = "ic"                      # ic or ic-passive
+binning = "none"                  # none, peterka, log (+ points_per_decade)
+# f_max_hz = 2.5                  # highest frequency analysed, Hz
+# condition = "eyes-open"
+# subject = { mass_kg = 75, height_m = 1.8 }
+
+[defaults.recording]              # input options: the same names as the
+preset = "prts-80"                # HTTP query parameters (CLI: --sample-rate, ...)
+skip_cycles = 1
+# sample_rate_hz = 100            # else from the time column
+# time_column = "time"            # by name or 1-based position ("1")
+# stimulus_column = "stimulus"
+# response_column = "response"
+# time_unit = "s"                 # s or ms
+# comment = "#"                   # comment lines
+# units_row = false               # a row of units under the header
+# decimal_comma = false
+# gaps = "refuse"                 # or "interpolate" (up to max_gap_samples = 10)
+# resample_hz = 100               # irregular time stamps onto a uniform grid
+# align = "none"                  # or "auto": find the first full PRTS cycle
+# variable = "trial"              # MAT files: the variable
+# hip_height_m = 0.92             # the response from hip/shoulder markers
+# shoulder_height_m = 1.45        # (hip_column, shoulder_column, marker_unit)
+
+[defaults.fit]                    # band_hz, starts, fixed, bounds, initial
+# fixed = { Kf = 0 }
+
+# [files."s01_eo.csv"]            # per file; replaces the defaults key by key
+# condition = "eyes-open"
+"##;
+
 /// The study config file.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -416,6 +455,23 @@ skip_cycles = 2
         );
         assert_eq!(b.condition_override.as_deref(), Some("eyes-closed"));
         assert_eq!(config.unmatched_entries(&["b.csv".into()]), vec!["a.csv"]);
+    }
+
+    #[test]
+    fn the_init_template_is_a_valid_config() {
+        let config = StudyConfig::from_toml_str(CONFIG_TEMPLATE).unwrap();
+        assert_eq!(config.defaults.recording.preset.as_deref(), Some("prts-80"));
+        assert_eq!(config.defaults.model.as_deref(), Some("ic"));
+        // Every commented key parses too, once uncommented.
+        let uncommented: String = CONFIG_TEMPLATE
+            .lines()
+            .map(|l| match l.strip_prefix("# ") {
+                Some(rest) if rest.contains(" = ") || rest.starts_with('[') => rest,
+                _ => l,
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        StudyConfig::from_toml_str(&uncommented).unwrap();
     }
 
     #[test]
