@@ -79,7 +79,7 @@ fn bad_input_exits_with_the_precise_message() {
     let out = swayid(&["frf", "fixtures/prts80_20hz_3cycles.csv"]);
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(
-        err.contains("response_column: the file has no column \"response\"; columns found: [\"time\", \"velocity\", \"position\"]"),
+        err.contains("--response-column: the file has no column \"response\"; columns found: [\"time\", \"velocity\", \"position\"]"),
         "{err}"
     );
 }

@@ -183,6 +183,7 @@ fn first_full_cycle(stimulus: &[f64], ideal: &[f64], phase: usize) -> Option<usi
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::InputError;
     use prts::PrtsSpec;
 
     /// The ideal PRTS (prts-80 at 100 Hz: 2000-sample cycles) after a lead-in

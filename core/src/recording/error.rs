@@ -235,7 +235,9 @@ impl InputError for RecordingError {
             | Gap { column, index, .. }
             | GapTooLong { column, index, .. }
             | GapAtEdge { column, index, .. } => format!("{column}[{index}]").into(),
-            TimeJitter { index, .. } | TimeNotIncreasing { index, .. } => format!("time[{index}]").into(),
+            TimeJitter { index, .. } | TimeNotIncreasing { index, .. } => {
+                format!("time[{index}]").into()
+            }
             RateMismatch { .. } => "sample_rate_hz".into(),
             TimeLooksLikeMs { .. } => "time_unit".into(),
             ResampleWithoutTime | ResampleTooLong { .. } => "resample_hz".into(),
@@ -247,9 +249,9 @@ impl InputError for RecordingError {
             NoUnitsRow => "units_row".into(),
             MarkerHeightsUnpaired { missing } => (*missing).into(),
             OrderWithoutDuration => "order".into(),
-            Mat { variable, .. } => variable.clone(),
+            Mat { variable, .. } => variable.as_str().into(),
             NotUtf8 { .. } => "file".into(),
-            C3d { what, .. } => what.clone(),
+            C3d { what, .. } => what.as_str().into(),
             AlignUnclear { .. } | Align { .. } => "align".into(),
             MatVariable { .. } => "variable".into(),
             NoSampleRate => "sample_rate_hz".into(),
