@@ -5,8 +5,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
 
 pub mod batch;
-pub mod figure;
 pub mod convert;
+pub mod figure;
 pub mod fit;
 pub mod flags;
 pub mod frf;
