@@ -7,8 +7,7 @@
 //! hostile recording would do its damage.
 
 use swayid_core::app::study::{StudyConfig, SubjectTable};
-use swayid_core::recording::markers::{MarkerGeometry, SwayAngle};
-use swayid_core::recording::{CsvOptions, Recording};
+use swayid_core::recording::{InputOptions, Recording};
 use swayid_core::spectral::{frequency_response, FrfOptions};
 
 /// Parses CSV text (with a sample rate, markers and cycle length the first
@@ -17,19 +16,13 @@ pub fn csv_recording(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     let given_rate = data.first().is_some_and(|b| b % 2 == 0);
     // With an odd second byte the response comes from hip and shoulder markers.
-    let markers = data
-        .get(1)
-        .is_some_and(|b| b % 2 == 1)
-        .then_some(MarkerGeometry {
-            hip_height_m: 0.9,
-            shoulder_height_m: 1.4,
-            height_m: Some(1.8),
-            angle: SwayAngle::default(),
-        });
-    let options = CsvOptions {
+    let markers = data.get(1).is_some_and(|b| b % 2 == 1);
+    let options = InputOptions {
         sample_rate_hz: given_rate.then_some(100.0),
-        markers,
-        ..CsvOptions::default()
+        hip_height_m: markers.then_some(0.9),
+        shoulder_height_m: markers.then_some(1.4),
+        marker_body_height_m: markers.then_some(1.8),
+        ..InputOptions::default()
     };
     if let Ok(mut recording) = Recording::from_csv_str(&text, &options) {
         recording.cycle_samples = Some(4 + data.len() % 13);

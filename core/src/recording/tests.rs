@@ -700,6 +700,7 @@ fn labels_metadata_and_rates_are_bounded() {
     )
     .unwrap_err();
     assert_eq!(e.field(), "sample_rate_hz");
+}
 
 /// A MAT fixture written by scipy.io.savemat (fixtures/make_mat.py).
 fn mat_fixture(name: &str) -> Vec<u8> {
