@@ -158,25 +158,39 @@ paths:
         the document: a JSON post with query parameters is 400 on `query`).
       operationId: postRecording
       parameters:
-        - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: sample rate, in Hz (default: derived from a uniform time column in s)." }
-        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "CSV: angle unit of the stimulus and response columns." }
-        - { name: time_column, in: query, schema: { type: string, default: time }, description: "CSV: header of the time column (s)." }
-        - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "CSV: header of the support-surface angle column." }
-        - { name: response_column, in: query, schema: { type: string, default: response }, description: "CSV: header of the body-sway angle column." }
-        - { name: hip_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: compute the response from hip and shoulder marker columns (AP displacement, m) instead of reading it (Winter's segment table; body height from height_m); height of the hip marker above the ankle axis, in m (with shoulder_height_m)." }
-        - { name: shoulder_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: height of the shoulder marker above the ankle axis, in m (with hip_height_m)." }
-        - { name: hip_column, in: query, schema: { type: string, default: hip }, description: "CSV: header of the hip marker column (m)." }
-        - { name: shoulder_column, in: query, schema: { type: string, default: shoulder }, description: "CSV: header of the shoulder marker column (m)." }
-        - { name: sway_angle, in: query, schema: { type: string, enum: [com, leg, trunk], default: com }, description: "CSV: which angle the markers give as the response: whole-body CoM (without feet) about the ankle, or the leg or trunk segment." }
-        - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "CSV: samples per stimulus cycle." }
-        - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "CSV: leading cycles discarded as transient." }
-        - { name: start_sample, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "CSV: first sample of the first cycle." }
-        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "CSV: explicit cycle start samples, comma separated, strictly increasing (takes precedence)." }
-        - { name: stimulus_lag_samples, in: query, schema: { type: integer, default: 0 }, description: "CSV: stimulus windows start this many samples after the response windows." }
-        - { name: preset, in: query, schema: { type: string, enum: [prts-80, prts-242] }, description: "CSV: the PRTS used (gives the cycle length; with stimulus_amplitude_pp replaces a missing stimulus column)." }
-        - { name: order, in: query, schema: { type: integer, minimum: 2, maximum: 7 }, description: "CSV: PRTS order, with state_duration_s (instead of preset)." }
-        - { name: state_duration_s, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: PRTS state duration, in s." }
-        - { name: stimulus_amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "CSV: peak-to-peak amplitude of the ideal PRTS stimulus, in unit (when there is no stimulus column)." }
+        - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: sample rate, in Hz (default: derived from a uniform time column; with a time column the two must agree within 0.1 %)." }
+        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "Input option: angle unit of the stimulus and response columns (default: the units row's, else deg)." }
+        - { name: time_column, in: query, schema: { type: string, default: time }, description: "Input option: the time column, by header name or 1-based position (an all-digit value)." }
+        - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "Input option: the support-surface angle column, by name or 1-based position. A name that is not there is 422 listing the columns found." }
+        - { name: response_column, in: query, schema: { type: string, default: response }, description: "Input option: the body-sway angle column, by name or 1-based position." }
+        - { name: hip_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: compute the response from hip and shoulder marker columns (AP displacement, in marker_unit) instead of reading it (Winter's segment table; body height from marker_body_height_m, else height_m); height of the hip marker above the ankle axis, in m (with shoulder_height_m)." }
+        - { name: shoulder_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: height of the shoulder marker above the ankle axis, in m (with hip_height_m)." }
+        - { name: marker_body_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: body height for the marker geometry, in m (default: height_m)." }
+        - { name: hip_column, in: query, schema: { type: string, default: hip }, description: "Input option: the hip marker column, by name or 1-based position." }
+        - { name: shoulder_column, in: query, schema: { type: string, default: shoulder }, description: "Input option: the shoulder marker column, by name or 1-based position." }
+        - { name: sway_angle, in: query, schema: { type: string, enum: [com, leg, trunk], default: com }, description: "Input option: which angle the markers give as the response: whole-body CoM (without feet) about the ankle, or the leg or trunk segment." }
+        - { name: skip_rows, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Input option: lines before the header row to skip." }
+        - { name: comment, in: query, schema: { type: string, minLength: 1, maxLength: 1 }, description: "Input option: lines starting with this ASCII character are comments (e.g. #)." }
+        - { name: units_row, in: query, schema: { type: boolean, default: false }, description: "Input option: the line after the header holds each column's unit (s/ms, deg/rad, m/mm); used unless the unit options say otherwise." }
+        - { name: time_unit, in: query, schema: { type: string, enum: [s, ms], default: s }, description: "Input option: unit of the time column. A median step of 1 or more read as seconds is refused as looking like milliseconds." }
+        - { name: marker_unit, in: query, schema: { type: string, enum: [m, mm], default: m }, description: "Input option: unit of the marker columns." }
+        - { name: decimal_comma, in: query, schema: { type: boolean }, description: "Input option: numbers use a decimal comma (default: only in semicolon-separated files)." }
+        - { name: resample_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: resample irregular time stamps onto a uniform grid at this rate, in Hz, by linear interpolation (at most 16 × the file's samples); the recording's `input.resampled` and the FRF record it with the largest original step. Without it, time steps more than 1 % off the sample interval are 422 on `time[k]`." }
+        - { name: gaps, in: query, schema: { type: string, enum: [refuse, interpolate], default: refuse }, description: "Input option: blank or NaN cells are refused (422 naming the column and line), or runs of up to max_gap_samples are filled linearly (counted in `input.gaps_filled`)." }
+        - { name: max_gap_samples, in: query, schema: { type: integer, minimum: 0, maximum: 10000, default: 10 }, description: "Input option: longest run of missing samples gaps=interpolate fills; longer runs are 422 with their position." }
+        - { name: variable, in: query, schema: { type: string }, description: "Input option, MAT files: the variable holding the recording (422 listing the variables when it is not there, or when the file has several and none is named)." }
+        - { name: platform_markers, in: query, schema: { type: string, pattern: "^[^,]+,[^,]+$" }, description: "Input option, C3D files: the stimulus as the platform angle from two platform marker labels A,B: atan(Δvertical / ΔAP), in unit." }
+        - { name: ap_axis, in: query, schema: { type: string, enum: [x, y, z], default: x }, description: "Input option, C3D files: the anterior–posterior axis of the marker coordinates (the vertical is z, or y when the AP axis is z)." }
+        - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle of the recorded stimulus by cross-correlating it with the ideal sequence (needs a preset and a recorded stimulus; not with start_sample or cycle_starts) and sets start_sample (never the stimulus lag); reported in `input.alignment`; 422 on `align` when the peak is not clear." }
+        - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "Input option: samples per stimulus cycle." }
+        - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "Input option: leading cycles discarded as transient." }
+        - { name: start_sample, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Input option: first sample of the first cycle." }
+        - { name: cycle_starts, in: query, schema: { type: string, pattern: "^[0-9]+(,[0-9]+)*$" }, description: "Input option: explicit cycle start samples, comma separated, strictly increasing (takes precedence)." }
+        - { name: stimulus_lag_samples, in: query, schema: { type: integer, default: 0 }, description: "Input option: stimulus windows start this many samples after the response windows." }
+        - { name: preset, in: query, schema: { type: string, enum: [prts-80, prts-242] }, description: "Input option: the named PRTS design used (gives the cycle length; with stimulus_amplitude_pp replaces a missing stimulus column). `prts` is accepted as an older spelling." }
+        - { name: order, in: query, schema: { type: integer, minimum: 2, maximum: 7 }, description: "Input option: PRTS order, with state_duration_s (instead of preset)." }
+        - { name: state_duration_s, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: PRTS state duration, in s." }
+        - { name: stimulus_amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: peak-to-peak amplitude of the ideal PRTS stimulus, in unit (when there is no stimulus column)." }
         - { name: mass_kg, in: query, schema: { type: number, minimum: 10, maximum: 300 }, description: "CSV: subject body mass, in kg (with height_m)." }
         - { name: height_m, in: query, schema: { type: number, minimum: 0.5, maximum: 2.5 }, description: "CSV: subject height, in m (with mass_kg)." }
         - { name: m_kg, in: query, schema: { type: number, minimum: 5, maximum: 300 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
@@ -200,6 +214,10 @@ paths:
               label: fixture
           text/csv:
             schema: { type: string }
+          application/x-matlab-data:
+            schema: { type: string, format: binary, description: "A MATLAB level-5 MAT file (v7, compressed or not; not v7.3/HDF5): the variable named by `variable` (or the only one) is a numeric matrix (samples × columns, chosen by 1-based position), a struct with a numeric `data` matrix, `columnlabels` (cell of strings or char matrix; padding ignored; columns chosen by label) and optional `info` with the subject's `mass` (kg) and `height` (m); or, with no `variable`, equally long numeric vectors, one column per variable name. Stored as the decoded signals." }
+          application/x-c3d:
+            schema: { type: string, format: binary, description: "A C3D file: stimulus_column/response_column name analog channels (ANALOG:LABELS; (raw − OFFSET) × SCALE × GEN_SCALE applied); platform_markers gives the stimulus from two markers; hip_height_m/shoulder_height_m with hip_column/shoulder_column (POINT:LABELS) the sway from markers (AP position minus its mean over the trial). The rate is the analog rate when both signals are analog, else the frame rate (analog channels averaged over each frame). Invalid points are gaps. Stored as the decoded signals." }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
@@ -1231,6 +1249,44 @@ components:
         condition: { type: string, maxLength: 256 }
         label: { type: string, maxLength: 256 }
         metadata: { type: object, description: "Free metadata, stored as given; at most 65536 bytes as compact JSON." }
+        input: { $ref: "#/components/schemas/InputReport" }
+        truth:
+          type: object
+          additionalProperties: false
+          description: "Simulated recordings: what they were simulated with (not used by the analysis)."
+          required: [model, parameters, subject, noise_torque_rms_nm, noise_sensor_rms, seed]
+          properties:
+            model: { type: string, description: "Model family (ic, ic-passive)." }
+            parameters: { type: object, additionalProperties: { type: number }, description: "Every model parameter by id, in its SI unit (Kp N·m/rad, tau_d s, …)." }
+            subject: { $ref: "#/components/schemas/Subject" }
+            noise_torque_rms_nm: { type: number, description: "RMS of the pink torque noise, in N·m." }
+            noise_sensor_rms: { type: number, description: "RMS of the pink sensor noise, in unit." }
+            seed: { type: integer, minimum: 0 }
+
+    InputReport:
+      type: object
+      description: What reading the file changed in its samples; kept with the recording and repeated in its FRF.
+      additionalProperties: false
+      properties:
+        gaps_filled: { type: integer, minimum: 0, description: "Missing samples filled by linear interpolation (gaps=interpolate)." }
+        resampled:
+          type: object
+          additionalProperties: false
+          required: [method, rate_hz, original_samples, largest_original_step_s]
+          properties:
+            method: { type: string, enum: [linear], description: "Linear interpolation between the neighbouring time stamps." }
+            rate_hz: { type: number, description: "The uniform rate resampled to, in Hz." }
+            original_samples: { type: integer, description: "Samples in the file before resampling." }
+            largest_original_step_s: { type: number, description: "Largest step between two time stamps of the file, in s." }
+        alignment:
+          type: object
+          additionalProperties: false
+          required: [start_sample, correlation_peak, second_peak_ratio]
+          description: "What align=auto found: the first full PRTS cycle of the recorded stimulus, by cross-correlation with the ideal sequence."
+          properties:
+            start_sample: { type: integer, minimum: 0, description: "The first full cycle's first sample (set as the recording's start_sample)." }
+            correlation_peak: { type: number, description: "Normalised cross-correlation at the peak (1: identical shape; at least 0.5 accepted)." }
+            second_peak_ratio: { type: number, description: "The highest peak more than one PRTS state away, relative to the peak (at most 0.6 accepted)." }
 
     RecordingSummary:
       type: object
@@ -1319,6 +1375,7 @@ components:
         detrend_slope_per_s: { type: [number, "null"], description: "Slope removed by detrend=linear, in the recording's unit per second; null otherwise." }
         warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks of the recording and its spectra." }
 
+        input: { $ref: "#/components/schemas/InputReport" }
     Warning:
       type: object
       description: |

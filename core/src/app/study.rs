@@ -17,12 +17,16 @@
 //! binning = "none"                # none, peterka, log (+ points_per_decade)
 //! f_max_hz = 2.5
 //! subject = { mass_kg = 75, height_m = 1.8 }
-//! [defaults.recording]            # the recording's own field names
-//! sample_rate_hz = 100
-//! cycle_samples = 2000
+//! [defaults.recording]            # input options (`InputOptions`): the
+//! sample_rate_hz = 100            # recording's field names, and how to
+//! cycle_samples = 2000            # read the file
 //! skip_cycles = 1
-//! prts = "prts-80"
-//! markers = { hip_height_m = 0.92, shoulder_height_m = 1.45 }
+//! preset = "prts-80"              # (older spelling: prts)
+//! time_column = "time"            # by name or 1-based position ("1")
+//! stimulus_column = "platform_deg"
+//! response_column = "cog_deg"
+//! hip_height_m = 0.92             # response from hip/shoulder markers
+//! shoulder_height_m = 1.45
 //! [defaults.fit]                  # FitOptions: band_hz, starts, fixed, bounds, initial
 //! fixed = { Kf = 0 }
 //!
@@ -40,10 +44,49 @@ use crate::cancel::Cancel;
 use crate::error::InputError;
 use crate::fit::FitOptions;
 use crate::model::model_by_name;
-use crate::recording::{CsvColumns, Recording, RecordingFormat, RecordingOverrides};
+use crate::recording::{InputOptions, Recording, RecordingFormat};
 use crate::spectral::{Binning, Frf, FrfOptions};
 use serde::Deserialize;
 use std::collections::BTreeMap;
+
+/// The commented config `swayid batch --init` writes: every section, the
+/// common keys set to their defaults or commented out.
+pub const CONFIG_TEMPLATE: &str = r##"# swayid study config: every key is optional.
+# subjects_csv = "subjects.csv"   # columns file, mass_kg, height_m[, condition]
+# group_by = "condition"          # average the FRFs per condition and fit each
+plots = false                     # Bode and time plots per recording
+
+[defaults]                        # for every file
+model = "ic"                      # ic or ic-passive
+binning = "none"                  # none, peterka, log (+ points_per_decade)
+# f_max_hz = 2.5                  # highest frequency analysed, Hz
+# condition = "eyes-open"
+# subject = { mass_kg = 75, height_m = 1.8 }
+
+[defaults.recording]              # input options: the same names as the
+preset = "prts-80"                # HTTP query parameters (CLI: --sample-rate, ...)
+skip_cycles = 1
+# sample_rate_hz = 100            # else from the time column
+# time_column = "time"            # by name or 1-based position ("1")
+# stimulus_column = "stimulus"
+# response_column = "response"
+# time_unit = "s"                 # s or ms
+# comment = "#"                   # comment lines
+# units_row = false               # a row of units under the header
+# decimal_comma = false
+# gaps = "refuse"                 # or "interpolate" (up to max_gap_samples = 10)
+# resample_hz = 100               # irregular time stamps onto a uniform grid
+# align = "none"                  # or "auto": find the first full PRTS cycle
+# variable = "trial"              # MAT files: the variable
+# hip_height_m = 0.92             # the response from hip/shoulder markers
+# shoulder_height_m = 1.45        # (hip_column, shoulder_column, marker_unit)
+
+[defaults.fit]                    # band_hz, starts, fixed, bounds, initial
+# fixed = { Kf = 0 }
+
+# [files."s01_eo.csv"]            # per file; replaces the defaults key by key
+# condition = "eyes-open"
+"##;
 
 /// The study config file.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
@@ -70,7 +113,7 @@ pub enum GroupBy {
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FileSettings {
-    pub recording: RecordingOverrides,
+    pub recording: InputOptions,
     pub subject: Option<Subject>,
     pub condition: Option<String>,
     pub model: Option<String>,
@@ -195,25 +238,6 @@ impl StudyConfig {
     }
 }
 
-impl RecordingOverrides {
-    /// These overrides, with `fallback`'s where these have none.
-    pub fn or(&self, fallback: &RecordingOverrides) -> RecordingOverrides {
-        RecordingOverrides {
-            sample_rate_hz: self.sample_rate_hz.or(fallback.sample_rate_hz),
-            cycle_samples: self.cycle_samples.or(fallback.cycle_samples),
-            skip_cycles: self.skip_cycles.or(fallback.skip_cycles),
-            start_sample: self.start_sample.or(fallback.start_sample),
-            stimulus_lag_samples: self.stimulus_lag_samples.or(fallback.stimulus_lag_samples),
-            unit: self.unit.or(fallback.unit),
-            prts: self.prts.clone().or_else(|| fallback.prts.clone()),
-            stimulus_amplitude_pp: self
-                .stimulus_amplitude_pp
-                .or(fallback.stimulus_amplitude_pp),
-            markers: self.markers.or(fallback.markers),
-        }
-    }
-}
-
 impl SubjectTable {
     /// Reads `file,mass_kg,height_m[,condition]` rows (header names matched
     /// ignoring case).
@@ -287,7 +311,7 @@ impl SubjectTable {
 /// Everything needed to analyse one file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
-    pub recording: RecordingOverrides,
+    pub recording: InputOptions,
     pub subject: Option<Subject>,
     /// From the file's entry or the subjects table: wins over the recording's.
     pub condition_override: Option<String>,
@@ -315,22 +339,22 @@ pub fn condition_before_parsing(settings: &Settings) -> Option<String> {
         .or_else(|| settings.default_condition.clone())
 }
 
-/// Parses and fits one file's text.
+/// Parses and fits one file's contents.
 pub fn analyse_file(
     file_name: &str,
-    text: &str,
+    bytes: &[u8],
     settings: &Settings,
     cancel: &Cancel,
 ) -> Result<FileAnalysis, AnalysisError> {
-    let format = RecordingFormat::detect(file_name, text);
-    let mut overrides = settings.recording.clone();
+    let format = RecordingFormat::detect(file_name, bytes);
+    let mut options = settings.recording.clone();
     // The marker geometry's body height defaults to the subject's.
-    if let (Some(markers), Some(Subject::Size(size))) =
-        (overrides.markers.as_mut(), &settings.subject)
-    {
-        markers.height_m = markers.height_m.or(Some(size.height_m));
+    if let (None, Some(Subject::Size(size))) = (options.marker_body_height_m, &settings.subject) {
+        if options.markers.is_none_or(|m| m.height_m.is_none()) {
+            options.marker_body_height_m = Some(size.height_m);
+        }
     }
-    let recording = Recording::from_text(text, format, &overrides, &CsvColumns::default())?;
+    let recording = Recording::from_bytes(bytes, format, &options)?;
     // The settings name the model; an unknown one was refused by settings_for.
     let model = model_by_name(&settings.model).map_err(|e| {
         AnalysisError::Fit(crate::fit::FitError::Invalid {
@@ -390,6 +414,7 @@ subject = { mass_kg = 70, height_m = 1.7 }
 sample_rate_hz = 100
 skip_cycles = 1
 prts = "prts-80"
+stimulus_column = "platform_deg"
 [defaults.fit]
 fixed = { Kf = 0 }
 
@@ -412,7 +437,8 @@ skip_cycles = 2
         assert_eq!(a.model, "ic-passive");
         assert_eq!(a.recording.skip_cycles, Some(2));
         assert_eq!(a.recording.sample_rate_hz, Some(100.0));
-        assert_eq!(a.recording.prts.as_deref(), Some("prts-80"));
+        assert_eq!(a.recording.preset.as_deref(), Some("prts-80"));
+        assert_eq!(a.recording.stimulus_column.as_deref(), Some("platform_deg"));
         assert_eq!(a.condition_override.as_deref(), Some("eyes-open"));
         assert_eq!(a.fit.fixed.get("Kf"), Some(&0.0));
         assert_eq!(a.frf.f_max_hz, Some(2.5));
@@ -435,6 +461,23 @@ skip_cycles = 2
         );
         assert_eq!(b.condition_override.as_deref(), Some("eyes-closed"));
         assert_eq!(config.unmatched_entries(&["b.csv".into()]), vec!["a.csv"]);
+    }
+
+    #[test]
+    fn the_init_template_is_a_valid_config() {
+        let config = StudyConfig::from_toml_str(CONFIG_TEMPLATE).unwrap();
+        assert_eq!(config.defaults.recording.preset.as_deref(), Some("prts-80"));
+        assert_eq!(config.defaults.model.as_deref(), Some("ic"));
+        // Every commented key parses too, once uncommented.
+        let uncommented: String = CONFIG_TEMPLATE
+            .lines()
+            .map(|l| match l.strip_prefix("# ") {
+                Some(rest) if rest.contains(" = ") || rest.starts_with('[') => rest,
+                _ => l,
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        StudyConfig::from_toml_str(&uncommented).unwrap();
     }
 
     #[test]

@@ -18,14 +18,18 @@
 //!
 //! Stimulus window k starts `stimulus_lag_samples` after response window k.
 
+pub mod align;
+pub mod c3d;
 mod csv;
 mod error;
 pub mod markers;
-mod overrides;
+pub mod mat;
+pub mod options;
+pub mod resample;
+pub mod table;
 
-pub use self::csv::{CsvColumns, CsvOptions};
 pub use error::{ErrorKind, RecordingError};
-pub use overrides::{RecordingFormat, RecordingOverrides};
+pub use options::{InputOptions, RecordingFormat};
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
 use crate::limits;
@@ -97,6 +101,60 @@ pub struct Recording {
     /// Free-form data kept with the recording and not interpreted.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub metadata: Option<serde_json::Map<String, serde_json::Value>>,
+    /// What reading the file changed (gaps filled, resampling), kept with
+    /// the recording and reported with its FRF.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<InputReport>,
+    /// For simulated recordings: what they were simulated with, so that a
+    /// fit can be checked against it. Not used by the analysis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<Truth>,
+}
+
+/// The true values behind a simulated recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Truth {
+    /// Model family (`ic`, `ic-passive`).
+    pub model: String,
+    /// Every model parameter by id, in its SI unit (`Kp` N·m/rad, `tau_d` s, …).
+    pub parameters: std::collections::BTreeMap<String, f64>,
+    pub subject: Subject,
+    /// RMS of the pink torque noise, in N·m.
+    pub noise_torque_rms_nm: f64,
+    /// RMS of the pink sensor noise, in the recording's `unit`.
+    pub noise_sensor_rms: f64,
+    /// Seed of the noise generator.
+    pub seed: u64,
+}
+
+/// What reading a file did to its samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputReport {
+    /// Missing samples filled by linear interpolation (`gaps = "interpolate"`).
+    #[serde(default)]
+    pub gaps_filled: usize,
+    /// Set when irregular time stamps were resampled (`resample_hz`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resampled: Option<Resampling>,
+    /// Set when the first PRTS cycle was found by `align = "auto"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alignment: Option<align::Alignment>,
+}
+
+/// How irregular time stamps were put on a uniform grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resampling {
+    /// `linear`: linear interpolation between the neighbouring stamps.
+    pub method: String,
+    /// The uniform rate, in Hz (the recording's `sample_rate_hz`).
+    pub rate_hz: f64,
+    /// Samples in the file before resampling.
+    pub original_samples: usize,
+    /// Largest step between two time stamps of the file, in s.
+    pub largest_original_step_s: f64,
 }
 
 fn default_skip_cycles() -> usize {
@@ -146,6 +204,8 @@ impl Recording {
             condition: None,
             label: None,
             metadata: None,
+            input: None,
+            truth: None,
         }
     }
 
@@ -256,7 +316,7 @@ impl Recording {
 
     /// The sample rate and the samples that are there: finite, within
     /// [`limits::MAX_ABS_ANGLE_DEG`], equally long.
-    fn validate_samples(&self) -> Result<(), RecordingError> {
+    pub(crate) fn validate_samples(&self) -> Result<(), RecordingError> {
         sample_rate("sample_rate_hz", self.sample_rate_hz)?;
         if self.response.is_empty() {
             return Err(RecordingError::EmptySeries { series: "response" });
