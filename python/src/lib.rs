@@ -22,12 +22,11 @@ use swayid_core::app::signal_document::{
     choose_spec, published_signal, SignalDocument, SignalError,
 };
 use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
+use swayid_core::cancel::Cancel;
 use swayid_core::error::InputError;
 use swayid_core::fit::{FitError, FitOptions};
 use swayid_core::model::{model_by_name, UnknownModel};
-use swayid_core::recording::{
-    CsvColumns, ErrorKind, Recording, RecordingError, RecordingFormat, RecordingOverrides,
-};
+use swayid_core::recording::{ErrorKind, InputOptions, Recording, RecordingError, RecordingFormat};
 use swayid_core::spectral::{frequency_response, Binning, FrfOptions, SpectralError};
 use swayid_core::units::AngleUnit;
 
@@ -172,6 +171,7 @@ fn frf_options(
     Ok(FrfOptions {
         binning: Binning::parse(binning, points_per_decade)?,
         f_max_hz,
+        ..FrfOptions::default()
     })
 }
 
@@ -537,7 +537,7 @@ fn recording_of(
     fields_json: &str,
     cycle_starts: Option<Vec<usize>>,
 ) -> Result<Recording, Failure> {
-    let overrides: RecordingOverrides = from_json("", fields_json)?;
+    let overrides: InputOptions = from_json("", fields_json)?;
     let stimulus = stimulus.map(|s| samples("stimulus", s)).transpose()?;
     let response = samples("response", response)?;
     let mut recording = Recording::new(
@@ -616,8 +616,8 @@ fn with_fields<'a>(
     recording: &'a Recording,
     fields_json: &str,
 ) -> Result<std::borrow::Cow<'a, Recording>, Failure> {
-    let overrides: RecordingOverrides = from_json("", fields_json)?;
-    if overrides == RecordingOverrides::default() {
+    let overrides: InputOptions = from_json("", fields_json)?;
+    if overrides == InputOptions::default() {
         return Ok(std::borrow::Cow::Borrowed(recording));
     }
     let mut copy = recording.clone();
@@ -660,7 +660,7 @@ fn fit_of_frf(
     let subject = subject
         .or(frf.subject)
         .ok_or(Failure::from(AnalysisError::NoSubject))?;
-    let report = py.detach(|| fit_frf(&frf.frf, model, &subject, &options))?;
+    let report = py.detach(|| fit_frf(&frf.frf, model, &subject, &options, &Cancel::never()))?;
     Ok(PyFitReport { report })
 }
 
@@ -682,8 +682,16 @@ fn fit_of_recording(
     let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
     let frf_options = frf_options(binning, points_per_decade, f_max_hz)?;
     let recording = with_fields(&recording.get().recording, fields_json)?;
-    let result =
-        py.detach(|| fit_recording(&recording, &frf_options, model, subject.as_ref(), &options))?;
+    let result = py.detach(|| {
+        fit_recording(
+            &recording,
+            &frf_options,
+            model,
+            subject.as_ref(),
+            &options,
+            &Cancel::never(),
+        )
+    })?;
     Ok((
         PyFrf {
             frf: result.frf,
@@ -702,7 +710,7 @@ fn report_json(report: &swayid_core::fit::FitReport) -> Result<String, Failure> 
 #[pyfunction]
 fn simulate(py: Python<'_>, request_json: &str) -> Result<PyRecording, Failure> {
     let request: SimulationRequest = from_json("", request_json)?;
-    let simulated = py.detach(|| request.run())?;
+    let simulated = py.detach(|| request.run(&Cancel::never()))?;
     Ok(PyRecording {
         recording: simulated.recording,
         time_s: Some(simulated.time_s),
@@ -719,18 +727,16 @@ fn read(
     fields_json: &str,
     columns: [String; 5],
 ) -> Result<PyRecording, Failure> {
-    let overrides: RecordingOverrides = from_json("", fields_json)?;
-    let text = std::fs::read_to_string(&path).map_err(PyErr::from)?;
+    let mut options: InputOptions = from_json("", fields_json)?;
+    let bytes = std::fs::read(&path).map_err(PyErr::from)?;
     let [time, stimulus, response, hip, shoulder] = columns;
-    let columns = CsvColumns {
-        time,
-        stimulus,
-        response,
-        hip,
-        shoulder,
-    };
-    let format = RecordingFormat::detect(&path.to_string_lossy(), &text);
-    let recording = py.detach(|| Recording::from_text(&text, format, &overrides, &columns))?;
+    options.time_column.get_or_insert(time);
+    options.stimulus_column.get_or_insert(stimulus);
+    options.response_column.get_or_insert(response);
+    options.hip_column.get_or_insert(hip);
+    options.shoulder_column.get_or_insert(shoulder);
+    let format = RecordingFormat::detect(&path.to_string_lossy(), &bytes);
+    let recording = py.detach(|| Recording::from_bytes(&bytes, format, &options))?;
     Ok(PyRecording {
         recording,
         time_s: None,
@@ -876,7 +882,7 @@ fn bench_core_fit(
         (0..repeats)
             .map(|_| {
                 let start = Instant::now();
-                fit_frf(frf, model, &subject, &options)?;
+                fit_frf(frf, model, &subject, &options, &Cancel::never())?;
                 Ok(start.elapsed().as_secs_f64())
             })
             .collect()
