@@ -1610,7 +1610,7 @@ components:
         subject: { $ref: "#/components/schemas/Subject" }
         model: { type: string, default: ic }
         parameters: { type: object, additionalProperties: { type: number }, description: "By identifier, in the parameter's unit; unset ones take the model's default start." }
-        noise_torque_rms_nm: { type: number, minimum: 0, default: 0, description: "RMS of pink noise on the ankle torque, in N·m." }
+        noise_torque_rms_nm: { type: number, minimum: 0, maximum: 100000, default: 0, description: "RMS of pink noise on the ankle torque, in N·m (0–1e5)." }
         noise_sensor_rms: { type: number, minimum: 0, maximum: 1000000, default: 0, description: "RMS of pink noise on the sensed body angle, in unit (at most 10⁶ deg)." }
         seed: { type: integer, minimum: 0, default: 1 }
         skip_cycles: { type: integer, minimum: 0, default: 1 }

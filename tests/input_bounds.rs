@@ -160,6 +160,13 @@ fn cases() -> Vec<Case> {
             "allowed: 0 to 1000000 deg",
         ),
         post_case(
+            "torque noise of 1e300 N·m",
+            "/v1/simulations",
+            json!({"subject": subject, "noise_torque_rms_nm": 1e300}),
+            "noise_torque_rms_nm",
+            "allowed: 0 to 100000 N·m",
+        ),
+        post_case(
             "group label of 300 characters",
             "/v1/groups",
             json!({"recording_ids": ["a"], "label": "g".repeat(300)}),

@@ -104,6 +104,17 @@ pub fn max_abs_angle(unit: crate::units::AngleUnit) -> f64 {
         * (crate::units::AngleUnit::Deg.to_radians_factor() / unit.to_radians_factor())
 }
 
+/// Largest RMS of the simulator's torque noise, in N·m: ten times the
+/// gravitational torque of a 300 kg body with its centre of mass 1.5 m above
+/// the ankle (the largest subject allowed), far beyond any physiological
+/// noise, and small enough that the simulated sway stays finite.
+pub const MAX_TORQUE_NOISE_RMS_NM: f64 = 1e5;
+
+/// A torque-noise RMS from 0 to [`MAX_TORQUE_NOISE_RMS_NM`], in N·m.
+pub fn check_torque_noise(field: &'static str, value: f64) -> Result<f64, LimitError> {
+    check_range(field, value, 0.0, MAX_TORQUE_NOISE_RMS_NM, "N·m")
+}
+
 /// A sample rate from [`MIN_SAMPLE_RATE_HZ`] to [`MAX_SAMPLE_RATE_HZ`].
 pub fn check_sample_rate(field: &'static str, value: f64) -> Result<f64, LimitError> {
     check_range(field, value, MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ, "Hz")

@@ -197,6 +197,7 @@ impl SimulationRequest {
         limits::check_sample_rate("sample_rate_hz", self.sample_rate_hz)?;
         limits::check_angle("amplitude_pp", self.amplitude_pp, self.unit)?;
         limits::check_angle("noise_sensor_rms", self.noise_sensor_rms, self.unit)?;
+        limits::check_torque_noise("noise_torque_rms_nm", self.noise_torque_rms_nm)?;
         Ok(())
     }
 
