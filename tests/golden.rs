@@ -15,10 +15,9 @@
 //! does not carry megabytes of samples.
 
 use crate::common::cli::{package_root, run_ok, scratch_dir};
+use crate::serve_binary::ServeProcess;
 use sha2::{Digest, Sha256};
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 
 const INLINE_LIMIT: usize = 64 * 1024;
 
@@ -504,42 +503,6 @@ fn batch_outputs_match_the_golden_files() {
     assert_all_match(mismatches);
 }
 
-/// `swayid serve` on a free port with a fresh database.
-struct Serve {
-    child: Child,
-    addr: String,
-}
-
-impl Serve {
-    fn start(db: &Path) -> Serve {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_swayid"))
-            .args(["serve", "--addr", "127.0.0.1:0", "--db"])
-            .arg(db)
-            .env("RUST_LOG", "warn")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        let addr = line
-            .trim()
-            .strip_prefix("listening on ")
-            .unwrap()
-            .to_string();
-        Serve { child, addr }
-    }
-}
-
-impl Drop for Serve {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
 /// Replaces what differs between runs (ids, timestamps) by stable tokens:
 /// the k-th distinct UUID becomes `<id-k>`, an RFC 3339 time `<time>`.
 struct Normaliser {
@@ -795,13 +758,13 @@ async fn http_tour_matches_the_golden_files() {
     let dir = scratch_dir("golden-http");
     let out = run_ok(&dir, SIMULATE_100, &[]);
     std::fs::write(dir.join("trial100.csv"), &out.stdout).unwrap();
-    let server = Serve::start(&dir.join("tour.db"));
+    let server = ServeProcess::start(&dir.join("tour.db"));
     let client = reqwest::Client::new();
     let mut saved: Vec<(String, String)> = Vec::new();
     let mut normaliser = Normaliser { ids: Vec::new() };
     let mut mismatches = Vec::new();
     for step in tour() {
-        let url = format!("http://{}{}", server.addr, substitute(step.path, &saved));
+        let url = server.url(&substitute(step.path, &saved));
         let mut request = match step.method {
             "POST" => client.post(&url),
             _ => client.get(&url),
