@@ -581,3 +581,85 @@ async fn c3d_files_are_posted_with_options_in_the_query() {
     assert_eq!(summary["summary"]["samples"], 32);
     server.stop().await;
 }
+
+/// A multipart form body as a browser sends it: text fields, then the file.
+fn multipart_form(
+    boundary: &str,
+    fields: &[(&str, &str)],
+    file_name: &str,
+    file: &[u8],
+) -> Vec<u8> {
+    let mut body = Vec::new();
+    for (name, value) in fields {
+        body.extend_from_slice(
+            format!("--{boundary}\r\ncontent-disposition: form-data; name=\"{name}\"\r\n\r\n{value}\r\n")
+                .as_bytes(),
+        );
+    }
+    body.extend_from_slice(
+        format!(
+            "--{boundary}\r\ncontent-disposition: form-data; name=\"file\"; filename=\"{file_name}\"\r\n\
+             content-type: application/octet-stream\r\n\r\n"
+        )
+        .as_bytes(),
+    );
+    body.extend_from_slice(file);
+    body.extend_from_slice(format!("\r\n--{boundary}--\r\n").as_bytes());
+    body
+}
+
+#[tokio::test]
+async fn the_web_upload_form_takes_a_mat_file_and_stores_its_decoded_signals() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let bytes = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/mat/comtest_struct.mat"),
+    )
+    .unwrap();
+    let boundary = "swayid-test-boundary";
+    let body = multipart_form(
+        boundary,
+        &[
+            ("label", "web-mat"),
+            ("variable", "trial"),
+            ("stimulus_column", "platform"),
+            ("response_column", "sway"),
+            ("cycle_samples", "8"),
+        ],
+        "trial.mat",
+        &bytes,
+    );
+    let response = reqwest::Client::builder()
+        .redirect(reqwest::redirect::Policy::none())
+        .build()
+        .unwrap()
+        .post(server.url("/ui/recordings"))
+        .header(
+            "content-type",
+            format!("multipart/form-data; boundary={boundary}"),
+        )
+        .body(body)
+        .send()
+        .await
+        .unwrap();
+    let status = response.status().as_u16();
+    let location = response
+        .headers()
+        .get("location")
+        .map(|v| v.to_str().unwrap().to_string());
+    let text = response.text().await.unwrap();
+    assert_eq!(status, 303, "{text}");
+    let id = location
+        .as_deref()
+        .and_then(|l| l.strip_prefix("/ui/recordings/"))
+        .expect("redirected to the recording's page")
+        .to_string();
+    let (status, _, stored) = get(&server, &format!("/v1/recordings/{id}")).await;
+    assert_eq!(status, 200);
+    // The fixture (fixtures/make_mat.py): a square wave of 8 samples.
+    let stimulus = stored["recording"]["stimulus"].as_array().unwrap();
+    let first: Vec<f64> = stimulus[..8].iter().map(|v| v.as_f64().unwrap()).collect();
+    assert_eq!(first, [1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0]);
+    assert_eq!(stored["label"], "web-mat");
+    server.stop().await;
+}

@@ -19,6 +19,7 @@ use axum::response::{IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
 use axum::Router;
 use serde_json::{json, Map, Value};
+use swayid_core::recording::RecordingFormat;
 use tower::ServiceExt;
 
 /// The pages' routes (merged beside the API's).
@@ -135,9 +136,11 @@ async fn index_with(
     page(status, pages::index(&list.body, &upload, &group))
 }
 
-/// Upload fields passed to `POST /v1/recordings` as CSV query parameters.
-const CSV_FIELDS: [&str; 11] = [
+/// Upload fields passed to `POST /v1/recordings` as query parameters (the
+/// input options of CSV, MAT and C3D uploads).
+const CSV_FIELDS: [&str; 12] = [
     "sample_rate_hz",
+    "variable",
     "unit",
     "time_column",
     "stimulus_column",
@@ -190,7 +193,7 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
     let Some((file_name, bytes)) = file.filter(|(_, b)| !b.is_empty()) else {
         form.error = Some((
             "file".into(),
-            "choose a recording file (CSV or JSON)".into(),
+            "choose a recording file (CSV, JSON, MATLAB .mat or C3D)".into(),
         ));
         return index_with(
             &state,
@@ -200,9 +203,10 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
         )
         .await;
     };
-    let is_json = file_name.to_ascii_lowercase().ends_with(".json")
-        || bytes.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
-    let answer = if is_json {
+    // The format by extension and content, as the CLI tells it; the file goes
+    // to the API with the media type of that format.
+    let format = RecordingFormat::detect(&file_name, &bytes);
+    let answer = if format == RecordingFormat::Json {
         match json_upload(&form, &bytes) {
             Ok(body) => {
                 call(
@@ -227,11 +231,16 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
             .filter(|(_, v)| !v.is_empty())
             .collect();
         let query = serde_urlencoded::to_string(query).unwrap_or_default();
+        let media = match format {
+            RecordingFormat::Mat => "application/x-matlab-data",
+            RecordingFormat::C3d => "application/x-c3d",
+            RecordingFormat::Csv | RecordingFormat::Json => "text/csv",
+        };
         call(
             &state,
             Method::POST,
             &format!("/v1/recordings?{query}"),
-            Some("text/csv"),
+            Some(media),
             bytes,
         )
         .await

@@ -112,8 +112,9 @@ fn downloads(links: &[(&str, String)]) -> Markup {
     }
 }
 
-const UPLOAD_FIELDS: [&str; 14] = [
+const UPLOAD_FIELDS: [&str; 15] = [
     "file",
+    "variable",
     "label",
     "condition",
     "mass_kg",
@@ -138,8 +139,8 @@ pub fn index(list: &Value, upload: &FormState, group: &FormState) -> Markup {
             form method="post" action="/ui/recordings" enctype="multipart/form-data" aria-label="Upload a trial" {
                 (form_error(upload, &UPLOAD_FIELDS))
                 div.row {
-                    label for="f-file" { "Recording file (CSV or JSON)" }
-                    input id="f-file" type="file" name="file" accept=".csv,.json,.txt,text/csv,application/json"
+                    label for="f-file" { "Recording file (CSV, JSON, MATLAB .mat or C3D)" }
+                    input id="f-file" type="file" name="file" accept=".csv,.json,.txt,.mat,.c3d,text/csv,application/json"
                         aria-describedby="f-file-error";
                     (field_error(upload, "f-file", &["file", "body", "recording", "samples", "stimulus", "response", "time"]))
                 }
@@ -151,7 +152,7 @@ pub fn index(list: &Value, upload: &FormState, group: &FormState) -> Markup {
                     (input(upload, "height_m", "Height (m)", "1.80", &["height_m"]))
                 }
                 fieldset {
-                    legend { "CSV columns and sampling (CSV files only)" }
+                    legend { "Columns and sampling (by name or 1-based position; MAT and C3D by label)" }
                     (input(upload, "sample_rate_hz", "Sample rate (Hz)", "from the time column", &["sample_rate_hz"]))
                     div.row {
                         label for="f-unit" { "Angle unit" }
@@ -161,6 +162,7 @@ pub fn index(list: &Value, upload: &FormState, group: &FormState) -> Markup {
                         }
                         (field_error(upload, "f-unit", &["unit"]))
                     }
+                    (input(upload, "variable", "MAT variable", "MAT files with several variables", &["variable"]))
                     (input(upload, "time_column", "Time column", "time", &["time_column"]))
                     (input(upload, "stimulus_column", "Stimulus (SS) column", "stimulus", &["stimulus_column"]))
                     (input(upload, "response_column", "Response (BS) column", "response", &["response_column"]))
