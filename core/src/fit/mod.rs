@@ -150,6 +150,88 @@ pub enum FitError {
         model: &'static str,
         allowed: String,
     },
+    /// `band_hz` is not an ordered, finite, non-negative pair (Hz).
+    #[error("band_hz: [{low_hz}, {high_hz}] must satisfy 0 ≤ low < high")]
+    BandInvalid { low_hz: f64, high_hz: f64 },
+    /// Fewer FRF points in the band than free parameters.
+    #[error(
+        "frf: {found} frequencies in the band [{low_hz}, {high_hz}] Hz; at least {needed} are needed for {free} free parameters"
+    )]
+    BandTooFewFrequencies {
+        low_hz: f64,
+        high_hz: f64,
+        found: usize,
+        needed: usize,
+        free: usize,
+    },
+    /// `starts` outside 1 to `max`.
+    #[error("starts: {value}; allowed: 1 to {max} starts")]
+    StartsOutOfRange { value: usize, max: usize },
+    /// `max_iterations` outside 1 to `max`.
+    #[error("max_iterations: {value}; allowed: 1 to {max} iterations per start")]
+    IterationsOutOfRange { value: u64, max: u64 },
+    /// The FRF point `index` has a frequency that is not positive (Hz).
+    #[error("frf[{index}].f_hz: {f_hz} is not a positive frequency")]
+    FrfFrequency { index: usize, f_hz: f64 },
+    /// The FRF point `index` has a non-finite or zero response.
+    #[error("frf[{index}].h: must be finite and non-zero (its logarithm is fitted)")]
+    FrfResponse { index: usize },
+    /// The FRF point `index` has a coherence outside [0, 1].
+    #[error("frf[{index}].coherence: {coherence} is outside [0, 1]")]
+    FrfCoherence { index: usize, coherence: f64 },
+    /// Every coherence in the band is 0.
+    #[error("frf: every coherence in the band is 0, so every residual has zero weight")]
+    ZeroWeights,
+    /// A bound given in `bounds` is not finite or not ordered (parameter unit).
+    #[error("bounds.{id}: [{lower}, {upper}] must be finite with lower < upper")]
+    BoundsNotOrdered {
+        id: &'static str,
+        lower: f64,
+        upper: f64,
+    },
+    /// A value in `field` (`bounds` or `fixed`) crosses zero where the
+    /// model's range does not; `rule` is `> 0` or `≥ 0`.
+    #[error("{field}.{id}: {value} {unit}; {id} must be {rule}")]
+    OutsideDomain {
+        field: &'static str,
+        id: &'static str,
+        value: f64,
+        unit: &'static str,
+        rule: &'static str,
+    },
+    /// An initial value outside the parameter's bounds (parameter unit).
+    #[error("initial.{id}: {value} is outside the bounds [{lower}, {upper}]")]
+    InitialOutOfBounds {
+        id: &'static str,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
+    /// A fixed value that is not a finite number.
+    #[error("fixed.{id}: {value} is not a finite number")]
+    FixedNotFinite { id: &'static str, value: f64 },
+    /// A fixed value outside the parameter's bounds, in `unit`.
+    #[error("fixed.{id}: {value} is outside the bounds [{lower}, {upper}] {unit}")]
+    FixedOutOfBounds {
+        id: &'static str,
+        value: f64,
+        lower: f64,
+        upper: f64,
+        unit: &'static str,
+    },
+    /// The cycle-averaged stimulus and response differ in length (samples).
+    #[error("cycle: stimulus has {stimulus} samples and response {response}; they must be equal")]
+    CycleLengths { stimulus: usize, response: usize },
+    /// The solver returned without a parameter vector.
+    #[error("fit: no result")]
+    NoResult,
+    /// The log error (eq. 4) is not finite at any start.
+    #[error("fit: the log error is not finite at any start")]
+    NotFiniteAtAnyStart,
+    /// The log error (eq. 4) is not finite at the optimum found.
+    #[error("fit: the log error is not finite at the optimum")]
+    NotFiniteAtOptimum,
+    /// The solver (argmin) failed; its own message.
     #[error("fit: {0}")]
     Solver(String),
     /// The fit's [`Cancel`] was set (time budget or client gone).
@@ -162,8 +244,26 @@ impl crate::error::InputError for FitError {
     fn field(&self) -> std::borrow::Cow<'_, str> {
         match self {
             FitError::Invalid { field, .. } => field.as_str().into(),
+            FitError::BandInvalid { .. } => "band_hz".into(),
+            FitError::BandTooFewFrequencies { .. } | FitError::ZeroWeights => "frf".into(),
+            FitError::StartsOutOfRange { .. } => "starts".into(),
+            FitError::IterationsOutOfRange { .. } => "max_iterations".into(),
+            FitError::FrfFrequency { index, .. } => format!("frf[{index}].f_hz").into(),
+            FitError::FrfResponse { index } => format!("frf[{index}].h").into(),
+            FitError::FrfCoherence { index, .. } => format!("frf[{index}].coherence").into(),
+            FitError::BoundsNotOrdered { id, .. } => format!("bounds.{id}").into(),
+            FitError::OutsideDomain { field, id, .. } => format!("{field}.{id}").into(),
+            FitError::InitialOutOfBounds { id, .. } => format!("initial.{id}").into(),
+            FitError::FixedNotFinite { id, .. } | FitError::FixedOutOfBounds { id, .. } => {
+                format!("fixed.{id}").into()
+            }
+            FitError::CycleLengths { .. } => "cycle".into(),
             FitError::UnknownParameter { field, id, .. } => format!("{field}.{id}").into(),
-            FitError::Solver(_) | FitError::Cancelled(_) => "fit".into(),
+            FitError::NoResult
+            | FitError::NotFiniteAtAnyStart
+            | FitError::NotFiniteAtOptimum
+            | FitError::Solver(_)
+            | FitError::Cancelled(_) => "fit".into(),
         }
     }
 }
@@ -277,10 +377,7 @@ fn fit_points<'a>(
         &setup.upper,
     );
     if problem.weights.iter().all(|&w| w == 0.0) {
-        return Err(invalid(
-            "frf",
-            "every coherence in the band is 0, so every residual has zero weight",
-        ));
+        return Err(FitError::ZeroWeights);
     }
     let optimum = multistart::multi_start(&problem, &setup, options, cancel)?;
     let uncertainty = uncertainty::uncertainty(&problem, &optimum.p)?;
@@ -303,10 +400,10 @@ fn check_band((low, high): (f64, f64)) -> Result<(), FitError> {
     if low.is_finite() && high.is_finite() && 0.0 <= low && low < high {
         Ok(())
     } else {
-        Err(invalid(
-            "band_hz",
-            format!("[{low}, {high}] must satisfy 0 ≤ low < high"),
-        ))
+        Err(FitError::BandInvalid {
+            low_hz: low,
+            high_hz: high,
+        })
     }
 }
 
@@ -314,19 +411,16 @@ fn check_band((low, high): (f64, f64)) -> Result<(), FitError> {
 /// documented ranges, checked before anything is allocated.
 fn check_work(options: &FitOptions) -> Result<(), FitError> {
     if !(1..=MAX_STARTS).contains(&options.starts) {
-        return Err(invalid(
-            "starts",
-            format!("{}; allowed: 1 to {MAX_STARTS} starts", options.starts),
-        ));
+        return Err(FitError::StartsOutOfRange {
+            value: options.starts,
+            max: MAX_STARTS,
+        });
     }
     if !(1..=MAX_ITERATIONS).contains(&options.max_iterations) {
-        return Err(invalid(
-            "max_iterations",
-            format!(
-                "{}; allowed: 1 to {MAX_ITERATIONS} iterations per start",
-                options.max_iterations
-            ),
-        ));
+        return Err(FitError::IterationsOutOfRange {
+            value: options.max_iterations,
+            max: MAX_ITERATIONS,
+        });
     }
     Ok(())
 }
@@ -335,22 +429,19 @@ fn check_work(options: &FitOptions) -> Result<(), FitError> {
 fn check_frf(data: &FrfData) -> Result<(), FitError> {
     for (i, point) in data.points.iter().enumerate() {
         if !(point.f_hz.is_finite() && point.f_hz > 0.0) {
-            return Err(invalid(
-                format!("frf[{i}].f_hz"),
-                format!("{} is not a positive frequency", point.f_hz),
-            ));
+            return Err(FitError::FrfFrequency {
+                index: i,
+                f_hz: point.f_hz,
+            });
         }
         if !(point.h.re.is_finite() && point.h.im.is_finite()) || point.h.norm() == 0.0 {
-            return Err(invalid(
-                format!("frf[{i}].h"),
-                "must be finite and non-zero (its logarithm is fitted)",
-            ));
+            return Err(FitError::FrfResponse { index: i });
         }
         if !(0.0..=1.0).contains(&point.coherence) {
-            return Err(invalid(
-                format!("frf[{i}].coherence"),
-                format!("{} is outside [0, 1]", point.coherence),
-            ));
+            return Err(FitError::FrfCoherence {
+                index: i,
+                coherence: point.coherence,
+            });
         }
     }
     Ok(())
@@ -370,15 +461,13 @@ fn select_band(
         .filter(|p| p.f_hz >= band_lo - tolerance && p.f_hz <= band_hi + tolerance)
         .collect();
     if in_band.len() < free.max(1) {
-        return Err(invalid(
-            "frf",
-            format!(
-                "{} frequencies in the band [{band_lo}, {band_hi}] Hz; at least {} are needed for {} free parameters",
-                in_band.len(),
-                free.max(1),
-                free
-            ),
-        ));
+        return Err(FitError::BandTooFewFrequencies {
+            low_hz: band_lo,
+            high_hz: band_hi,
+            found: in_band.len(),
+            needed: free.max(1),
+            free,
+        });
     }
     Ok(in_band)
 }
@@ -404,14 +493,10 @@ fn model_vaf(
     cycle: &CycleAverage,
 ) -> Result<Vaf, FitError> {
     if cycle.stimulus_rad.len() != cycle.response_rad.len() {
-        return Err(invalid(
-            "cycle",
-            format!(
-                "stimulus has {} samples and response {}; they must be equal",
-                cycle.stimulus_rad.len(),
-                cycle.response_rad.len()
-            ),
-        ));
+        return Err(FitError::CycleLengths {
+            stimulus: cycle.stimulus_rad.len(),
+            response: cycle.response_rad.len(),
+        });
     }
     let estimated = vaf::periodic_response(&cycle.stimulus_rad, cycle.sample_rate_hz, |f| {
         model.frequency_response(f, p, body)

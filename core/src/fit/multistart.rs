@@ -72,7 +72,7 @@ fn run_start(
     // point is the best one.
     let x = state
         .get_param()
-        .ok_or_else(|| FitError::Solver("no result".into()))?
+        .ok_or(FitError::NoResult)?
         .as_slice()
         .to_vec();
     let termination = match result.solver().exit_reason() {
@@ -144,9 +144,7 @@ pub(crate) fn multi_start(
     }
     // The best stable optimum; when no start reached one, the best overall
     // (the report says it is unstable).
-    let (best_start, outcome) = best_stable
-        .or(best)
-        .ok_or_else(|| FitError::Solver("the log error is not finite at any start".into()))?;
+    let (best_start, outcome) = best_stable.or(best).ok_or(FitError::NotFiniteAtAnyStart)?;
     Ok(Optimum {
         p: problem.parameters(&outcome.x),
         best_start,

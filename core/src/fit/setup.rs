@@ -2,7 +2,7 @@
 //! subject, then the caller's bounds, initial values and fixed values, each
 //! checked against the model's parameters.
 
-use super::{invalid, FitError, FitOptions};
+use super::{FitError, FitOptions};
 use crate::anthropometrics::Body;
 use crate::model::{Model, ParameterSpec};
 use std::collections::BTreeMap;
@@ -52,7 +52,7 @@ fn check_ids<'a, V>(
 /// A caller's value may not cross zero where the model's documented range
 /// does not: a parameter whose default range is positive (a delay, a time
 /// constant) stays positive, a non-negative one (a gain) non-negative.
-fn check_domain(spec: &ParameterSpec, field: &str, value: f64) -> Result<(), FitError> {
+fn check_domain(spec: &ParameterSpec, field: &'static str, value: f64) -> Result<(), FitError> {
     let (allowed, rule) = if spec.lower > 0.0 {
         (value > 0.0, "> 0")
     } else if spec.lower >= 0.0 {
@@ -63,10 +63,13 @@ fn check_domain(spec: &ParameterSpec, field: &str, value: f64) -> Result<(), Fit
     if allowed {
         Ok(())
     } else {
-        Err(invalid(
-            format!("{field}.{}", spec.id),
-            format!("{value} {}; {} must be {rule}", spec.unit, spec.id),
-        ))
+        Err(FitError::OutsideDomain {
+            field,
+            id: spec.id,
+            value,
+            unit: spec.unit,
+            rule,
+        })
     }
 }
 
@@ -82,10 +85,11 @@ pub(crate) fn set_up(
         specs.iter().map(|spec| spec.bounds_for(body)).unzip();
     for (i, &(lo, hi)) in check_ids(model, "bounds", &options.bounds)? {
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            return Err(invalid(
-                format!("bounds.{}", specs[i].id),
-                format!("[{lo}, {hi}] must be finite with lower < upper"),
-            ));
+            return Err(FitError::BoundsNotOrdered {
+                id: specs[i].id,
+                lower: lo,
+                upper: hi,
+            });
         }
         check_domain(&specs[i], "bounds", lo)?;
         lower[i] = lo;
@@ -102,13 +106,12 @@ pub(crate) fn set_up(
     for i in 0..specs.len() {
         if overridden.contains(&i) {
             if !(lower[i] <= initial[i] && initial[i] <= upper[i]) {
-                return Err(invalid(
-                    format!("initial.{}", specs[i].id),
-                    format!(
-                        "{} is outside the bounds [{}, {}]",
-                        initial[i], lower[i], upper[i]
-                    ),
-                ));
+                return Err(FitError::InitialOutOfBounds {
+                    id: specs[i].id,
+                    value: initial[i],
+                    lower: lower[i],
+                    upper: upper[i],
+                });
             }
         } else {
             // A default start outside overridden bounds moves onto the nearest bound.
@@ -119,20 +122,20 @@ pub(crate) fn set_up(
     let mut fixed = vec![false; specs.len()];
     for (i, &value) in check_ids(model, "fixed", &options.fixed)? {
         if !value.is_finite() {
-            return Err(invalid(
-                format!("fixed.{}", specs[i].id),
-                format!("{value} is not a finite number"),
-            ));
+            return Err(FitError::FixedNotFinite {
+                id: specs[i].id,
+                value,
+            });
         }
         check_domain(&specs[i], "fixed", value)?;
         if !(lower[i] <= value && value <= upper[i]) {
-            return Err(invalid(
-                format!("fixed.{}", specs[i].id),
-                format!(
-                    "{value} is outside the bounds [{}, {}] {}",
-                    lower[i], upper[i], specs[i].unit
-                ),
-            ));
+            return Err(FitError::FixedOutOfBounds {
+                id: specs[i].id,
+                value,
+                lower: lower[i],
+                upper: upper[i],
+                unit: specs[i].unit,
+            });
         }
         template[i] = value;
         fixed[i] = true;

@@ -752,3 +752,197 @@ fn the_reported_optimum_is_stable_unless_allowed_otherwise() {
             .starts_with("no start reached a stable optimum"));
     }
 }
+
+/// Each refused input comes back as a variant carrying the values at fault,
+/// naming its field, with the message the caller reads (written out here by
+/// hand).
+#[test]
+fn refused_inputs_carry_their_values() {
+    use crate::error::ErrorKind;
+    let body = REFERENCE_BODY;
+    let good = synthetic(&Ic, &TRUTHS[0], &body, &prts80_frequencies());
+    let refuse = |data: &FrfData, options: &FitOptions| {
+        let e = fit(&Ic, &body, data, options, &Cancel::never()).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::Invalid, "{e}");
+        (e.field().into_owned(), e.to_string(), e)
+    };
+    let band = |low: f64, high: f64| FitOptions {
+        band_hz: (low, high),
+        ..FitOptions::default()
+    };
+
+    let (field, message, e) = refuse(&good, &band(2.0, 1.0));
+    assert_eq!(field, "band_hz");
+    assert_eq!(message, "band_hz: [2, 1] must satisfy 0 ≤ low < high");
+    assert_eq!(
+        e,
+        FitError::BandInvalid {
+            low_hz: 2.0,
+            high_hz: 1.0
+        }
+    );
+
+    // prts-80's odd harmonics are 0.05 Hz apart from 0.05 Hz: 0.05 and
+    // 0.15 Hz fall in [0, 0.2] Hz, fewer than Ic's 6 free parameters.
+    let (field, message, e) = refuse(&good, &band(0.0, 0.2));
+    assert_eq!(field, "frf");
+    assert_eq!(
+        message,
+        "frf: 2 frequencies in the band [0, 0.2] Hz; at least 6 are needed for 6 free parameters"
+    );
+    assert_eq!(
+        e,
+        FitError::BandTooFewFrequencies {
+            low_hz: 0.0,
+            high_hz: 0.2,
+            found: 2,
+            needed: 6,
+            free: 6
+        }
+    );
+
+    let defaults = FitOptions::default();
+    let mut bad = good.clone();
+    bad.points[3].f_hz = -1.0;
+    let (field, message, e) = refuse(&bad, &defaults);
+    assert_eq!(field, "frf[3].f_hz");
+    assert_eq!(message, "frf[3].f_hz: -1 is not a positive frequency");
+    assert_eq!(
+        e,
+        FitError::FrfFrequency {
+            index: 3,
+            f_hz: -1.0
+        }
+    );
+    let mut bad = good.clone();
+    bad.points[4].h = Complex64::new(0.0, 0.0);
+    let (field, message, e) = refuse(&bad, &defaults);
+    assert_eq!(field, "frf[4].h");
+    assert_eq!(
+        message,
+        "frf[4].h: must be finite and non-zero (its logarithm is fitted)"
+    );
+    assert_eq!(e, FitError::FrfResponse { index: 4 });
+    let mut bad = good.clone();
+    bad.points[5].coherence = 1.5;
+    let (field, message, e) = refuse(&bad, &defaults);
+    assert_eq!(field, "frf[5].coherence");
+    assert_eq!(message, "frf[5].coherence: 1.5 is outside [0, 1]");
+    assert_eq!(
+        e,
+        FitError::FrfCoherence {
+            index: 5,
+            coherence: 1.5
+        }
+    );
+    let mut bad = good.clone();
+    for p in &mut bad.points {
+        p.coherence = 0.0;
+    }
+    let (field, message, e) = refuse(&bad, &defaults);
+    assert_eq!(field, "frf");
+    assert_eq!(
+        message,
+        "frf: every coherence in the band is 0, so every residual has zero weight"
+    );
+    assert_eq!(e, FitError::ZeroWeights);
+
+    let mut options = FitOptions::default();
+    options.bounds.insert("tau_d".into(), (0.3, 0.1));
+    let (field, message, e) = refuse(&good, &options);
+    assert_eq!(field, "bounds.tau_d");
+    assert_eq!(
+        message,
+        "bounds.tau_d: [0.3, 0.1] must be finite with lower < upper"
+    );
+    assert_eq!(
+        e,
+        FitError::BoundsNotOrdered {
+            id: "tau_d",
+            lower: 0.3,
+            upper: 0.1
+        }
+    );
+    let mut options = FitOptions::default();
+    options.bounds.insert("Kp".into(), (-10.0, 100.0));
+    let (field, message, e) = refuse(&good, &options);
+    assert_eq!(field, "bounds.Kp");
+    assert_eq!(message, "bounds.Kp: -10 N·m/rad; Kp must be > 0");
+    assert_eq!(
+        e,
+        FitError::OutsideDomain {
+            field: "bounds",
+            id: "Kp",
+            value: -10.0,
+            unit: "N·m/rad",
+            rule: "> 0"
+        }
+    );
+    let mut options = FitOptions::default();
+    options.initial.insert("Wp".into(), 2.0);
+    let (field, _, e) = refuse(&good, &options);
+    assert_eq!(field, "initial.Wp");
+    assert_eq!(
+        e,
+        FitError::InitialOutOfBounds {
+            id: "Wp",
+            value: 2.0,
+            lower: 0.0,
+            upper: 1.5
+        }
+    );
+    let mut options = FitOptions::default();
+    options.fixed.insert("Kd".into(), f64::NAN);
+    let (field, message, _) = refuse(&good, &options);
+    assert_eq!(field, "fixed.Kd");
+    assert_eq!(message, "fixed.Kd: NaN is not a finite number");
+    let mut options = FitOptions::default();
+    options.bounds.insert("Kd".into(), (100.0, 500.0));
+    options.fixed.insert("Kd".into(), 600.0);
+    let (field, message, e) = refuse(&good, &options);
+    assert_eq!(field, "fixed.Kd");
+    assert_eq!(
+        message,
+        "fixed.Kd: 600 is outside the bounds [100, 500] N·m·s/rad"
+    );
+    assert_eq!(
+        e,
+        FitError::FixedOutOfBounds {
+            id: "Kd",
+            value: 600.0,
+            lower: 100.0,
+            upper: 500.0,
+            unit: "N·m·s/rad"
+        }
+    );
+}
+
+/// The solver's own failures name the fit as a whole, with fixed messages.
+#[test]
+fn solver_failures_name_the_fit() {
+    for (e, message) in [
+        (FitError::NoResult, "fit: no result"),
+        (
+            FitError::NotFiniteAtAnyStart,
+            "fit: the log error is not finite at any start",
+        ),
+        (
+            FitError::NotFiniteAtOptimum,
+            "fit: the log error is not finite at the optimum",
+        ),
+    ] {
+        assert_eq!(
+            (e.field().into_owned(), e.to_string()),
+            ("fit".into(), message.into())
+        );
+    }
+    let e = FitError::CycleLengths {
+        stimulus: 2000,
+        response: 1999,
+    };
+    assert_eq!(e.field(), "cycle");
+    assert_eq!(
+        e.to_string(),
+        "cycle: stimulus has 2000 samples and response 1999; they must be equal"
+    );
+}

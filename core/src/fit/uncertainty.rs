@@ -30,9 +30,7 @@ pub(crate) fn uncertainty(problem: &LogError<'_>, p: &[f64]) -> Result<Uncertain
     let (epsilon, jacobian) = residual::epsilon_jacobian(&real_residuals, &real_jacobian);
     let cost = epsilon.norm_squared() / epsilon.len() as f64;
     if !cost.is_finite() {
-        return Err(FitError::Solver(
-            "the log error is not finite at the optimum".into(),
-        ));
+        return Err(FitError::NotFiniteAtOptimum);
     }
     // Free positions of the parameters the error depends on.
     let identifiable: Vec<usize> = (0..free.len())
