@@ -139,17 +139,14 @@ impl InputError for SimulationRequestError {
             SimulationRequestError::UnknownParameter { id, .. } => {
                 format!("parameters.{id}").into()
             }
-            SimulationRequestError::Simulation(SimulationError::Invalid { field, .. }) => {
-                match field.as_str() {
+            SimulationRequestError::Simulation(e) => {
+                let field = e.field();
+                match field.as_ref() {
                     "Wp" | "Kp" | "Kd" | "tau_d" | "tau_f" | "Kf" | "Kpas" | "Bpas" => {
                         format!("parameters.{field}").into()
                     }
-                    _ => field.as_str().into(),
+                    _ => field,
                 }
-            }
-            SimulationRequestError::Simulation(SimulationError::Unstable(_)) => "parameters".into(),
-            SimulationRequestError::Simulation(SimulationError::Cancelled(_)) => {
-                "simulation".into()
             }
             SimulationRequestError::Limit(e) => e.field(),
         }

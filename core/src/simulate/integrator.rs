@@ -3,6 +3,7 @@
 //! stability check here, only the fall check during the run.
 
 use super::noise::pink_noise;
+use super::stability::Instability;
 use super::{
     invalid, LoopParameters, NoiseOptions, Simulation, SimulationError, FALL_ANGLE_RAD,
     KINK_TOLERANCE, MAX_INTEGRATION_STEPS, MAX_STEP_S,
@@ -46,23 +47,17 @@ pub(super) fn integrate(
     cancel: &Cancel,
 ) -> Result<Simulation, SimulationError> {
     if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
-        return Err(invalid(
-            "sample_rate_hz",
-            format!("{sample_rate_hz} is not a positive number of Hz"),
-        ));
+        return Err(SimulationError::SampleRate { sample_rate_hz });
     }
     if let Some(i) = stimulus_rad.iter().position(|v| !v.is_finite()) {
-        return Err(invalid(
-            "stimulus",
-            format!("sample {i} is not a finite number"),
-        ));
+        return Err(SimulationError::StimulusNotFinite { index: i });
     }
     for (field, v) in [
         ("noise.torque_rms_nm", noise.torque_rms_nm),
         ("noise.sensor_rms_rad", noise.sensor_rms_rad),
     ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(invalid(field, format!("{v} must be a non-negative number")));
+            return Err(SimulationError::NoiseNegative { field, value: v });
         }
     }
     let n = stimulus_rad.len();
@@ -219,10 +214,10 @@ pub(super) fn integrate(
             history.push(state_part);
         }
         if x[0].is_nan() || x[0].abs() > FALL_ANGLE_RAD {
-            return Err(SimulationError::Unstable(format!(
-                "the body angle left ±{FALL_ANGLE_RAD} rad at t = {:.3} s",
-                (sample + 1) as f64 * dt
-            )));
+            return Err(SimulationError::Unstable(Instability::Fell {
+                limit_rad: FALL_ANGLE_RAD,
+                time_s: (sample + 1) as f64 * dt,
+            }));
         }
     }
     Ok(Simulation {

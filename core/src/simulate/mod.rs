@@ -62,14 +62,50 @@ pub(super) const KINK_TOLERANCE: f64 = 1e-9;
 pub enum SimulationError {
     #[error("{field}: {reason}")]
     Invalid { field: String, reason: String },
+    /// `sample_rate_hz` is not a positive number (Hz).
+    #[error("sample_rate_hz: {sample_rate_hz} is not a positive number of Hz")]
+    SampleRate { sample_rate_hz: f64 },
+    /// The stimulus sample `index` is not a finite number.
+    #[error("stimulus: sample {index} is not a finite number")]
+    StimulusNotFinite { index: usize },
+    /// A noise level (`noise.torque_rms_nm` in N·m, `noise.sensor_rms_rad`
+    /// in rad) that is negative or not finite.
+    #[error("{field}: {value} must be a non-negative number")]
+    NoiseNegative { field: &'static str, value: f64 },
+    /// `cycle_samples` is 0.
+    #[error("cycle_samples: 0; a period has at least one sample")]
+    NoCycleSamples,
+    /// τd below the shortest delay `min_s` the integrator takes (s).
+    #[error("tau_d: {tau_d} s; the simulator needs a delay of at least {min_s} s")]
+    DelayTooShort { tau_d: f64, min_s: f64 },
+    /// τF not positive (s).
+    #[error("tau_f: {tau_f} s; the force-feedback time constant must be positive")]
+    TimeConstantNotPositive { tau_f: f64 },
     #[error("unstable closed loop: {0}")]
-    Unstable(String),
+    Unstable(stability::Instability),
     /// The simulation's [`Cancel`] was set (time budget or client gone).
     #[error("simulation: {0}")]
     Cancelled(#[from] Cancelled),
 }
 
 impl SimulationError {
+    /// The field at fault in the simulator's own terms: a parameter id
+    /// (`tau_d`, `Kf`), `stimulus`, `sample_rate_hz`, `noise.*`,
+    /// `cycle_samples`; `parameters` for the loop as a whole.
+    pub fn field(&self) -> std::borrow::Cow<'_, str> {
+        match self {
+            SimulationError::Invalid { field, .. } => field.as_str().into(),
+            SimulationError::SampleRate { .. } => "sample_rate_hz".into(),
+            SimulationError::StimulusNotFinite { .. } => "stimulus".into(),
+            SimulationError::NoiseNegative { field, .. } => (*field).into(),
+            SimulationError::NoCycleSamples => "cycle_samples".into(),
+            SimulationError::DelayTooShort { .. } => "tau_d".into(),
+            SimulationError::TimeConstantNotPositive { .. } => "tau_f".into(),
+            SimulationError::Unstable(_) => "parameters".into(),
+            SimulationError::Cancelled(_) => "simulation".into(),
+        }
+    }
+
     /// The work was stopped by its [`Cancel`], not refused.
     pub fn is_cancelled(&self) -> bool {
         matches!(self, SimulationError::Cancelled(_))
@@ -156,22 +192,15 @@ impl LoopParameters {
             }
         }
         if !(params.tau_d.is_finite() && params.tau_d >= MIN_DELAY_S) {
-            return Err(invalid(
-                "tau_d",
-                format!(
-                    "{} s; the simulator needs a delay of at least {MIN_DELAY_S} s",
-                    params.tau_d
-                ),
-            ));
+            return Err(SimulationError::DelayTooShort {
+                tau_d: params.tau_d,
+                min_s: MIN_DELAY_S,
+            });
         }
         if !(params.tau_f.is_finite() && params.tau_f > 0.0) {
-            return Err(invalid(
-                "tau_f",
-                format!(
-                    "{} s; the force-feedback time constant must be positive",
-                    params.tau_f
-                ),
-            ));
+            return Err(SimulationError::TimeConstantNotPositive {
+                tau_f: params.tau_f,
+            });
         }
         Ok(params)
     }
@@ -249,10 +278,7 @@ pub fn simulate(
     cancel: &Cancel,
 ) -> Result<Simulation, SimulationError> {
     if stimulus.cycle_samples == Some(0) {
-        return Err(invalid(
-            "cycle_samples",
-            "0; a period has at least one sample",
-        ));
+        return Err(SimulationError::NoCycleSamples);
     }
     let body = body
         .validated()

@@ -8,6 +8,28 @@ use crate::anthropometrics::Body;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
+/// Why a closed loop is not asymptotically stable, with the numbers found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Instability {
+    /// Roots of the characteristic equation in the right half-plane.
+    #[error("the characteristic equation has {roots} root(s) with positive real part")]
+    RightHalfPlaneRoots { roots: usize },
+    /// Kf·Kd/τF ≥ 1 (`ratio`): a neutral-type loop.
+    #[error(
+        "Kf·Kd/tau_f = {ratio:.3} ≥ 1: the delayed torque feedback dominates at high frequencies (neutral-type instability)"
+    )]
+    NeutralType { ratio: f64 },
+    /// A root at s = 0.
+    #[error("a root at s = 0 (marginally stable)")]
+    RootAtZero,
+    /// A root on the imaginary axis at `f_hz` (Hz).
+    #[error("a root on the imaginary axis at {f_hz:.4} Hz (marginally stable)")]
+    RootOnImaginaryAxis { f_hz: f64 },
+    /// The integrated body angle left ±`limit_rad` (rad) at `time_s` (s).
+    #[error("the body angle left ±{limit_rad} rad at t = {time_s:.3} s")]
+    Fell { limit_rad: f64, time_s: f64 },
+}
+
 /// Most steps of the frequency sweep. The sweep's range grows with the
 /// loop's coefficients (near a neutral-type instability, without limit), so
 /// the work is capped here, whatever the parameters: about 10 ms.
@@ -48,9 +70,9 @@ fn characteristic(params: &LoopParameters, body: &Body) -> ([f64; 4], [f64; 4]) 
 pub fn check_stable(params: &LoopParameters, body: &Body) -> Result<(), SimulationError> {
     match unstable_roots(params, body)? {
         0 => Ok(()),
-        roots => Err(SimulationError::Unstable(format!(
-            "the characteristic equation has {roots} root(s) with positive real part"
-        ))),
+        roots => Err(SimulationError::Unstable(
+            Instability::RightHalfPlaneRoots { roots },
+        )),
     }
 }
 
@@ -73,16 +95,13 @@ pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, Sim
     };
     let principal = a[3] - b[3].abs();
     if principal.is_nan() || principal <= 0.0 {
-        return Err(SimulationError::Unstable(format!(
-            "Kf·Kd/tau_f = {:.3} ≥ 1: the delayed torque feedback dominates at high frequencies (neutral-type instability)",
-            -b[3] / a[3]
-        )));
+        return Err(SimulationError::Unstable(Instability::NeutralType {
+            ratio: -b[3] / a[3],
+        }));
     }
     let c0 = eval(0.0);
     if c0.re == 0.0 {
-        return Err(SimulationError::Unstable(
-            "a root at s = 0 (marginally stable)".into(),
-        ));
+        return Err(SimulationError::Unstable(Instability::RootAtZero));
     }
     // Beyond w_max the lower-order terms change C by under 1 % of the s³ terms.
     let mut w_max = 10.0 / tau;
@@ -116,10 +135,11 @@ pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, Sim
         let next = (w + step).min(w_max);
         let value = eval(next);
         if value.norm() == 0.0 {
-            return Err(SimulationError::Unstable(format!(
-                "a root on the imaginary axis at {:.4} Hz (marginally stable)",
-                next / (2.0 * PI)
-            )));
+            return Err(SimulationError::Unstable(
+                Instability::RootOnImaginaryAxis {
+                    f_hz: next / (2.0 * PI),
+                },
+            ));
         }
         let increment = (value * previous.conj()).arg();
         if increment.abs() > 0.3 && step > w_max * 1e-15 {

@@ -398,3 +398,145 @@ fn unstable_root_count_matches_the_quadratic_of_the_delay_free_loop() {
         assert_eq!(check_stable(&params, &body).is_ok(), expected == 0);
     }
 }
+
+/// Refused runs come back as variants carrying the values at fault, with
+/// the field they name and the message written out here by hand.
+#[test]
+fn refused_runs_carry_their_values() {
+    let signal = prts80(1);
+    let params = LoopParameters::from_model(&Ic, &PASMA).unwrap();
+    let run = |stimulus: &Stimulus<'_>, params: &LoopParameters, noise: &NoiseOptions| {
+        let e = simulate(stimulus, params, &REFERENCE_BODY, noise, &Cancel::never()).unwrap_err();
+        (e.field().into_owned(), e.to_string(), e)
+    };
+    let quiet = NoiseOptions::default();
+
+    let at_zero_hz = Stimulus {
+        sample_rate_hz: 0.0,
+        ..stimulus(&signal)
+    };
+    let (field, message, e) = run(&at_zero_hz, &params, &quiet);
+    assert_eq!(field, "sample_rate_hz");
+    assert_eq!(message, "sample_rate_hz: 0 is not a positive number of Hz");
+    assert_eq!(
+        e,
+        SimulationError::SampleRate {
+            sample_rate_hz: 0.0
+        }
+    );
+
+    let mut samples = signal.position.clone();
+    samples[7] = f64::NAN;
+    let with_nan = Stimulus {
+        samples_rad: &samples,
+        ..stimulus(&signal)
+    };
+    let (field, message, e) = run(&with_nan, &params, &quiet);
+    assert_eq!(field, "stimulus");
+    assert_eq!(message, "stimulus: sample 7 is not a finite number");
+    assert_eq!(e, SimulationError::StimulusNotFinite { index: 7 });
+
+    let negative = NoiseOptions {
+        sensor_rms_rad: -0.5,
+        ..quiet
+    };
+    let (field, message, e) = run(&stimulus(&signal), &params, &negative);
+    assert_eq!(field, "noise.sensor_rms_rad");
+    assert_eq!(
+        message,
+        "noise.sensor_rms_rad: -0.5 must be a non-negative number"
+    );
+    assert_eq!(
+        e,
+        SimulationError::NoiseNegative {
+            field: "noise.sensor_rms_rad",
+            value: -0.5
+        }
+    );
+
+    let no_period = Stimulus {
+        cycle_samples: Some(0),
+        ..stimulus(&signal)
+    };
+    let (field, message, e) = run(&no_period, &params, &quiet);
+    assert_eq!(field, "cycle_samples");
+    assert_eq!(
+        message,
+        "cycle_samples: 0; a period has at least one sample"
+    );
+    assert_eq!(e, SimulationError::NoCycleSamples);
+
+    // Kp = 400 N·m/rad below mgh = 610.7 with Kf = 0: one real root s > 0
+    // (see `unstable_parameters_are_reported`).
+    let weak = LoopParameters {
+        kp: 400.0,
+        kf: 0.0,
+        ..params
+    };
+    let (field, message, e) = run(&stimulus(&signal), &weak, &quiet);
+    assert_eq!(field, "parameters");
+    assert_eq!(
+        message,
+        "unstable closed loop: the characteristic equation has 1 root(s) with positive real part"
+    );
+    assert_eq!(
+        e,
+        SimulationError::Unstable(stability::Instability::RightHalfPlaneRoots { roots: 1 })
+    );
+    // Kf·Kd/τF = 0.1 × 300 / 20 = 1.5 ≥ 1: neutral type.
+    let neutral = LoopParameters {
+        kf: 0.1,
+        kd: 300.0,
+        tau_f: 20.0,
+        ..params
+    };
+    let e = unstable_roots(&neutral, &REFERENCE_BODY).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unstable closed loop: Kf·Kd/tau_f = 1.500 ≥ 1: the delayed torque feedback dominates at high frequencies (neutral-type instability)"
+    );
+    assert!(
+        matches!(e, SimulationError::Unstable(stability::Instability::NeutralType { ratio })
+            if (ratio - 1.5).abs() < 1e-12),
+        "{e:?}"
+    );
+}
+
+/// The delay and the force-feedback time constant are checked by name
+/// before any work, and the request layer prefixes them with `parameters`.
+#[test]
+fn delays_and_time_constants_are_refused_by_name() {
+    use crate::app::simulation::SimulationRequestError;
+    use crate::error::InputError;
+    let mut p = PASMA;
+    p[3] = 0.0005;
+    let e = LoopParameters::from_model(&Ic, &p).unwrap_err();
+    assert_eq!(e.field(), "tau_d");
+    assert_eq!(
+        e.to_string(),
+        "tau_d: 0.0005 s; the simulator needs a delay of at least 0.001 s"
+    );
+    assert_eq!(
+        e,
+        SimulationError::DelayTooShort {
+            tau_d: 0.0005,
+            min_s: 0.001
+        }
+    );
+    assert_eq!(
+        SimulationRequestError::Simulation(e).field(),
+        "parameters.tau_d"
+    );
+    let mut p = PASMA;
+    p[4] = -1.0;
+    let e = LoopParameters::from_model(&Ic, &p).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "tau_f: -1 s; the force-feedback time constant must be positive"
+    );
+    assert_eq!(e, SimulationError::TimeConstantNotPositive { tau_f: -1.0 });
+    assert_eq!(
+        SimulationRequestError::Simulation(e).field(),
+        "parameters.tau_f"
+    );
+}
