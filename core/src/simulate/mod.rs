@@ -62,6 +62,16 @@ pub(super) const KINK_TOLERANCE: f64 = 1e-9;
 pub enum SimulationError {
     #[error("{field}: {reason}")]
     Invalid { field: String, reason: String },
+    /// A parameter vector whose length is not the model's parameter count.
+    #[error("parameters: {given} values for the {expected} parameters of {model}")]
+    ParameterCount {
+        given: usize,
+        expected: usize,
+        model: &'static str,
+    },
+    /// The parameter `id` is not a finite number.
+    #[error("{id}: {value} is not a finite number")]
+    ParameterNotFinite { id: &'static str, value: f64 },
     /// `sample_rate_hz` is not a positive number (Hz).
     #[error("sample_rate_hz: {sample_rate_hz} is not a positive number of Hz")]
     SampleRate { sample_rate_hz: f64 },
@@ -95,6 +105,8 @@ impl SimulationError {
     pub fn field(&self) -> std::borrow::Cow<'_, str> {
         match self {
             SimulationError::Invalid { field, .. } => field.as_str().into(),
+            SimulationError::ParameterCount { .. } => "parameters".into(),
+            SimulationError::ParameterNotFinite { id, .. } => (*id).into(),
             SimulationError::SampleRate { .. } => "sample_rate_hz".into(),
             SimulationError::StimulusNotFinite { .. } => "stimulus".into(),
             SimulationError::NoiseNegative { field, .. } => (*field).into(),
@@ -145,15 +157,11 @@ impl LoopParameters {
     pub fn from_model(model: &dyn Model, p: &[f64]) -> Result<Self, SimulationError> {
         let specs = model.parameters();
         if p.len() != specs.len() {
-            return Err(invalid(
-                "parameters",
-                format!(
-                    "{} values for the {} parameters of {}",
-                    p.len(),
-                    specs.len(),
-                    model.name()
-                ),
-            ));
+            return Err(SimulationError::ParameterCount {
+                given: p.len(),
+                expected: specs.len(),
+                model: model.name(),
+            });
         }
         let get = |id: &str, default: Option<f64>| -> Result<f64, SimulationError> {
             match model.parameter_index(id) {
@@ -188,7 +196,7 @@ impl LoopParameters {
             ("Bpas", params.bpas),
         ] {
             if !v.is_finite() {
-                return Err(invalid(id, format!("{v} is not a finite number")));
+                return Err(SimulationError::ParameterNotFinite { id, value: v });
             }
         }
         if !(params.tau_d.is_finite() && params.tau_d >= MIN_DELAY_S) {

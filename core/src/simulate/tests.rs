@@ -502,8 +502,9 @@ fn refused_runs_carry_their_values() {
     );
 }
 
-/// The delay and the force-feedback time constant are checked by name
-/// before any work, and the request layer prefixes them with `parameters`.
+/// A parameter vector's length, finiteness, delay and force-feedback time
+/// constant are checked by name before any work, and the request layer
+/// prefixes parameter ids with `parameters`.
 #[test]
 fn delays_and_time_constants_are_refused_by_name() {
     use crate::app::simulation::SimulationRequestError;
@@ -538,5 +539,19 @@ fn delays_and_time_constants_are_refused_by_name() {
     assert_eq!(
         SimulationRequestError::Simulation(e).field(),
         "parameters.tau_f"
+    );
+    let mut p = PASMA;
+    p[1] = f64::INFINITY;
+    let e = LoopParameters::from_model(&Ic, &p).unwrap_err();
+    assert_eq!(e.to_string(), "Kp: inf is not a finite number");
+    assert_eq!(
+        SimulationRequestError::Simulation(e).field(),
+        "parameters.Kp"
+    );
+    let e = LoopParameters::from_model(&Ic, &PASMA[..5]).unwrap_err();
+    assert_eq!(e.field(), "parameters");
+    assert_eq!(
+        e.to_string(),
+        "parameters: 5 values for the 6 parameters of ic"
     );
 }
