@@ -3,11 +3,11 @@
 # toolchain (no sanitizer: `-s none`), then fail if any target crashed.
 # Crashes land in fuzz/artifacts/<target>/; copy them to
 # fuzz/regressions/<target>/ so core/tests/fuzz_replay.rs replays them.
-# FUZZ_SECONDS per target (default 50; 3 targets stay under 3 minutes).
+# FUZZ_SECONDS per target (default 30; 5 targets stay under 3 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-seconds="${FUZZ_SECONDS:-50}"
+seconds="${FUZZ_SECONDS:-30}"
 if ! command -v cargo-fuzz >/dev/null 2>&1; then
     cargo install cargo-fuzz --locked --version '^0.13'
 fi
@@ -15,7 +15,7 @@ fi
 # The committed seeds stay as they are: the fuzzer grows a scratch copy.
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-for target in csv_recording json_recording study_config; do
+for target in csv_recording json_recording study_config mat_recording c3d_recording; do
     mkdir -p "$work/$target"
     cp fuzz/corpus/"$target"/* "$work/$target/"
     echo "fuzz: $target for ${seconds}s"

@@ -7,7 +7,7 @@
 //! hostile recording would do its damage.
 
 use swayid_core::app::study::{StudyConfig, SubjectTable};
-use swayid_core::recording::{InputOptions, Recording};
+use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::spectral::{frequency_response, FrfOptions};
 
 /// Parses CSV text (with a sample rate, markers and cycle length the first
@@ -29,6 +29,67 @@ pub fn csv_recording(data: &[u8]) {
         recording.skip_cycles = 0;
         analyse(&recording);
     }
+}
+
+/// Parses a MATLAB level-5 file with each of [`mat_options`] (the bytes are
+/// the whole file, so none of them choose the options) and analyses what
+/// parses.
+pub fn mat_recording(data: &[u8]) {
+    for options in mat_options() {
+        if let Ok(recording) = Recording::from_bytes(data, RecordingFormat::Mat, &options) {
+            analyse(&recording);
+        }
+    }
+}
+
+/// How the MAT fixtures are read: a struct's columns by label, a matrix's
+/// columns by position, and vectors by their default names.
+pub fn mat_options() -> [InputOptions; 3] {
+    [
+        InputOptions {
+            variable: Some("trial".into()),
+            stimulus_column: Some("platform".into()),
+            response_column: Some("SWAY".into()),
+            ..InputOptions::default()
+        },
+        InputOptions {
+            stimulus_column: Some("1".into()),
+            response_column: Some("2".into()),
+            sample_rate_hz: Some(100.0),
+            ..InputOptions::default()
+        },
+        InputOptions::default(),
+    ]
+}
+
+/// Parses a C3D file with each of [`c3d_options`] and analyses what parses.
+pub fn c3d_recording(data: &[u8]) {
+    for options in c3d_options() {
+        if let Ok(recording) = Recording::from_bytes(data, RecordingFormat::C3d, &options) {
+            analyse(&recording);
+        }
+    }
+}
+
+/// How the C3D fixture is read: both signals from analog channels, and the
+/// platform angle and the sway from markers.
+pub fn c3d_options() -> [InputOptions; 2] {
+    [
+        InputOptions {
+            stimulus_column: Some("platform".into()),
+            response_column: Some("sway".into()),
+            ..InputOptions::default()
+        },
+        InputOptions {
+            platform_markers: Some("PLAT_F,PLAT_B".into()),
+            hip_column: Some("HIP".into()),
+            shoulder_column: Some("SHO".into()),
+            hip_height_m: Some(0.9),
+            shoulder_height_m: Some(1.45),
+            marker_body_height_m: Some(1.8),
+            ..InputOptions::default()
+        },
+    ]
 }
 
 /// Parses a canonical JSON recording and analyses it.

@@ -50,6 +50,16 @@ fn json_recording_corpus_and_crashes() {
 }
 
 #[test]
+fn mat_recording_corpus_and_crashes() {
+    assert!(replay("mat_recording", harness::mat_recording) >= 4);
+}
+
+#[test]
+fn c3d_recording_corpus_and_crashes() {
+    assert!(replay("c3d_recording", harness::c3d_recording) >= 1);
+}
+
+#[test]
 fn study_config_corpus_and_crashes() {
     assert!(replay("study_config", harness::study_config) >= 3);
 }
@@ -59,10 +69,24 @@ fn study_config_corpus_and_crashes() {
 #[test]
 fn seeds_parse() {
     use swayid_core::app::study::StudyConfig;
-    use swayid_core::recording::Recording;
+    use swayid_core::recording::{Recording, RecordingFormat};
     for (name, data) in inputs("corpus", "json_recording") {
         let text = String::from_utf8(data).unwrap();
         assert!(Recording::from_json_str(&text).is_ok(), "{name}");
+    }
+    // Each binary seed parses with at least one of the ways the harness
+    // reads it.
+    for (name, data) in inputs("corpus", "mat_recording") {
+        let parses = harness::mat_options()
+            .iter()
+            .any(|o| Recording::from_bytes(&data, RecordingFormat::Mat, o).is_ok());
+        assert!(parses, "{name}");
+    }
+    for (name, data) in inputs("corpus", "c3d_recording") {
+        let parses = harness::c3d_options()
+            .iter()
+            .all(|o| Recording::from_bytes(&data, RecordingFormat::C3d, o).is_ok());
+        assert!(parses, "{name}");
     }
     for (name, data) in inputs("corpus", "study_config") {
         if name.ends_with(".toml") {
