@@ -1,6 +1,8 @@
 //! The `swayid frf` command end to end, on the fixtures in `fixtures/`.
 
-use crate::common::cli::{assert_success, csv_table, swayid};
+use crate::common::cli::{
+    assert_success, csv_table, scratch_dir, simulate_noisy_subject, swayid, swayid_in,
+};
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -134,4 +136,41 @@ fn convert_writes_what_was_read_from_a_lab_file() {
         "time,stimulus,response\n0.0,1.5,0.25\n0.02,-1.5,0.5\n0.04,1.5,0.75\n"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--align auto` finds the first full PRTS cycle of a simulated recording
+/// given a 3.7 s lead-in at rest, so the FRF is that of the same recording
+/// without the lead-in (an independent route: nothing to find there).
+#[test]
+fn align_auto_skips_a_lead_in_of_a_simulated_recording() {
+    let dir = scratch_dir("frf-align-auto");
+    let trial = simulate_noisy_subject(&dir, "11", &["--format", "json"]);
+    std::fs::write(dir.join("trial.json"), &trial).unwrap();
+    // 3.7 s at 100 Hz: the platform at rest, the subject still.
+    let lead_in = 370;
+    let mut led: serde_json::Value = serde_json::from_slice(&trial).unwrap();
+    for signal in ["stimulus", "response"] {
+        let samples = led[signal].as_array_mut().unwrap();
+        samples.splice(0..0, std::iter::repeat_n(serde_json::json!(0.0), lead_in));
+    }
+    std::fs::write(dir.join("led.json"), led.to_string()).unwrap();
+
+    let frf = |args: &[&str]| -> serde_json::Value {
+        let out = swayid_in(&dir, &[&["frf", "--format", "json"], args].concat());
+        assert_success(&out);
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let plain = frf(&["trial.json"]);
+    let aligned = frf(&["led.json", "--align", "auto"]);
+    let found = &aligned["input"]["alignment"];
+    assert_eq!(found["start_sample"], lead_in, "{found}");
+    assert!(
+        found["correlation_peak"].as_f64().unwrap() > 0.99,
+        "{found}"
+    );
+    assert_eq!(aligned["cycles_analysed"], plain["cycles_analysed"]);
+    assert_eq!(aligned["frequencies"], plain["frequencies"]);
+    // Without alignment the lead-in shifts every window: a different FRF.
+    let unaligned = frf(&["led.json"]);
+    assert_ne!(unaligned["frequencies"], plain["frequencies"]);
 }
