@@ -138,16 +138,28 @@ impl Recording {
                 .collect()
         };
         let analog = |label: &str| position(&analog_labels, label);
-        let analog_series = |index: usize, average: bool| -> Vec<f64> {
+        let analog_series = |index: usize, average: bool| -> Result<Vec<f64>, RecordingError> {
+            // The labels come from the parameters, the channels from the
+            // header: a file may name more channels than it stores.
+            let stored = parsed.analog.analog.cols();
+            if index >= stored {
+                return Err(c3d_error(
+                    format!("analog channel {:?}", analog_labels[index]),
+                    format!(
+                        "labelled as channel {} but the file stores {stored} analog channels",
+                        index + 1
+                    ),
+                ));
+            }
             let column: Vec<f64> = parsed.analog.analog.iter_col(index).copied().collect();
-            if average {
+            Ok(if average {
                 column
                     .chunks(per_frame)
                     .map(|c| c.iter().sum::<f64>() / c.len() as f64)
                     .collect()
             } else {
                 column
-            }
+            })
         };
 
         // Which signals come from markers.
@@ -220,14 +232,14 @@ impl Recording {
             }
             (None, Some(index)) => Some(Series {
                 name: analog_labels[index].clone(),
-                values: analog_series(index, !all_analog),
+                values: analog_series(index, !all_analog)?,
             }),
             (None, None) => None,
         };
         let response = match response_analog {
             Some(index) => vec![Series {
                 name: analog_labels[index].clone(),
-                values: analog_series(index, !all_analog),
+                values: analog_series(index, !all_analog)?,
             }],
             None => {
                 let mut series = Vec::new();

@@ -333,6 +333,14 @@ fn matrix(data: &[u8], little: bool, depth: usize) -> Result<(String, MatValue),
                     .collect(),
             };
             let rows = dims.first().copied().unwrap_or(0);
+            // Each row becomes a string: a row count beyond the element's
+            // own size is a lie that would allocate without bound.
+            if rows > data.len() {
+                return Err(at(format!(
+                    "char array of {rows} rows in an element of {} bytes",
+                    data.len()
+                )));
+            }
             let cols = units.len().checked_div(rows).unwrap_or(0);
             let strings = (0..rows)
                 .map(|i| {
