@@ -4,6 +4,8 @@
 # Crashes land in fuzz/artifacts/<target>/; copy them to
 # fuzz/regressions/<target>/ so core/tests/fuzz_replay.rs replays them.
 # FUZZ_SECONDS per target (default 30; 5 targets stay under 3 minutes).
+# A fixed seed makes the run reproducible: the same mutations in the same
+# order as when it was last run by hand.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,6 +22,6 @@ for target in csv_recording json_recording study_config mat_recording c3d_record
     cp fuzz/corpus/"$target"/* "$work/$target/"
     echo "fuzz: $target for ${seconds}s"
     (cd fuzz && cargo fuzz run -s none "$target" "$work/$target" -- \
-        -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -print_final_stats=1) \
+        -max_total_time="$seconds" -seed=1 -max_len=65536 -rss_limit_mb=2048 -print_final_stats=1) \
         2>&1 | tail -n 25
 done

@@ -412,21 +412,32 @@ fn numbers(kind: u32, bytes: &[u8], little: bool) -> Result<Vec<f64>, String> {
 }
 
 /// A numeric matrix as columns (samples down the rows; a matrix with more
-/// columns than rows is read transposed, as channels × samples).
-fn matrix_columns(dims: &[usize], data: &[f64], channels: Option<usize>) -> Vec<Vec<f64>> {
+/// columns than rows is read transposed, as channels × samples). `Err` when
+/// the dimensions the file states do not hold exactly its elements.
+fn matrix_columns(
+    dims: &[usize],
+    data: &[f64],
+    channels: Option<usize>,
+) -> Result<Vec<Vec<f64>>, String> {
     let rows = dims.first().copied().unwrap_or(0);
     let cols = dims.get(1).copied().unwrap_or(1).max(1);
+    if rows.checked_mul(cols) != Some(data.len()) {
+        return Err(format!(
+            "the matrix is declared {rows} × {cols} but holds {} values",
+            data.len()
+        ));
+    }
     let transposed = match channels {
         Some(k) => k == rows && k != cols,
         None => cols > rows,
     };
-    if transposed {
+    Ok(if transposed {
         (0..rows)
             .map(|i| (0..cols).map(|j| data[i + j * rows]).collect())
             .collect()
     } else {
         data.chunks(rows.max(1)).map(<[f64]>::to_vec).collect()
-    }
+    })
 }
 
 fn labels(value: &MatValue) -> Option<Vec<String>> {
@@ -520,7 +531,8 @@ fn mat_columns(file: &MatFile, variable: Option<&str>) -> Result<Columns, Record
     let what = format!("variable {name}");
     match value {
         MatValue::Numeric { dims, data } => {
-            let columns = matrix_columns(dims, data, None);
+            let columns =
+                matrix_columns(dims, data, None).map_err(|message| mat_error(&name, message))?;
             let headers = (1..=columns.len()).map(|k| k.to_string()).collect();
             Ok((what, headers, columns, None))
         }
@@ -544,7 +556,8 @@ fn mat_columns(file: &MatFile, variable: Option<&str>) -> Result<Columns, Record
                 })?),
                 None => None,
             };
-            let columns = matrix_columns(dims, data, labels.as_ref().map(Vec::len));
+            let columns = matrix_columns(dims, data, labels.as_ref().map(Vec::len))
+                .map_err(|message| mat_error(&name, format!("data: {message}")))?;
             let headers = match labels {
                 Some(labels) if labels.len() == columns.len() => labels,
                 Some(labels) => {
