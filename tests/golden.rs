@@ -14,7 +14,7 @@
 //! length (a changed byte still fails the comparison) so that the repository
 //! does not carry megabytes of samples.
 
-use crate::common::cli::{package_root, run_ok, scratch_dir};
+use crate::common::cli::{package_root, run_ok, scratch_dir, simulate_noisy_subject};
 use crate::serve_binary::ServeProcess;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -409,22 +409,8 @@ fn write_inputs(dir: &Path) -> Vec<String> {
     ];
     simulate("cli/simulate_passive.json", "passive.json", &passive);
     for seed in ["1", "2", "3"] {
-        let args = [
-            "simulate",
-            "--cycles",
-            "4",
-            "--mass",
-            "75",
-            "--height",
-            "1.8",
-            "--noise-torque",
-            "2",
-            "--seed",
-            seed,
-        ];
-        let file = format!("s0{seed}.csv");
-        let out = run_ok(dir, &args, &[]);
-        std::fs::write(dir.join(&file), &out.stdout).unwrap();
+        let recording = simulate_noisy_subject(dir, seed, &[]);
+        std::fs::write(dir.join(format!("s0{seed}.csv")), recording).unwrap();
     }
     mismatches
 }
@@ -457,21 +443,8 @@ fn batch_outputs_match_the_golden_files() {
     let study = dir.join("study");
     std::fs::create_dir_all(&study).unwrap();
     for seed in ["1", "2", "3", "4"] {
-        let args = [
-            "simulate",
-            "--cycles",
-            "4",
-            "--mass",
-            "75",
-            "--height",
-            "1.8",
-            "--noise-torque",
-            "2",
-            "--seed",
-            seed,
-        ];
-        let out = run_ok(&dir, &args, &[]);
-        std::fs::write(study.join(format!("s0{seed}.csv")), &out.stdout).unwrap();
+        let recording = simulate_noisy_subject(&dir, seed, &[]);
+        std::fs::write(study.join(format!("s0{seed}.csv")), recording).unwrap();
     }
     std::fs::write(
         study.join("subjects.csv"),
