@@ -298,7 +298,7 @@ paths:
       - { $ref: "#/components/parameters/RecordingId" }
     get:
       summary: The FRF of a recording
-      description: "H = Φ_SS,BS / Φ_SS,SS and coherence γ² on the excited odd harmonics (Pasma et al. 2018 eqs. 1–2), with Peterka's 95 % bands."
+      description: "H = Φ_SS,BS / Φ_SS,SS and coherence γ² on the excited odd harmonics (Pasma et al. 2018 eqs. 1–2), with Peterka's 95 % bands. JSON by default; with `Accept: text/csv` the long FRF table (any other Accept gets JSON)."
       operationId: getFrf
       parameters:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
@@ -316,6 +316,8 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Frf" }
+            text/csv:
+              schema: { type: string, description: "With `Accept: text/csv`: the long FRF table of `swayid frf --format csv`, one row per FRF point under the header `f_hz,re,im,gain,phase_deg,coherence,gain_ci95_lo,gain_ci95_hi,phase_ci95_lo_deg,phase_ci95_hi_deg,stimulus_psd,response_psd,harmonics_merged` (Hz, unitless H, gain linear, degrees, PSDs in unit², harmonics merged into the point); an empty cell where the JSON has null; every number in the shortest form that reads back to the same 64-bit float." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
         "422": { $ref: "#/components/responses/Unprocessable" }
@@ -325,6 +327,7 @@ paths:
       - { $ref: "#/components/parameters/RecordingId" }
     post:
       summary: Fit a model to the recording's FRF and store the fit
+      description: "Answers with the stored fit (JSON), or with `Accept: text/csv` its parameter table; the Location header names the fit either way."
       operationId: postFit
       requestBody:
         required: true
@@ -346,6 +349,8 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/StoredFit" }
+            text/csv:
+              schema: { type: string, description: "With `Accept: text/csv`: the tidy parameter table of `swayid fit --format csv`, one row per parameter under the header `id,value,unit,sem,sem_residual,rel_sem,at_bound,fixed` (value and both SEMs in the parameter's unit, `1` for unitless; rel_sem the eq. 7 SEM over |value|; at_bound and fixed true or false); an empty cell where the JSON has null; shortest round-trip decimals." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
@@ -414,6 +419,7 @@ paths:
       - { $ref: "#/components/parameters/GroupId" }
     get:
       summary: One group with its averaged FRF
+      description: "JSON by default; with `Accept: text/csv` the averaged FRF's long table with the members' spread."
       operationId: getGroup
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
@@ -426,6 +432,8 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Group" }
+            text/csv:
+              schema: { type: string, description: "With `Accept: text/csv`: the averaged FRF as the long table of GET /v1/recordings/{id}/frf (the mean's columns; the bands are empty, see the spread) followed by the members' spread `gain_sd,phase_sd_deg,coherence_sd` (empty for a group of one)." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
     delete:
@@ -446,7 +454,7 @@ paths:
       - { $ref: "#/components/parameters/GroupId" }
     post:
       summary: Fit a model to the group's averaged FRF and store the fit
-      description: "The fit of POST /v1/recordings/{id}/fits on the averaged FRF, with the VAF against the mean of the members' cycle-averaged series. The pendulum is `subject` when given, else the mean of the members' m, h and J (each member then needs a subject: 422 on `subject` naming the one without). The FRF options are the group's: binning, points_per_decade and f_max_hz are refused here (422)."
+      description: "The fit of POST /v1/recordings/{id}/fits on the averaged FRF, with the VAF against the mean of the members' cycle-averaged series. The pendulum is `subject` when given, else the mean of the members' m, h and J (each member then needs a subject: 422 on `subject` naming the one without). The FRF options are the group's: binning, points_per_decade and f_max_hz are refused here (422). With `Accept: text/csv` the answer is the fit's parameter table."
       operationId: postGroupFit
       requestBody:
         required: true
@@ -468,6 +476,8 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/StoredFit" }
+            text/csv:
+              schema: { type: string, description: "With `Accept: text/csv`: the tidy parameter table of `swayid fit --format csv`, one row per parameter under the header `id,value,unit,sem,sem_residual,rel_sem,at_bound,fixed` (value and both SEMs in the parameter's unit, `1` for unitless; rel_sem the eq. 7 SEM over |value|; at_bound and fixed true or false); an empty cell where the JSON has null; shortest round-trip decimals." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
@@ -495,6 +505,7 @@ paths:
       - { $ref: "#/components/parameters/FitId" }
     get:
       summary: One stored fit (of a recording or of a group)
+      description: "JSON by default; with `Accept: text/csv` the fit's parameter table (any other Accept gets JSON)."
       operationId: getFit
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
@@ -507,6 +518,8 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/StoredFit" }
+            text/csv:
+              schema: { type: string, description: "With `Accept: text/csv`: the tidy parameter table of `swayid fit --format csv`, one row per parameter under the header `id,value,unit,sem,sem_residual,rel_sem,at_bound,fixed` (value and both SEMs in the parameter's unit, `1` for unitless; rel_sem the eq. 7 SEM over |value|; at_bound and fixed true or false); an empty cell where the JSON has null; shortest round-trip decimals." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
 
@@ -538,8 +551,10 @@ paths:
   /v1/simulations:
     post:
       summary: Simulate the balance loop driven by a PRTS
-      description: "The time-domain independent-channel loop (optionally with pink noise) → a recording in the canonical shape. With `store: true` it is stored like a posted recording (201 + Location)."
+      description: "The time-domain independent-channel loop (optionally with pink noise) → a recording in the canonical shape, checked and summarised like a posted one (cycles, odd-harmonic check, even-harmonic shares). With `store: true` it is stored (201 + Location) and the answer is its summary, as for a CSV upload; otherwise 200 with the summary alone. `?include=recording` adds the simulated recording to either answer."
       operationId: postSimulation
+      parameters:
+        - { name: include, in: query, schema: { type: string, enum: [recording] }, description: "recording: the answer carries the simulated recording (all samples) beside the summary." }
       requestBody:
         required: true
         content:
@@ -555,21 +570,28 @@ paths:
         "507": { $ref: "#/components/responses/InsufficientStorage" }
         "408": { $ref: "#/components/responses/RequestTimeout" }
         "200":
-          description: The simulated recording (not stored).
+          description: Simulated, not stored; the recording only with `?include=recording`.
           content:
             application/json:
               schema:
                 type: object
-                required: [recording]
+                required: [summary]
+                additionalProperties: false
                 properties:
+                  summary: { $ref: "#/components/schemas/RecordingSummary/properties/summary" }
                   recording: { $ref: "#/components/schemas/Recording" }
         "201":
-          description: Simulated and stored.
+          description: Simulated and stored; the summary, and the recording with `?include=recording`.
           headers:
             Location: { description: "/v1/recordings/{id}", schema: { type: string } }
           content:
             application/json:
-              schema: { $ref: "#/components/schemas/StoredRecording" }
+              schema:
+                oneOf:
+                  - { $ref: "#/components/schemas/StoredRecording" }
+                  - allOf:
+                      - { $ref: "#/components/schemas/RecordingSummary" }
+                      - { not: { required: [recording] } }
         "400": { $ref: "#/components/responses/BadRequest" }
         "413": { $ref: "#/components/responses/PayloadTooLarge" }
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
@@ -586,6 +608,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FrfDetrend" }
         - { $ref: "#/components/parameters/FigureFMax" }
         - { $ref: "#/components/parameters/FigureSize" }
         - { $ref: "#/components/parameters/FigureFontSize" }
@@ -616,6 +639,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FrfDetrend" }
         - { $ref: "#/components/parameters/FigureFMax" }
         - { $ref: "#/components/parameters/FigureSize" }
         - { $ref: "#/components/parameters/FigureFontSize" }
@@ -646,6 +670,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FrfDetrend" }
         - { $ref: "#/components/parameters/FigureFMax" }
         - { $ref: "#/components/parameters/FigureSize" }
         - { $ref: "#/components/parameters/FigureFontSize" }
@@ -923,6 +948,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FrfDetrend" }
         - { $ref: "#/components/parameters/FigureFMax" }
         - { $ref: "#/components/parameters/FigureSpread" }
         - { $ref: "#/components/parameters/FigureSize" }
@@ -955,6 +981,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FrfDetrend" }
         - { $ref: "#/components/parameters/FigureFMax" }
         - { $ref: "#/components/parameters/FigureSpread" }
         - { $ref: "#/components/parameters/FigureSize" }
@@ -987,6 +1014,7 @@ paths:
         - { name: binning, in: query, schema: { type: string, enum: [none, peterka, log], default: none }, description: "none: every odd harmonic; peterka: Peterka's overlapping frequency groups; log: about points_per_decade points per decade." }
         - { name: points_per_decade, in: query, schema: { type: number, minimum: 1, maximum: 1000, default: 10 }, description: "With binning=log." }
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist); also the highest plotted unless f_max says otherwise." }
+        - { $ref: "#/components/parameters/FrfDetrend" }
         - { $ref: "#/components/parameters/FigureFMax" }
         - { $ref: "#/components/parameters/FigureSpread" }
         - { $ref: "#/components/parameters/FigureSize" }
@@ -1009,6 +1037,11 @@ paths:
 
 components:
   parameters:
+    FrfDetrend:
+      name: detrend
+      in: query
+      schema: { type: string, enum: [none, mean, linear], default: mean }
+      description: "What is taken out of the response before its spectra, as for GET /v1/recordings/{id}/frf: none; mean; linear (one line over the whole analysed span, its slope from the means of the analysed cycles). The recordings drawn use it; a fit is drawn on the FRF it was fitted to (its own detrend)."
     FigureSize:
       name: size
       in: query

@@ -19,7 +19,8 @@ async fn simulate_store_frf_fit_and_read_back_after_restart() {
         "subject": {"m_kg": 75.0, "h_m": 0.83, "J_kgm2": 66.0},
         "parameters": truth(), "store": true, "label": "sim", "condition": "eyes-closed"
     });
-    let (status, media, stored, location) = post(&server, "/v1/simulations", &simulation).await;
+    let (status, media, stored, location) =
+        post(&server, "/v1/simulations?include=recording", &simulation).await;
     assert_eq!(status, 201, "{}", stored["detail"]);
     spec.check("POST", "/v1/simulations", status, &media, &stored);
     let id = stored["id"].as_str().unwrap().to_string();

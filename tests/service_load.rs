@@ -28,7 +28,7 @@ async fn load(duration: Duration) {
     let server = Arc::new(TestServer::start(&dir.path().join("load.db")).await);
     // One realistic (simulated, noise-free) recording that every client posts.
     let response = client()
-        .post(server.url("/v1/simulations"))
+        .post(server.url("/v1/simulations?include=recording"))
         .json(&json!({"cycles": 3, "sample_rate_hz": 20.0, "subject": {"mass_kg": 75.0, "height_m": 1.8}}))
         .send()
         .await

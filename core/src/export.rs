@@ -89,6 +89,88 @@ pub fn write_parameter_table<W: Write>(
     write_csv_records(writer, &PARAMETER_TABLE_HEADERS, rows)
 }
 
+/// Columns of the long FRF table: one row per FRF point. Gain is linear
+/// (sway angle over platform angle, unitless), phases in degrees, the 95 %
+/// bands (Peterka's, empty when one cycle was analysed), the cross- and
+/// auto-spectra's power (unit²) and how many odd harmonics the point merges.
+pub const FRF_TABLE_HEADERS: [&str; 13] = [
+    "f_hz",
+    "re",
+    "im",
+    "gain",
+    "phase_deg",
+    "coherence",
+    "gain_ci95_lo",
+    "gain_ci95_hi",
+    "phase_ci95_lo_deg",
+    "phase_ci95_hi_deg",
+    "stimulus_psd",
+    "response_psd",
+    "harmonics_merged",
+];
+
+/// Columns the group FRF table adds to [`FRF_TABLE_HEADERS`]: the spread
+/// across the members (sample SDs of gain, of phase in degrees, of
+/// coherence; empty for a group of one).
+pub const GROUP_SPREAD_HEADERS: [&str; 3] = ["gain_sd", "phase_sd_deg", "coherence_sd"];
+
+/// The cells of one FRF point, in [`FRF_TABLE_HEADERS`] order.
+fn frf_cells(point: &crate::spectral::FrfPoint) -> Vec<String> {
+    let band = |b: Option<[f64; 2]>, i: usize| optional_number(b.map(|b| b[i]));
+    vec![
+        number(point.f_hz),
+        number(point.re),
+        number(point.im),
+        number(point.gain),
+        number(point.phase_deg),
+        number(point.coherence),
+        band(point.gain_ci95, 0),
+        band(point.gain_ci95, 1),
+        band(point.phase_ci95_deg, 0),
+        band(point.phase_ci95_deg, 1),
+        number(point.stimulus_psd),
+        number(point.response_psd),
+        // As a float, as the table has always written it ("1.0").
+        number(point.harmonics.len() as f64),
+    ]
+}
+
+/// The long FRF table of a recording (`swayid frf --format csv`, `GET
+/// /v1/recordings/{id}/frf` with `Accept: text/csv`): one row per point,
+/// columns [`FRF_TABLE_HEADERS`], empty cells where the JSON has null.
+pub fn write_frf_table<W: Write>(writer: W, frf: &crate::spectral::Frf) -> csv::Result<()> {
+    write_csv_records(
+        writer,
+        &FRF_TABLE_HEADERS,
+        frf.frequencies.iter().map(frf_cells),
+    )
+}
+
+/// The long FRF table of a group average (`swayid group --format csv`,
+/// `GET /v1/groups/{id}` with `Accept: text/csv`): the mean FRF's columns
+/// ([`FRF_TABLE_HEADERS`]) and then the members' spread
+/// ([`GROUP_SPREAD_HEADERS`]).
+pub fn write_group_frf_table<W: Write>(
+    writer: W,
+    group: &crate::group::GroupFrf,
+) -> csv::Result<()> {
+    let headers: Vec<&str> = FRF_TABLE_HEADERS
+        .iter()
+        .chain(GROUP_SPREAD_HEADERS.iter())
+        .copied()
+        .collect();
+    let rows = group.frequencies.iter().map(|point| {
+        let mut cells = frf_cells(&point.mean);
+        cells.extend([
+            optional_number(point.gain_sd),
+            optional_number(point.phase_sd_deg),
+            optional_number(point.coherence_sd),
+        ]);
+        cells
+    });
+    write_csv_records(writer, &headers, rows)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -215,12 +215,14 @@ class Client:
     # -- simulations ---------------------------------------------------
     def simulate(self, subject: Mapping[str, float], *, store: bool = False,
                  **request: Any) -> Any:
-        """``POST /v1/simulations``: a simulated recording (keywords as
-        :func:`swayid.simulate`); with ``store=True`` it is stored too."""
+        """``POST /v1/simulations?include=recording``: a simulated recording
+        with its summary (keywords as :func:`swayid.simulate`); with
+        ``store=True`` it is stored too."""
         document = _drop_none(dict(request, subject=dict(subject)))
         if store:
             document["store"] = True
-        return self._json("POST", "/v1/simulations", document=document)
+        return self._json("POST", "/v1/simulations", document=document,
+                          query={"include": "recording"})
 
 
 def _segment(value: str) -> str:

@@ -19,14 +19,14 @@ use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::{fit_group_frf, RecordingFit};
 use swayid_core::app::study::{
-    analyse_file, coherence_summary, condition_before_parsing, FileAnalysis, GroupBy, StudyConfig,
-    SubjectTable, CONFIG_TEMPLATE,
+    analyse_file, coherence_summary, condition_before_parsing, subject_cells, FileAnalysis,
+    FitColumns, GroupBy, StudyConfig, SubjectTable, CONFIG_TEMPLATE, SUBJECT_COLUMNS,
 };
 use swayid_core::cancel::Cancel;
 use swayid_core::export::{optional_number, write_csv_records};
 use swayid_core::fit::FitReport;
 use swayid_core::group::{group_average, GroupFrf};
-use swayid_core::model::{model_by_name, MODELS};
+use swayid_core::model::model_by_name;
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure, SpreadKind};
 use swayid_core::quality::codes;
 use swayid_core::InputError;
@@ -57,6 +57,11 @@ pub struct BatchArgs {
     /// `group_by = "condition"`).
     #[arg(long = "group-by-condition")]
     pub group_by_condition: bool,
+    /// Write a row of units under the header of results.csv and groups.csv
+    /// (kg, m, N·m/rad, %, …; `1` for unitless numbers, empty for text and
+    /// counts).
+    #[arg(long = "units-row")]
+    pub units_row: bool,
 }
 
 /// One file's outcome.
@@ -189,11 +194,11 @@ pub fn run(args: BatchArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let failed_files = outcomes.iter().filter(|o| o.result.is_err()).count();
-    write_results_csv(&out_dir.join("results.csv"), &outcomes)?;
+    write_results_csv(&out_dir.join("results.csv"), &outcomes, args.units_row)?;
 
     let mut failed_groups = 0;
     if args.group_by_condition || config.group_by == Some(GroupBy::Condition) {
-        failed_groups = write_groups(&out_dir, &outcomes, &config, plots)?;
+        failed_groups = write_groups(&out_dir, &outcomes, &config, plots, args.units_row)?;
     }
     eprintln!(
         "swayid batch: {} recordings, {} ok, {failed_files} failed; results in {}",
@@ -299,66 +304,57 @@ fn write_plots(out_dir: &Path, name: &str, result: &RecordingFit) -> anyhow::Res
     )
 }
 
-/// Parameter identifiers of every model used, in model-listing order.
-fn parameter_columns<'a>(fits: impl Iterator<Item = &'a FitReport>) -> Vec<&'static str> {
-    let used: Vec<&str> = fits.map(|f| f.model.as_str()).collect();
-    let mut ids: Vec<&'static str> = Vec::new();
-    for model in MODELS.iter().filter(|m| used.contains(&m.name())) {
-        for spec in model.parameters() {
-            if !ids.contains(&spec.id) {
-                ids.push(spec.id);
-            }
-        }
-    }
-    ids
+/// Writes a results table: the header, the units row when asked for, the
+/// rows.
+fn write_table(
+    path: &Path,
+    columns: &[(String, String)],
+    units_row: bool,
+    rows: impl Iterator<Item = Vec<String>>,
+) -> anyhow::Result<()> {
+    let headers: Vec<&str> = columns.iter().map(|(h, _)| h.as_str()).collect();
+    let units = units_row.then(|| columns.iter().map(|(_, u)| u.clone()).collect::<Vec<_>>());
+    let mut bytes = Vec::new();
+    write_csv_records(&mut bytes, &headers, units.into_iter().chain(rows))?;
+    write_file(path, &bytes)
 }
 
-/// The fit columns of a row: each parameter and its SEM, VAF, cost.
-fn fit_cells(ids: &[&str], fit: Option<&FitReport>) -> Vec<String> {
-    let mut cells = Vec::new();
-    for id in ids {
-        let p = fit.and_then(|f| f.parameter(id));
-        cells.push(optional_number(p.map(|p| p.value)));
-        cells.push(optional_number(p.and_then(|p| p.sem)));
-    }
-    cells.push(optional_number(fit.and_then(|f| f.vaf_pct)));
-    cells.push(optional_number(fit.map(|f| f.cost)));
-    cells
+/// (header, unit) pairs of columns without a unit.
+fn unitless(names: &[&str]) -> Vec<(String, String)> {
+    names
+        .iter()
+        .map(|n| (n.to_string(), String::new()))
+        .collect()
 }
 
-fn fit_headers(ids: &[&'static str]) -> Vec<String> {
-    let mut headers = Vec::new();
-    for id in ids {
-        headers.push(id.to_string());
-        headers.push(format!("{id}_sem"));
-    }
-    headers.extend(["vaf_pct".to_string(), "cost".to_string()]);
-    headers
-}
-
-fn write_results_csv(path: &Path, outcomes: &[Outcome]) -> anyhow::Result<()> {
-    let ids = parameter_columns(
+/// `results.csv`: one row per file, documented in the README ("The study
+/// folder's results").
+fn write_results_csv(path: &Path, outcomes: &[Outcome], units_row: bool) -> anyhow::Result<()> {
+    let fit_columns = FitColumns::for_fits(
         outcomes
             .iter()
             .filter_map(|o| o.result.as_ref().ok())
             .map(|a| &a.result.fit),
     );
-    let mut headers: Vec<String> = ["file", "condition", "status", "model"]
-        .map(String::from)
-        .to_vec();
-    headers.extend(fit_headers(&ids));
-    headers.extend(
+    let mut columns = unitless(&["file", "subject", "condition", "status", "model"]);
+    columns.extend(
+        SUBJECT_COLUMNS
+            .iter()
+            .map(|(h, u)| (h.to_string(), u.to_string())),
+    );
+    columns.extend(fit_columns.headers());
+    columns.extend(
         [
-            "coherence_mean",
-            "coherence_min",
-            "even_harmonic_power_pct",
-            "cycles_analysed",
-            "frequencies_used",
-            "warnings",
-            "error_field",
-            "error",
+            ("coherence_mean", "1"),
+            ("coherence_min", "1"),
+            ("even_harmonic_power_pct", "%"),
+            ("cycles_analysed", ""),
+            ("frequencies_used", ""),
+            ("warnings", ""),
+            ("error_field", ""),
+            ("error", ""),
         ]
-        .map(String::from),
+        .map(|(h, u)| (h.to_string(), u.to_string())),
     );
     let rows = outcomes.iter().map(|o| {
         let analysis = o.result.as_ref().ok();
@@ -370,11 +366,18 @@ fn write_results_csv(path: &Path, outcomes: &[Outcome]) -> anyhow::Result<()> {
         });
         let mut row = vec![
             o.file.clone(),
+            analysis
+                .and_then(|a| a.subject_id.clone())
+                .unwrap_or_default(),
             o.condition.clone().unwrap_or_default(),
             if analysis.is_some() { "ok" } else { "error" }.to_string(),
             fit.map(|f| f.model.to_string()).unwrap_or_default(),
         ];
-        row.extend(fit_cells(&ids, fit));
+        row.extend(subject_cells(
+            analysis.and_then(|a| a.subject.as_ref()),
+            fit,
+        ));
+        row.extend(fit_columns.cells(fit));
         row.push(optional_number(coherence.map(|c| c.0)));
         row.push(optional_number(coherence.map(|c| c.1)));
         row.push(optional_number(frf.map(|f| f.even_harmonic_power_pct)));
@@ -392,10 +395,7 @@ fn write_results_csv(path: &Path, outcomes: &[Outcome]) -> anyhow::Result<()> {
         row.push(message);
         row
     });
-    let header_refs: Vec<&str> = headers.iter().map(String::as_str).collect();
-    let mut bytes = Vec::new();
-    write_csv_records(&mut bytes, &header_refs, rows)?;
-    write_file(path, &bytes)
+    write_table(path, &columns, units_row, rows)
 }
 
 /// A condition as a file-name part: letters, digits, '-', '_' kept.
@@ -417,6 +417,7 @@ fn write_groups(
     outcomes: &[Outcome],
     config: &StudyConfig,
     plots: bool,
+    units_row: bool,
 ) -> anyhow::Result<usize> {
     let mut groups: BTreeMap<&str, Vec<(&str, &FileAnalysis)>> = BTreeMap::new();
     for o in outcomes {
@@ -488,12 +489,10 @@ fn write_groups(
             )),
         }
     }
-    let ids = parameter_columns(results.iter().filter_map(|r| r.3.as_ref().ok()));
-    let mut headers: Vec<String> = ["condition", "members", "files", "status"]
-        .map(String::from)
-        .to_vec();
-    headers.extend(fit_headers(&ids));
-    headers.push("error".into());
+    let fit_columns = FitColumns::for_fits(results.iter().filter_map(|r| r.3.as_ref().ok()));
+    let mut columns = unitless(&["condition", "members", "files", "status"]);
+    columns.extend(fit_columns.headers());
+    columns.push(("error".into(), String::new()));
     let rows = results.iter().map(|(condition, n, files, fit)| {
         let mut row = vec![
             condition.clone(),
@@ -501,13 +500,10 @@ fn write_groups(
             files.clone(),
             if fit.is_ok() { "ok" } else { "error" }.into(),
         ];
-        row.extend(fit_cells(&ids, fit.as_ref().ok()));
+        row.extend(fit_columns.cells(fit.as_ref().ok()));
         row.push(fit.as_ref().err().cloned().unwrap_or_default());
         row
     });
-    let header_refs: Vec<&str> = headers.iter().map(String::as_str).collect();
-    let mut bytes = Vec::new();
-    write_csv_records(&mut bytes, &header_refs, rows)?;
-    write_file(&out_dir.join("groups.csv"), &bytes)?;
+    write_table(&out_dir.join("groups.csv"), &columns, units_row, rows)?;
     Ok(results.iter().filter(|r| r.3.is_err()).count())
 }

@@ -4,7 +4,7 @@
 use super::figure::FigureArgs;
 use super::flags::flagged;
 use super::input::{FitOptionArgs, FrfOptionArgs, RecordingArgs, SubjectArgs};
-use super::output::{file_label, write_json};
+use super::output::{file_label, write_json, write_stdout};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::fmt::Write as _;
@@ -110,11 +110,7 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     match args.format {
         FitFormat::Json => write_json(&result.fit)?,
         FitFormat::Table => print!("{}", table(&result.fit)),
-        FitFormat::Csv => {
-            let mut bytes = Vec::new();
-            write_parameter_table(&mut bytes, &result.fit)?;
-            std::io::Write::write_all(&mut std::io::stdout(), &bytes)?;
-        }
+        FitFormat::Csv => write_stdout(|out| write_parameter_table(out, &result.fit))?,
     }
     if args.strict && any_warning(&result.fit.warnings) {
         eprintln!(

@@ -4,12 +4,13 @@
 use super::figure::FigureArgs;
 use super::flags::flagged;
 use super::input::{FrfOptionArgs, RecordingArgs};
-use super::output::{file_label, write_csv_columns, write_json};
+use super::output::{file_label, write_json, write_stdout};
 use super::Format;
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use swayid_core::export::write_frf_table;
 use swayid_core::plot::{bode_svg, Bode, BodeSeries, Figure, FrequencyRange};
 use swayid_core::spectral::frequency_response;
 
@@ -19,8 +20,10 @@ pub struct FrfArgs {
     pub input: RecordingArgs,
     #[command(flatten)]
     pub frf: FrfOptionArgs,
-    /// csv: one row per frequency (f_hz, re, im, gain, phase_deg, coherence,
-    /// bands, PSDs); json: the canonical FRF document.
+    /// csv: the long FRF table, one row per frequency (f_hz, re, im, gain,
+    /// phase_deg, coherence, 95 % bands, PSDs, harmonics merged; the table of
+    /// `GET /v1/recordings/{id}/frf` with `Accept: text/csv`); json: the
+    /// canonical FRF document.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     pub format: Format,
     /// Also write the Bode plot (gain, phase, coherence) to this file, as
@@ -70,46 +73,7 @@ pub fn run(args: FrfArgs) -> anyhow::Result<ExitCode> {
     }
     match args.format {
         Format::Json => write_json(&frf)?,
-        Format::Csv => {
-            let column = |f: &dyn Fn(&swayid_core::spectral::FrfPoint) -> f64| -> Vec<f64> {
-                frf.frequencies.iter().map(f).collect()
-            };
-            let band = |b: Option<[f64; 2]>, i: usize| b.map_or(f64::NAN, |b| b[i]);
-            let columns = [
-                column(&|p| p.f_hz),
-                column(&|p| p.re),
-                column(&|p| p.im),
-                column(&|p| p.gain),
-                column(&|p| p.phase_deg),
-                column(&|p| p.coherence),
-                column(&|p| band(p.gain_ci95, 0)),
-                column(&|p| band(p.gain_ci95, 1)),
-                column(&|p| band(p.phase_ci95_deg, 0)),
-                column(&|p| band(p.phase_ci95_deg, 1)),
-                column(&|p| p.stimulus_psd),
-                column(&|p| p.response_psd),
-                column(&|p| p.harmonics.len() as f64),
-            ];
-            let refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-            write_csv_columns(
-                &[
-                    "f_hz",
-                    "re",
-                    "im",
-                    "gain",
-                    "phase_deg",
-                    "coherence",
-                    "gain_ci95_lo",
-                    "gain_ci95_hi",
-                    "phase_ci95_lo_deg",
-                    "phase_ci95_hi_deg",
-                    "stimulus_psd",
-                    "response_psd",
-                    "harmonics_merged",
-                ],
-                &refs,
-            )?;
-        }
+        Format::Csv => write_stdout(|out| write_frf_table(out, &frf))?,
     }
     Ok(ExitCode::SUCCESS)
 }

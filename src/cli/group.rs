@@ -1,11 +1,13 @@
 //! `swayid group`: the averaged FRF of several recordings (complex mean of H,
 //! mean coherence, spread across subjects) and, with --fit, the model fitted
-//! to it with the subjects' mean body; JSON to stdout.
+//! to it with the subjects' mean body; to stdout as one JSON document or as
+//! a tidy CSV table.
 
 use super::figure::FigureArgs;
 use super::flags::flagged;
 use super::input::{FitOptionArgs, FrfOptionArgs, RecordingFieldArgs, SubjectArgs};
-use super::output::{file_label, write_json};
+use super::output::{file_label, write_json, write_stdout};
+use super::Format;
 use anyhow::Context;
 use clap::Args;
 use std::path::PathBuf;
@@ -13,6 +15,7 @@ use std::process::ExitCode;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::fit_group_frf;
 use swayid_core::cancel::Cancel;
+use swayid_core::export::{write_group_frf_table, write_parameter_table};
 use swayid_core::group::{check_group_size, group_average};
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure, SpreadKind};
 use swayid_core::spectral::frequency_response;
@@ -54,6 +57,12 @@ pub struct GroupArgs {
     pub spread: String,
     #[command(flatten)]
     pub figure: FigureArgs,
+    /// json: `{"group": …, "fit": …}` on one line; csv: without --fit the
+    /// averaged FRF's long table (the columns of `swayid frf --format csv`,
+    /// then gain_sd, phase_sd_deg, coherence_sd), with --fit the fit's
+    /// parameter table (as `swayid fit --format csv`).
+    #[arg(long, value_enum, default_value_t = Format::Json)]
+    pub format: Format,
 }
 
 pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
@@ -121,7 +130,11 @@ pub fn run(args: GroupArgs) -> anyhow::Result<ExitCode> {
         let svg = timeseries_svg(&group.cycle_average, Some(fit), &title, time_figure)?;
         args.figure.write(path, &svg, "--timeseries-plot")?;
     }
-    write_json(&serde_json::json!({ "group": group, "fit": fit }))?;
+    match (args.format, &fit) {
+        (Format::Json, _) => write_json(&serde_json::json!({ "group": group, "fit": fit }))?,
+        (Format::Csv, None) => write_stdout(|out| write_group_frf_table(out, &group))?,
+        (Format::Csv, Some(fit)) => write_stdout(|out| write_parameter_table(out, fit))?,
+    }
     Ok(ExitCode::SUCCESS)
 }
 

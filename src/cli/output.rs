@@ -14,6 +14,15 @@ pub fn write_csv_columns(headers: &[&str], columns: &[&[f64]]) -> anyhow::Result
         .context("writing CSV to stdout")
 }
 
+/// Writes a CSV table made by one of `swayid_core::export`'s writers to stdout.
+pub fn write_stdout(
+    write: impl FnOnce(&mut BufWriter<std::io::StdoutLock<'static>>) -> csv::Result<()>,
+) -> anyhow::Result<()> {
+    let mut out = BufWriter::new(std::io::stdout().lock());
+    write(&mut out).context("writing CSV to stdout")?;
+    out.flush().context("writing CSV to stdout")
+}
+
 /// Writes `contents` to the file at `path` (a plot, a result document).
 pub fn write_file(path: &std::path::Path, contents: &[u8]) -> anyhow::Result<()> {
     std::fs::write(path, contents).with_context(|| format!("writing {}", path.display()))

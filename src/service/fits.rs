@@ -5,8 +5,11 @@
 //! registry.
 
 use super::error::ApiError;
-use super::extract::{content_type, from_value, IdPath, QueryParams, RawBody, JSON};
-use super::recordings::{created_response, json_response, subject_from_parts, to_json, FrfQuery};
+use super::extract::{content_type, from_value, wants_csv, IdPath, QueryParams, RawBody, JSON};
+use super::recordings::{
+    created_response, csv_response, json_response, subject_from_parts, to_json, with_location,
+    FrfQuery,
+};
 use super::AppState;
 use crate::store::{FitTarget, NewFit, StoredFit};
 use axum::extract::State;
@@ -17,6 +20,7 @@ use serde_json::{Map, Value};
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::{fit_recording, RecordingFit};
 use swayid_core::error::{nested, serde_field};
+use swayid_core::export::write_parameter_table;
 use swayid_core::fit::{FitOptions, FitReport};
 use swayid_core::model::{describe_all, model_by_name, Model, REFERENCE_BODY};
 
@@ -151,7 +155,7 @@ pub async fn post_fit(
             new_fit(FitTarget::Recording(recording_id), model, &request, &report)
         })
         .await?;
-    created_fit(&state, new).await
+    created_fit(&state, new, wants_csv(&headers)).await
 }
 
 /// What the store keeps of a fit: its target, model, the request as
@@ -171,20 +175,45 @@ pub(super) fn new_fit(
     })
 }
 
-/// Stores a fit and answers 201 with it and its Location.
-pub(super) async fn created_fit(state: &AppState, new: NewFit) -> Result<Response, ApiError> {
+/// Stores a fit and answers 201 with it and its Location; with `csv`
+/// (`Accept: text/csv`) the body is the fit's parameter table instead.
+pub(super) async fn created_fit(
+    state: &AppState,
+    new: NewFit,
+    csv: bool,
+) -> Result<Response, ApiError> {
     let stored_fit = state.store.insert_fit(new).await?;
+    let location = format!("/v1/fits/{}", stored_fit.id);
+    if csv {
+        return Ok(with_location(
+            parameter_table(&stored_fit, StatusCode::CREATED)?,
+            &location,
+        ));
+    }
     Ok(created_response(
-        &format!("/v1/fits/{}", stored_fit.id),
+        &location,
         to_json(&fit_value(&stored_fit)?)?,
     ))
 }
 
+/// A stored fit's tidy parameter table
+/// ([`swayid_core::export::write_parameter_table`], as `swayid fit --format
+/// csv`).
+fn parameter_table(fit: &StoredFit, status: StatusCode) -> Result<Response, ApiError> {
+    let report = stored_report(fit)?;
+    csv_response(status, |out| write_parameter_table(out, &report))
+}
+
+/// A stored fit: JSON, or with `Accept: text/csv` its parameter table.
 pub async fn get_fit(
     State(state): State<AppState>,
     IdPath(id): IdPath,
+    headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let fit = state.store.get_fit(id).await?;
+    if wants_csv(&headers) {
+        return parameter_table(&fit, StatusCode::OK);
+    }
     Ok(json_response(StatusCode::OK, to_json(&fit_value(&fit)?)?))
 }
 

@@ -12,9 +12,9 @@
 //! stored with their reports, like a recording's fits.
 
 use super::error::ApiError;
-use super::extract::{content_type, parse_json, IdPath, RawBody, JSON};
+use super::extract::{content_type, parse_json, wants_csv, IdPath, RawBody, JSON};
 use super::fits::{created_fit, fit_list, new_fit, with_stored_fields, FitRequest};
-use super::recordings::{created_response, json_response, to_json, FrfQuery};
+use super::recordings::{created_response, csv_response, json_response, to_json, FrfQuery};
 use super::AppState;
 use crate::store::{FitTarget, NewGroup, StoreError, StoredGroup};
 use axum::extract::State;
@@ -25,6 +25,7 @@ use serde_json::{Map, Value};
 use std::sync::Arc;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::{average_recordings, fit_group_frf, AnalysisError};
+use swayid_core::export::write_group_frf_table;
 use swayid_core::group::{check_group_size, GroupFrf};
 use swayid_core::model::model_by_name;
 use swayid_core::recording::Recording;
@@ -221,11 +222,18 @@ pub async fn post_group(
     ))
 }
 
+/// A group with its averaged FRF, or with `Accept: text/csv` that FRF's
+/// long table ([`swayid_core::export::write_group_frf_table`], as `swayid
+/// group --format csv`).
 pub async fn get_group(
     State(state): State<AppState>,
     IdPath(id): IdPath,
+    headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let group = load_group(&state, id).await?;
+    if wants_csv(&headers) {
+        return csv_response(StatusCode::OK, |out| write_group_frf_table(out, &group.frf));
+    }
     Ok(json_response(
         StatusCode::OK,
         to_json(&group_value(&group.stored, &group.frf)?)?,
@@ -282,7 +290,7 @@ pub async fn post_group_fit(
             new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
         })
         .await?;
-    created_fit(&state, new).await
+    created_fit(&state, new, wants_csv(&headers)).await
 }
 
 pub async fn list_group_fits(

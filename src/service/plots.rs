@@ -58,6 +58,7 @@ pub struct FigureQuery {
     pub binning: Option<String>,
     pub points_per_decade: Option<f64>,
     pub f_max_hz: Option<f64>,
+    pub detrend: Option<String>,
     // The overlay's members, comma-separated ids.
     pub fits: Option<String>,
     pub groups: Option<String>,
@@ -108,8 +109,7 @@ impl FigureQuery {
             binning: self.binning.clone(),
             points_per_decade: self.points_per_decade,
             f_max_hz: self.f_max_hz,
-            // Plots draw the default (`mean`) FRF.
-            detrend: None,
+            detrend: self.detrend.clone(),
         }
     }
 

@@ -3,7 +3,9 @@
 //! are the science core's; this module only moves documents in and out.
 
 use super::error::ApiError;
-use super::extract::{content_type, parse_query, IdPath, QueryParams, RawBody, CSV, JSON};
+use super::extract::{
+    content_type, parse_query, wants_csv, IdPath, QueryParams, RawBody, CSV, JSON,
+};
 use super::AppState;
 use crate::store::{NewRecording, RecordingMeta, RecordingQuery, MAX_PAGE_LIMIT};
 use axum::extract::{RawQuery, State};
@@ -12,6 +14,7 @@ use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
+use swayid_core::export::write_frf_table;
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::spectral::{frequency_response, Binning, Detrend, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
@@ -81,9 +84,29 @@ pub(super) fn json_response(status: StatusCode, body: Vec<u8>) -> Response {
         .into_response()
 }
 
+/// A CSV table written by one of the science core's export writers
+/// (`swayid_core::export`, the writers `swayid` uses on stdout too).
+pub(super) fn csv_response(
+    status: StatusCode,
+    write: impl FnOnce(&mut Vec<u8>) -> csv::Result<()>,
+) -> Result<Response, ApiError> {
+    let mut body = Vec::new();
+    write(&mut body).map_err(|e| ApiError::internal(format!("writing CSV: {e}")))?;
+    Ok((
+        status,
+        [(header::CONTENT_TYPE, HeaderValue::from_static(CSV))],
+        body,
+    )
+        .into_response())
+}
+
 /// 201 with the created resource and its `Location`.
 pub(super) fn created_response(location: &str, body: Vec<u8>) -> Response {
-    let mut response = json_response(StatusCode::CREATED, body);
+    with_location(json_response(StatusCode::CREATED, body), location)
+}
+
+/// `response` with a `Location` header.
+pub(super) fn with_location(mut response: Response, location: &str) -> Response {
     // Ids are generated UUIDs, so the header value is always valid; a
     // response without it beats a panic.
     if let Ok(location) = HeaderValue::from_str(location) {
@@ -427,16 +450,23 @@ impl FrfQuery {
     }
 }
 
+/// The FRF document, or with `Accept: text/csv` its long table
+/// ([`swayid_core::export::write_frf_table`], as `swayid frf --format csv`).
 pub async fn get_frf(
     State(state): State<AppState>,
     IdPath(id): IdPath,
+    headers: HeaderMap,
     QueryParams(query): QueryParams<FrfQuery>,
 ) -> Result<Response, ApiError> {
     let options = query.options()?;
+    let csv = wants_csv(&headers);
     let recording = state.recording(id).await?;
     state
         .heavy(move |_| {
             let frf = frequency_response(&recording, &options)?;
+            if csv {
+                return csv_response(StatusCode::OK, |out| write_frf_table(out, &frf));
+            }
             Ok(json_response(StatusCode::OK, to_json(&frf)?))
         })
         .await

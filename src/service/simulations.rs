@@ -1,8 +1,11 @@
 //! `POST /v1/simulations`: a simulated recording from the science core's
-//! simulator, returned and, with `"store": true`, stored like a posted one.
+//! simulator and, with `"store": true`, stored like a posted one. The answer
+//! is the recording's summary (cycles, even-harmonic shares), as a CSV
+//! upload's is: a simulated trial at 1 kHz is megabytes of samples a client
+//! rarely wants back; `?include=recording` adds them.
 
 use super::error::ApiError;
-use super::extract::{content_type, from_value, parse_json, RawBody, JSON};
+use super::extract::{content_type, from_value, parse_json, QueryParams, RawBody, JSON};
 use super::recordings::{
     created_response, json_response, new_recording, to_json, StoredResource, SummaryResource,
 };
@@ -10,17 +13,56 @@ use super::AppState;
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
+use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use serde_json::Value;
 use swayid_core::app::simulation::SimulationRequest;
 
+/// The query of `POST /v1/simulations`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationQuery {
+    /// `recording`: the answer carries the simulated recording too.
+    include: Option<String>,
+}
+
+impl SimulationQuery {
+    /// Whether the recording goes into the answer; anything but
+    /// `recording` is refused, naming the parameter.
+    fn includes_recording(&self) -> Result<bool, ApiError> {
+        match self.include.as_deref() {
+            None => Ok(false),
+            Some("recording") => Ok(true),
+            Some(other) => Err(ApiError::malformed(format!(
+                "include: {other:?} is not allowed; allowed: recording"
+            ))
+            .with_field("include")),
+        }
+    }
+}
+
+/// A simulation that was not stored: its summary (and the recording, when
+/// asked for).
+#[derive(Serialize)]
+struct UnstoredSimulation<'a> {
+    summary: &'a RawValue,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    recording: Option<&'a RawValue>,
+}
+
+fn raw_json(text: String) -> Result<Box<RawValue>, ApiError> {
+    RawValue::from_string(text).map_err(|e| ApiError::internal(format!("writing JSON: {e}")))
+}
+
 pub async fn post_simulation(
     State(state): State<AppState>,
     headers: HeaderMap,
+    QueryParams(query): QueryParams<SimulationQuery>,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
-    let (store, new, document) = state
+    let include_recording = query.includes_recording()?;
+    let (store, new) = state
         .heavy(move |cancel| {
             let mut object: serde_json::Map<String, Value> = parse_json(&bytes)?;
             let store = match object.remove("store") {
@@ -34,34 +76,30 @@ pub async fn post_simulation(
             };
             let request: SimulationRequest = from_value(Value::Object(object))?;
             let simulated = request.run(cancel)?;
-            let new = if store {
-                Some(new_recording(&simulated.recording)?)
-            } else {
-                None
-            };
-            let document = serde_json::to_string(&simulated.recording)
-                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
-            Ok((store, new, document))
+            // The summary and the stored document, as a posted recording's.
+            Ok((store, new_recording(&simulated.recording)?))
         })
         .await?;
-    let document = RawValue::from_string(document)
-        .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
-    match (store, new) {
-        (true, Some(new)) => {
-            let meta = state.store.insert_recording(new).await?;
-            let summary = RawValue::from_string(meta.summary.clone())
-                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
-            Ok(created_response(
-                &format!("/v1/recordings/{}", meta.id),
-                to_json(&StoredResource {
-                    summary: SummaryResource::new(&meta, &summary),
-                    recording: &document,
-                })?,
-            ))
-        }
-        _ => Ok(json_response(
-            StatusCode::OK,
-            to_json(&serde_json::json!({ "recording": document }))?,
-        )),
+    let document = include_recording
+        .then(|| raw_json(new.document.clone()))
+        .transpose()?;
+    if store {
+        let meta = state.store.insert_recording(new).await?;
+        let summary = raw_json(meta.summary.clone())?;
+        let summary = SummaryResource::new(&meta, &summary);
+        let location = format!("/v1/recordings/{}", meta.id);
+        let body = match &document {
+            Some(recording) => to_json(&StoredResource { summary, recording })?,
+            None => to_json(&summary)?,
+        };
+        return Ok(created_response(&location, body));
     }
+    let summary = raw_json(new.summary)?;
+    Ok(json_response(
+        StatusCode::OK,
+        to_json(&UnstoredSimulation {
+            summary: &summary,
+            recording: document.as_deref(),
+        })?,
+    ))
 }

@@ -7,7 +7,7 @@
 //! Config (every key optional):
 //!
 //! ```toml
-//! subjects_csv = "subjects.csv"   # columns file, mass_kg, height_m[, condition]
+//! subjects_csv = "subjects.csv"   # columns file, mass_kg, height_m[, condition][, subject]
 //! group_by = "condition"          # group averages per condition
 //! plots = true                    # Bode and time plots per recording
 //!
@@ -42,8 +42,9 @@ use crate::anthropometrics::{BodySize, Subject};
 use crate::app::analysis::{fit_recording, AnalysisError, RecordingFit};
 use crate::cancel::Cancel;
 use crate::error::InputError;
-use crate::fit::FitOptions;
-use crate::model::model_by_name;
+use crate::export::optional_number;
+use crate::fit::{FitOptions, FitReport};
+use crate::model::{model_by_name, MODELS};
 use crate::recording::{InputOptions, Recording, RecordingFormat};
 use crate::spectral::{Binning, Frf, FrfOptions};
 use serde::Deserialize;
@@ -52,7 +53,7 @@ use std::collections::BTreeMap;
 /// The commented config `swayid batch --init` writes: every section, the
 /// common keys set to their defaults or commented out.
 pub const CONFIG_TEMPLATE: &str = r##"# swayid study config: every key is optional.
-# subjects_csv = "subjects.csv"   # columns file, mass_kg, height_m[, condition]
+# subjects_csv = "subjects.csv"   # columns file, mass_kg, height_m[, condition][, subject]
 # group_by = "condition"          # average the FRFs per condition and fit each
 plots = false                     # Bode and time plots per recording
 
@@ -130,6 +131,9 @@ pub struct FileSettings {
 pub struct SubjectRow {
     pub size: BodySize,
     pub condition: Option<String>,
+    /// The optional `subject` column: who the file is of (an identifier,
+    /// written to the results table).
+    pub subject: Option<String>,
 }
 
 /// The subjects table, keyed by file name.
@@ -215,6 +219,7 @@ impl StudyConfig {
                 .and_then(|s| s.fit.clone())
                 .or_else(|| defaults.fit.clone())
                 .unwrap_or_default(),
+            subject_id: table.and_then(|row| row.subject.clone()),
         })
     }
 
@@ -239,8 +244,8 @@ impl StudyConfig {
 }
 
 impl SubjectTable {
-    /// Reads `file,mass_kg,height_m[,condition]` rows (header names matched
-    /// ignoring case).
+    /// Reads `file,mass_kg,height_m[,condition][,subject]` rows (header
+    /// names matched ignoring case).
     pub fn from_csv_str(text: &str) -> Result<SubjectTable, ConfigError> {
         let mut reader = ::csv::ReaderBuilder::new()
             .trim(::csv::Trim::All)
@@ -256,7 +261,7 @@ impl SubjectTable {
             column(name).ok_or_else(|| {
                 config_error(
                     format!("subjects_csv.{name}"),
-                    format!("no such column; columns found: {headers:?}; needed: file, mass_kg, height_m (condition optional)"),
+                    format!("no such column; columns found: {headers:?}; needed: file, mass_kg, height_m (condition, subject optional)"),
                 )
             })
         };
@@ -266,6 +271,7 @@ impl SubjectTable {
             required("height_m")?,
         );
         let condition_col = column("condition");
+        let subject_col = column("subject");
         let mut rows = BTreeMap::new();
         for (index, record) in reader.records().enumerate() {
             let record = record.map_err(|e| config_error("subjects_csv", e.to_string()))?;
@@ -290,12 +296,21 @@ impl SubjectTable {
                 )
             })?;
             let file = record.get(file_col).unwrap_or("").to_string();
-            let condition = condition_col
-                .and_then(|c| record.get(c))
-                .filter(|c| !c.is_empty())
-                .map(str::to_string);
+            let text = |col: Option<usize>| {
+                col.and_then(|c| record.get(c))
+                    .filter(|c| !c.is_empty())
+                    .map(str::to_string)
+            };
+            let (condition, subject) = (text(condition_col), text(subject_col));
             if rows
-                .insert(file.clone(), SubjectRow { size, condition })
+                .insert(
+                    file.clone(),
+                    SubjectRow {
+                        size,
+                        condition,
+                        subject,
+                    },
+                )
                 .is_some()
             {
                 return Err(config_error(
@@ -320,6 +335,8 @@ pub struct Settings {
     pub model: String,
     pub frf: FrfOptions,
     pub fit: FitOptions,
+    /// The subjects table's `subject` for the file.
+    pub subject_id: Option<String>,
 }
 
 /// One analysed file.
@@ -328,6 +345,9 @@ pub struct FileAnalysis {
     pub condition: Option<String>,
     /// The subject the file was fitted with (its settings', else its own).
     pub subject: Option<Subject>,
+    /// Who the file is of: the subjects table's `subject`, else the
+    /// recording's `label`.
+    pub subject_id: Option<String>,
     pub result: RecordingFit,
 }
 
@@ -378,6 +398,7 @@ pub fn analyse_file(
     Ok(FileAnalysis {
         condition,
         subject: settings.subject.or(recording.subject),
+        subject_id: settings.subject_id.clone().or(recording.label),
         result,
     })
 }
@@ -395,6 +416,95 @@ pub fn coherence_summary(frf: &Frf, band_hz: (f64, f64)) -> Option<(f64, f64)> {
     }
     let mean = values.iter().sum::<f64>() / values.len() as f64;
     Some((mean, values.iter().copied().fold(f64::INFINITY, f64::min)))
+}
+
+/// The columns a study's results tables (`results.csv`, `groups.csv`) give
+/// a fit: each parameter of every model used, in model-listing order, with
+/// both SEMs (eq. 7 and the residual one), then both VAFs and the cost.
+/// Each column has its unit, for the optional units row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitColumns {
+    parameters: Vec<(&'static str, &'static str)>,
+}
+
+/// A unit as a results table's units row writes it: `1` for unitless.
+fn unit_cell(unit: &str) -> String {
+    if unit.is_empty() { "1" } else { unit }.to_string()
+}
+
+impl FitColumns {
+    /// The parameters of the models these fits used.
+    pub fn for_fits<'a>(fits: impl Iterator<Item = &'a FitReport>) -> FitColumns {
+        let used: Vec<&str> = fits.map(|f| f.model.as_str()).collect();
+        let mut parameters: Vec<(&'static str, &'static str)> = Vec::new();
+        for model in MODELS.iter().filter(|m| used.contains(&m.name())) {
+            for spec in model.parameters() {
+                if !parameters.iter().any(|(id, _)| *id == spec.id) {
+                    parameters.push((spec.id, spec.unit));
+                }
+            }
+        }
+        FitColumns { parameters }
+    }
+
+    /// (header, unit) of each column.
+    pub fn headers(&self) -> Vec<(String, String)> {
+        let mut headers = Vec::new();
+        for (id, unit) in &self.parameters {
+            headers.push((id.to_string(), unit_cell(unit)));
+            headers.push((format!("{id}_sem"), unit_cell(unit)));
+            headers.push((format!("{id}_sem_residual"), unit_cell(unit)));
+        }
+        headers.extend([
+            ("vaf_pct".to_string(), "%".to_string()),
+            ("vaf_measured_pct".to_string(), "%".to_string()),
+            ("cost".to_string(), "1".to_string()),
+        ]);
+        headers
+    }
+
+    /// The cells of one fit (all empty without one; a parameter the fit's
+    /// model does not have stays empty too).
+    pub fn cells(&self, fit: Option<&FitReport>) -> Vec<String> {
+        let mut cells = Vec::new();
+        for (id, _) in &self.parameters {
+            let p = fit.and_then(|f| f.parameter(id));
+            cells.push(optional_number(p.map(|p| p.value)));
+            cells.push(optional_number(p.and_then(|p| p.sem)));
+            cells.push(optional_number(p.and_then(|p| p.sem_residual)));
+        }
+        cells.push(optional_number(fit.and_then(|f| f.vaf_pct)));
+        cells.push(optional_number(fit.and_then(|f| f.vaf_measured_pct)));
+        cells.push(optional_number(fit.map(|f| f.cost)));
+        cells
+    }
+}
+
+/// (header, unit) of the subject columns of `results.csv`: the body size
+/// the file was fitted with (empty when it was given as m, h, J) and the
+/// pendulum the fit used.
+pub const SUBJECT_COLUMNS: [(&str, &str); 5] = [
+    ("mass_kg", "kg"),
+    ("height_m", "m"),
+    ("m_kg", "kg"),
+    ("h_m", "m"),
+    ("J_kgm2", "kg·m²"),
+];
+
+/// The subject cells of one file, in [`SUBJECT_COLUMNS`] order.
+pub fn subject_cells(subject: Option<&Subject>, fit: Option<&FitReport>) -> Vec<String> {
+    let size = match subject {
+        Some(Subject::Size(size)) => Some(size),
+        _ => None,
+    };
+    let body = fit.map(|f| &f.subject);
+    vec![
+        optional_number(size.map(|s| s.mass_kg)),
+        optional_number(size.map(|s| s.height_m)),
+        optional_number(body.map(|b| b.m_kg)),
+        optional_number(body.map(|b| b.h_m)),
+        optional_number(body.map(|b| b.j_kgm2)),
+    ]
 }
 
 #[cfg(test)]

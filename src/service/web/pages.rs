@@ -63,9 +63,22 @@ fn field_error(form: &FormState, id: &str, names: &[&str]) -> Markup {
 fn form_error(form: &FormState, known: &[&str]) -> Markup {
     match &form.error {
         Some((field, detail)) if !names_field(field, known) => html! {
-            p.error role="alert" data-field=(field) { @if !field.is_empty() { (field) ": " } (detail) }
+            p.error role="alert" data-field=(field) { (with_field(field, detail)) }
         },
         _ => html! {},
+    }
+}
+
+/// A problem's detail with the field it names in front, once: the API's
+/// details mostly begin with their field already (`variable: …`).
+fn with_field(field: &str, detail: &str) -> String {
+    let named = detail
+        .strip_prefix(field)
+        .is_some_and(|rest| rest.starts_with(':'));
+    if field.is_empty() || named {
+        detail.to_string()
+    } else {
+        format!("{field}: {detail}")
     }
 }
 
@@ -443,4 +456,44 @@ pub fn group(id: &str, stored: &Value, fits: &Value, models: &Value, form: &Form
             (fits_table(fits))
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn upload_error(field: &str, detail: &str) -> String {
+        let form = FormState {
+            values: serde_json::Map::new(),
+            error: Some((field.to_string(), detail.to_string())),
+        };
+        index(
+            &serde_json::json!({"items": []}),
+            &form,
+            &FormState::default(),
+        )
+        .into_string()
+    }
+
+    #[test]
+    fn a_form_error_names_its_field_once() {
+        // A MAT reader error names the MAT variable as its field and starts
+        // its detail with it; the page used to print `trial: trial: …`.
+        let page = upload_error("trial", "trial: the matrix has 3 columns, needs 2");
+        assert!(
+            page.contains(">trial: the matrix has 3 columns, needs 2<"),
+            "{page}"
+        );
+        assert!(!page.contains("trial: trial:"), "{page}");
+        // A detail that does not start with its field gets it in front.
+        let page = upload_error("skip_rows", "past the end of the file");
+        assert!(
+            page.contains(">skip_rows: past the end of the file<"),
+            "{page}"
+        );
+        // A field that is only a prefix of the detail's first word is not
+        // taken for it.
+        let page = upload_error("skip", "skip_rows: past the end");
+        assert!(page.contains(">skip: skip_rows: past the end<"), "{page}");
+    }
 }
