@@ -1,7 +1,8 @@
 //! Golden outputs: what every CLI subcommand writes for the fixtures and for
 //! seeded simulated recordings at 100 Hz and 1 kHz, and what the service
-//! answers to the README's HTTP tour on a fresh database, compared byte for
-//! byte with the files committed under `tests/golden/`.
+//! answers to the README's HTTP tour (read from the README itself, see
+//! `readme.rs`) on a fresh database, compared byte for byte with the files
+//! committed under `tests/golden/`.
 //!
 //! These files are the proof that a refactoring changed nothing. They are
 //! regenerated only on purpose, with the reason in the commit:
@@ -15,6 +16,7 @@
 //! does not carry megabytes of samples.
 
 use crate::common::cli::{package_root, run_ok, scratch_dir, simulate_noisy_subject};
+use crate::readme::{placeholders_from, substitute, CurlBody, CurlRequest};
 use crate::serve_binary::ServeProcess;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -552,225 +554,207 @@ fn timestamp_at(s: &[char]) -> Option<usize> {
     Some(k)
 }
 
-/// The README's HTTP tour, in order. `{name}` in a path is replaced by the id
-/// an earlier step stored under that name (read from its `id` field).
+/// One request of the HTTP tour, the golden file of its answer (none for
+/// PDF and PNG figures, checked by their signature instead) and the
+/// placeholders its answer's `id` stands for in later requests.
 struct HttpStep {
-    golden: &'static str,
-    method: &'static str,
-    path: &'static str,
-    content_type: Option<&'static str>,
-    body: Body,
-    saves_id_as: Option<&'static str>,
+    golden: String,
+    request: CurlRequest,
+    defines: &'static [&'static str],
 }
 
-enum Body {
-    Empty,
-    Text(&'static str),
-    File(&'static str),
-}
-
-fn tour() -> Vec<HttpStep> {
-    use Body::*;
-    let json = Some("application/json");
-    let step = |golden, method, path, content_type, body, saves_id_as| HttpStep {
-        golden,
-        method,
-        path,
-        content_type,
-        body,
-        saves_id_as,
-    };
-    vec![
-        step(
-            "http/01_simulation.json",
-            "POST",
-            "/v1/simulations",
-            json,
-            Text(
-                r#"{"subject": {"mass_kg": 75, "height_m": 1.8}, "noise_torque_rms_nm": 2, "store": true}"#,
-            ),
-            Some("sim"),
-        ),
-        step(
-            "http/02_csv_recording.json",
-            "POST",
-            "/v1/recordings?sample_rate_hz=100&preset=prts-80&label=s01&mass_kg=75&height_m=1.8",
-            Some("text/csv"),
-            File("trial100.csv"),
-            Some("rec"),
-        ),
-        step(
-            "http/03_recording.json",
-            "GET",
-            "/v1/recordings/{rec}",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/04_frf_peterka.json",
-            "GET",
-            "/v1/recordings/{rec}/frf?binning=peterka",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/05_fit.json",
-            "POST",
-            "/v1/recordings/{rec}/fits",
-            json,
-            Text(r#"{"model": "ic", "fixed": {"Kf": 0}, "starts": 12}"#),
-            Some("fit"),
-        ),
-        step(
-            "http/06_fit_get.json",
-            "GET",
-            "/v1/fits/{fit}",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/07_frf.svg",
-            "GET",
-            "/v1/recordings/{rec}/frf.svg?binning=peterka",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/08_bode.svg",
-            "GET",
-            "/v1/fits/{fit}/bode.svg",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/09_timeseries.svg",
-            "GET",
-            "/v1/fits/{fit}/timeseries.svg",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/10_simulation_2.json",
-            "POST",
-            "/v1/simulations",
-            json,
-            Text(
-                r#"{"subject": {"mass_kg": 70, "height_m": 1.7}, "noise_torque_rms_nm": 2, "seed": 2, "store": true}"#,
-            ),
-            Some("sim2"),
-        ),
-        step(
-            "http/11_group.json",
-            "POST",
-            "/v1/groups",
-            json,
-            Text(
-                r#"{"recording_ids": ["{sim}", "{rec}", "{sim2}"], "label": "eyes-closed", "f_max_hz": 2.1}"#,
-            ),
-            Some("group"),
-        ),
-        step(
-            "http/12_group_fit.json",
-            "POST",
-            "/v1/groups/{group}/fits",
-            json,
-            Text(r#"{"starts": 12}"#),
-            Some("gfit"),
-        ),
-        step(
-            "http/13_group.json",
-            "GET",
-            "/v1/groups/{group}",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/14_group_frf.svg",
-            "GET",
-            "/v1/groups/{group}/frf.svg",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/15_recordings.json",
-            "GET",
-            "/v1/recordings",
-            None,
-            Empty,
-            None,
-        ),
-        step(
-            "http/16_prts.json",
-            "GET",
-            "/v1/prts?preset=prts-80&sample_rate_hz=20&amplitude_pp=1&cycles=1",
-            None,
-            Empty,
-            None,
-        ),
-    ]
-}
-
-fn substitute(text: &str, saved: &[(String, String)]) -> String {
-    let mut text = text.to_string();
-    for (name, id) in saved {
-        text = text.replace(&format!("{{{name}}}"), id);
+/// A request the README does not show, written as curl.
+fn extra(golden: &str, command: &str, defines: &'static [&'static str]) -> HttpStep {
+    HttpStep {
+        golden: golden.to_string(),
+        request: CurlRequest::parse(command),
+        defines,
     }
-    text
+}
+
+/// The golden name of the README's `k`-th request: its number and path.
+fn readme_golden(k: usize, request: &CurlRequest) -> String {
+    let template = request.path.split('?').next().unwrap_or("");
+    let slug: String = template
+        .trim_start_matches('/')
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!(
+        "http/readme_{:02}_{}_{slug}",
+        k + 1,
+        request.method.to_ascii_lowercase()
+    )
+}
+
+/// The HTTP tour: one more simulated recording (the README's `ID3`), the
+/// README's curl commands in order ([`crate::readme::http_tour`]), then
+/// reads the README does not show (a recording, a group, lists, SVG
+/// figures, a PRTS).
+fn tour() -> Vec<HttpStep> {
+    let json = "-H 'content-type: application/json'";
+    let mut steps = vec![extra(
+        "http/setup_simulation",
+        &format!(
+            r#"curl -s localhost:8080/v1/simulations {json} -d '{{"subject": {{"mass_kg": 70, "height_m": 1.7}}, "noise_torque_rms_nm": 2, "seed": 2, "store": true}}'"#
+        ),
+        &["ID3"],
+    )];
+    for (k, request) in crate::readme::http_tour().into_iter().enumerate() {
+        steps.push(HttpStep {
+            golden: readme_golden(k, &request),
+            defines: placeholders_from(&request),
+            request,
+        });
+    }
+    for (golden, path) in [
+        ("http/extra_recording", "/v1/recordings/ID"),
+        ("http/extra_fit_bode", "/v1/fits/FIT_ID/bode.svg"),
+        (
+            "http/extra_fit_timeseries",
+            "/v1/fits/FIT_ID/timeseries.svg",
+        ),
+        ("http/extra_group", "/v1/groups/GROUP_ID"),
+        ("http/extra_group_frf", "/v1/groups/GROUP_ID/frf.svg"),
+        ("http/extra_recordings", "/v1/recordings"),
+        (
+            "http/extra_prts",
+            "/v1/prts?preset=prts-80&sample_rate_hz=20&amplitude_pp=1&cycles=1",
+        ),
+    ] {
+        steps.push(extra(
+            golden,
+            &format!("curl -s 'localhost:8080{path}'"),
+            &[],
+        ));
+    }
+    steps
+}
+
+/// The golden file's extension for a media type; None for binary figures.
+fn extension(content_type: &str) -> Option<&'static str> {
+    match content_type.split(';').next().unwrap_or("").trim() {
+        "application/json" | "application/problem+json" => Some("json"),
+        "text/csv" => Some("csv"),
+        "image/svg+xml" => Some("svg"),
+        _ => None,
+    }
+}
+
+/// What a README answer must show besides a 2xx status: the fits fit (the
+/// README's simulated trial and the group are fitted with VAF above 90 %
+/// and a stable optimum), a simulation answers with its summary only,
+/// figures are what their extension says.
+fn check_answer(request: &CurlRequest, content_type: &str, body: &[u8]) {
+    let what = &request.command;
+    let template = request.path.split('?').next().unwrap_or("");
+    let json = || -> serde_json::Value {
+        serde_json::from_slice(body).unwrap_or_else(|e| panic!("{what}: {e}"))
+    };
+    if request.method == "POST" && template.ends_with("/fits") {
+        let fit = json();
+        for vaf in ["vaf_pct", "vaf_measured_pct"] {
+            let value = fit[vaf].as_f64().unwrap_or(f64::NAN);
+            assert!(value > 90.0, "{what}: {vaf} {value}");
+        }
+        assert_eq!(fit["stable"], true, "{what}");
+    }
+    if template == "/v1/simulations" {
+        let answer = json();
+        assert!(answer.get("recording").is_none(), "{what}");
+        assert!(
+            answer["summary"]["cycles_analysed"].as_u64() >= Some(1),
+            "{what}"
+        );
+    }
+    if request.header("accept") == Some("text/csv") {
+        assert!(
+            content_type.starts_with("text/csv"),
+            "{what}: {content_type}"
+        );
+    }
+    let signature: &[u8] = match template.rsplit('.').next() {
+        Some("pdf") => b"%PDF",
+        Some("png") => b"\x89PNG",
+        Some("svg") => b"<svg",
+        _ => b"",
+    };
+    assert!(
+        body.starts_with(signature),
+        "{what}: not a {signature:?} file"
+    );
 }
 
 #[tokio::test]
 async fn http_tour_matches_the_golden_files() {
     let dir = scratch_dir("golden-http");
+    // The CSV the README uploads is the CLI tour's trial.csv.
+    let simulate = crate::readme::words(&crate::readme::command_of_simulate());
+    assert_eq!(
+        simulate[1..],
+        *SIMULATE_100,
+        "the README's simulate command"
+    );
     let out = run_ok(&dir, SIMULATE_100, &[]);
-    std::fs::write(dir.join("trial100.csv"), &out.stdout).unwrap();
+    std::fs::write(dir.join("trial.csv"), &out.stdout).unwrap();
     let server = ServeProcess::start(&dir.join("tour.db"));
     let client = reqwest::Client::new();
-    let mut saved: Vec<(String, String)> = Vec::new();
+    let mut values: Vec<(String, String)> = Vec::new();
     let mut normaliser = Normaliser { ids: Vec::new() };
     let mut mismatches = Vec::new();
     for step in tour() {
-        let url = server.url(&substitute(step.path, &saved));
-        let mut request = match step.method {
+        let request = &step.request;
+        let url = server.url(&substitute(&request.path, &values));
+        let mut http = match request.method {
             "POST" => client.post(&url),
             _ => client.get(&url),
         };
-        if let Some(content_type) = step.content_type {
-            request = request.header("content-type", content_type);
+        for (name, value) in &request.headers {
+            http = http.header(name, value);
         }
-        request = match &step.body {
-            Body::Empty => request,
-            Body::Text(text) => request.body(substitute(text, &saved)),
-            Body::File(file) => request.body(std::fs::read(dir.join(file)).unwrap()),
+        http = match &request.body {
+            None => http,
+            Some(CurlBody::Text(text)) => http.body(substitute(text, &values)),
+            Some(CurlBody::File(file)) => http.body(std::fs::read(dir.join(file)).unwrap()),
         };
-        let response = request.send().await.unwrap();
+        let response = http.send().await.unwrap();
         let status = response.status().as_u16();
         let content_type = response
             .headers()
             .get("content-type")
             .map(|v| v.to_str().unwrap().to_string())
             .unwrap_or_default();
-        let body = response.text().await.unwrap();
+        let body = response.bytes().await.unwrap();
         assert!(
-            status < 300,
-            "{} {}: {status} {body}",
-            step.method,
-            step.path
+            (200..300).contains(&status),
+            "{}: {status} {}",
+            request.command,
+            String::from_utf8_lossy(&body)
         );
-        if let Some(name) = step.saves_id_as {
-            let value: serde_json::Value = serde_json::from_str(&body).unwrap();
-            let id = value["id"].as_str().unwrap().to_string();
-            saved.push((name.to_string(), id));
+        check_answer(request, &content_type, &body);
+        if let Some(file) = &request.out {
+            std::fs::write(dir.join(file), &body).unwrap();
         }
-        let text = format!("{status} {content_type}\n{}", normaliser.apply(&body));
-        mismatches.extend(compare(step.golden, text.as_bytes()));
+        if !step.defines.is_empty() {
+            let value: serde_json::Value = serde_json::from_slice(&body).unwrap();
+            let id = value["id"].as_str().unwrap().to_string();
+            for name in step.defines {
+                values.push((name.to_string(), id.clone()));
+            }
+        }
+        if let Some(ext) = extension(&content_type) {
+            let text = format!(
+                "{status} {content_type}\n{}",
+                normaliser.apply(&String::from_utf8_lossy(&body))
+            );
+            mismatches.extend(compare(&format!("{}.{ext}", step.golden), text.as_bytes()));
+        }
     }
     drop(server);
     assert_all_match(mismatches);
