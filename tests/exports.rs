@@ -1,6 +1,7 @@
 //! Tidy results out: every CSV export (the FRF and group FRF long tables,
 //! the fit parameter table, batch `results.csv`) read back and compared
-//! field by field, bit for bit, with the JSON document of the same result;
+//! field by field, bit for bit, with the JSON document of the same result
+//! (and the web page's CSV downloads are the API's CSV answers);
 //! `POST /v1/simulations`' summary answer; plots honouring `detrend`.
 
 use crate::common::cli::{run_ok, scratch_dir, simulate_noisy_subject};
@@ -232,6 +233,27 @@ async fn http_csv_answers_equal_the_json_field_by_field() {
     assert_eq!((status, media.as_str()), (200, "text/csv"));
     spec.check("GET", "/v1/fits/{id}", status, &media, &json!(again));
     assert_eq!(again, text);
+    // The web page's downloads are these same answers, as files.
+    let fit_id = location.rsplit('/').next().unwrap();
+    let downloads = [
+        (
+            format!("/ui/fits/{fit_id}/parameters.csv"),
+            location.clone(),
+        ),
+        (
+            format!("/ui/recordings/{a}/frf.csv"),
+            format!("/v1/recordings/{a}/frf"),
+        ),
+    ];
+    for (page, api) in downloads {
+        let (status, media, file) = get_text(&server, &page).await;
+        assert_eq!(
+            (status, media.as_str()),
+            (200, "text/csv; charset=utf-8"),
+            "{page}"
+        );
+        assert_eq!(file, get_csv(&server, &api).await.2, "{page}");
+    }
     // A JSON Accept (or none) keeps the JSON document.
     let response = client()
         .get(server.url(&location))
@@ -257,6 +279,8 @@ async fn http_csv_answers_equal_the_json_field_by_field() {
     spec.check("GET", "/v1/groups/{id}", status, &media, &json!(text));
     let spread = ["gain_sd", "phase_sd_deg", "coherence_sd"];
     assert_frf_table(&text, group["frequencies"].as_array().unwrap(), &spread);
+    let (_, _, file) = get_text(&server, &format!("/ui/groups/{gid}/frf.csv")).await;
+    assert_eq!(file, text);
     let (status, media, location, text) =
         post_csv(&server, &format!("/v1/groups/{gid}/fits"), &request).await;
     assert_eq!((status, media.as_str()), (201, "text/csv"), "{text}");

@@ -496,103 +496,62 @@ async fn fit_group(
     }
 }
 
-fn csv_response(result: csv::Result<()>, bytes: Vec<u8>, name: &str) -> Response {
-    match result {
-        Ok(()) => (
-            StatusCode::OK,
-            [
-                (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
-                (
-                    header::CONTENT_DISPOSITION,
-                    format!("attachment; filename=\"{name}\""),
-                ),
-            ],
-            bytes,
-        )
-            .into_response(),
-        Err(e) => (
+/// A download of the API's own CSV answer (`Accept: text/csv`: the tables
+/// of `swayid_core::export`, as the command line writes them) as the file
+/// `name`; a problem is shown as a page.
+async fn csv_download(state: &AppState, uri: &str, what: &str, name: &str) -> Response {
+    let request = Request::builder()
+        .method(Method::GET)
+        .uri(uri)
+        .header(header::ACCEPT, "text/csv")
+        .body(Body::empty());
+    let Ok(request) = request else {
+        return page(
             StatusCode::INTERNAL_SERVER_ERROR,
-            format!("writing CSV: {e}"),
-        )
-            .into_response(),
+            pages::problem(what, &format!("{uri}: not a valid request")),
+        );
+    };
+    let Ok(response) = super::router(state.clone()).oneshot(request).await;
+    let status = response.status();
+    let bytes = match axum::body::to_bytes(response.into_body(), MAX_ANSWER_BYTES).await {
+        Ok(bytes) => bytes,
+        Err(e) => {
+            let answer = internal(format!("{uri}: reading the answer: {e}"));
+            return page(answer.status, pages::problem(what, &answer.problem().1));
+        }
+    };
+    if !status.is_success() {
+        let answer = Answer {
+            status,
+            body: serde_json::from_slice(&bytes).unwrap_or(Value::Null),
+        };
+        return page(status, pages::problem(what, &answer.problem().1));
     }
-}
-
-/// The FRF points of an API answer as CSV columns (`extra` after the standard ones).
-fn frf_csv(answer: &Answer, extra: &[&'static str], name: &str) -> Response {
-    if !answer.ok() {
-        return page(answer.status, pages::problem("FRF", &answer.problem().1));
-    }
-    let mut headers = vec!["f_hz", "re", "im", "gain", "phase_deg", "coherence"];
-    headers.extend_from_slice(extra);
-    let points = answer.body["frequencies"]
-        .as_array()
-        .cloned()
-        .unwrap_or_default();
-    let columns: Vec<Vec<f64>> = headers
-        .iter()
-        .map(|h| {
-            points
-                .iter()
-                .map(|p| p[*h].as_f64().unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
-    let refs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
-    let mut bytes = Vec::new();
-    let result = swayid_core::export::write_csv_columns(&mut bytes, &headers, &refs);
-    csv_response(result, bytes, name)
+    (
+        StatusCode::OK,
+        [
+            (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"{name}\""),
+            ),
+        ],
+        bytes,
+    )
+        .into_response()
 }
 
 async fn recording_frf_csv(State(state): State<AppState>, Path(id): Path<String>) -> Response {
-    let answer = get_json(&state, &format!("/v1/recordings/{id}/frf")).await;
-    frf_csv(&answer, &[], "frf.csv")
+    let uri = format!("/v1/recordings/{id}/frf");
+    csv_download(&state, &uri, "FRF", "frf.csv").await
 }
 
 async fn group_frf_csv(State(state): State<AppState>, Path(id): Path<String>) -> Response {
-    let answer = get_json(&state, &format!("/v1/groups/{id}")).await;
-    frf_csv(
-        &answer,
-        &["gain_sd", "phase_sd_deg", "coherence_sd"],
-        "group_frf.csv",
-    )
+    let uri = format!("/v1/groups/{id}");
+    csv_download(&state, &uri, "FRF", "group_frf.csv").await
 }
 
 async fn fit_parameters_csv(State(state): State<AppState>, Path(id): Path<String>) -> Response {
-    let answer = get_json(&state, &format!("/v1/fits/{id}")).await;
-    if !answer.ok() {
-        return page(answer.status, pages::problem("Fit", &answer.problem().1));
-    }
-    let parameters = answer.body["parameters"]
-        .as_object()
-        .cloned()
-        .unwrap_or_default();
-    let text = |v: &Value| match v {
-        Value::Null => String::new(),
-        Value::Number(n) => n
-            .as_f64()
-            .map_or_else(String::new, swayid_core::export::number),
-        Value::String(s) => s.clone(),
-        other => other.to_string(),
-    };
-    let columns = [
-        "value",
-        "sem",
-        "sem_residual",
-        "unit",
-        "fixed",
-        "at_bound",
-        "lower",
-        "upper",
-    ];
-    let rows = parameters.iter().map(|(pid, p)| {
-        std::iter::once(pid.clone())
-            .chain(columns.iter().map(|c| text(&p[*c])))
-            .collect::<Vec<_>>()
-    });
-    let mut headers = vec!["parameter"];
-    headers.extend_from_slice(&columns);
-    let mut bytes = Vec::new();
-    let result = swayid_core::export::write_csv_records(&mut bytes, &headers, rows);
-    csv_response(result, bytes, "parameters.csv")
+    let uri = format!("/v1/fits/{id}");
+    csv_download(&state, &uri, "Fit", "parameters.csv").await
 }
