@@ -317,7 +317,7 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Frf" }
             text/csv:
-              schema: { type: string, description: "With `Accept: text/csv`: the long FRF table of `swayid frf --format csv`, one row per FRF point under the header `f_hz,re,im,gain,phase_deg,coherence,gain_ci95_lo,gain_ci95_hi,phase_ci95_lo_deg,phase_ci95_hi_deg,stimulus_psd,response_psd,harmonics_merged` (Hz, unitless H, gain linear, degrees, PSDs in unit², harmonics merged into the point); an empty cell where the JSON has null; every number in the shortest form that reads back to the same 64-bit float." }
+              schema: { type: string, description: "With `Accept: text/csv`: the long FRF table of `swayid frf --format csv`, one row per FRF point under the header `f_hz,re,im,gain,phase_deg,coherence,gain_ci95_lo,gain_ci95_hi,phase_ci95_lo_deg,phase_ci95_hi_deg,stimulus_psd,response_psd,harmonics_merged` (Hz, unitless H, gain linear, degrees, PSDs in unit²/Hz, harmonics merged into the point); an empty cell where the JSON has null; every number in the shortest form that reads back to the same 64-bit float." }
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
         "422": { $ref: "#/components/responses/Unprocessable" }

@@ -2,7 +2,9 @@
 //! `chromium-driver`, installed by `.ci/browser.sh`), driven over WebDriver:
 //! upload a trial through the form, see its Bode plot, run a fit, read the
 //! VAF and parameters from the page's `data-value`s and compare them with
-//! the JSON API's, upload a bad trial and find the error at its field.
+//! the JSON API's, upload a bad trial and find the error at its field, and
+//! a bad file whose error is shown at the top of the form with its field
+//! named once.
 //! Screenshots of every page go to `$CARGO_TARGET_TMPDIR/browser/`.
 //! Without chromedriver the test is skipped with a message, except in CI
 //! (`CI=true`), where it fails.
@@ -319,6 +321,29 @@ async fn upload_plot_fit_and_field_errors_in_a_real_browser() {
     assert_eq!(invalid.as_deref(), Some("true"));
     shoot("5-upload-error.png").await;
     // Nothing was stored by the bad upload.
+    let (_, _, list) = get(&server, "/v1/recordings").await;
+    assert_eq!(list["total"], 1);
+
+    // A reader error on a field the form has no input for (a MAT file cut
+    // short names `variable 1`) sits at the top of the form, its field
+    // named once.
+    let cut = dir.join("cut.mat");
+    let whole =
+        std::fs::read(crate::common::cli::package_root().join("fixtures/mat/matrix.mat")).unwrap();
+    std::fs::write(&cut, &whole[..200]).unwrap();
+    client.goto(&url("/")).await.unwrap();
+    fill("f-file", cut.display().to_string()).await;
+    fill("f-cycle_samples", "8".into()).await;
+    submit("Upload a trial").await;
+    let error = client
+        .wait()
+        .for_element(Locator::Css("p.error[data-field='variable 1']"))
+        .await
+        .unwrap();
+    let text = error.text().await.unwrap();
+    assert!(text.starts_with("variable 1: element:"), "{text}");
+    assert!(!text.contains("variable 1: variable 1"), "{text}");
+    shoot("6-form-error.png").await;
     let (_, _, list) = get(&server, "/v1/recordings").await;
     assert_eq!(list["total"], 1);
 

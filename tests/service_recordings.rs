@@ -663,3 +663,40 @@ async fn the_web_upload_form_takes_a_mat_file_and_stores_its_decoded_signals() {
     assert_eq!(stored["label"], "web-mat");
     server.stop().await;
 }
+
+#[tokio::test]
+async fn the_web_upload_form_names_a_reader_errors_field_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    // A MAT file cut short inside its first variable: the reader's error
+    // names `variable 1`, a field the form has no input for, so the page
+    // shows it at the top of the form, prefixed with its field once.
+    let whole = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/mat/matrix.mat"),
+    )
+    .unwrap();
+    let boundary = "swayid-test-boundary";
+    let body = multipart_form(
+        boundary,
+        &[("cycle_samples", "8")],
+        "cut.mat",
+        &whole[..200],
+    );
+    let response = client()
+        .post(server.url("/ui/recordings"))
+        .header(
+            "content-type",
+            format!("multipart/form-data; boundary={boundary}"),
+        )
+        .body(body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status().as_u16(), 400);
+    let page = response.text().await.unwrap();
+    let shown = "variable 1: element: 176 bytes announced, 64 left in the file (truncated?)";
+    assert_eq!(page.matches(shown).count(), 1, "{page}");
+    assert!(!page.contains("variable 1: variable 1"), "{page}");
+    assert_eq!(total(&server).await, 0);
+    server.stop().await;
+}

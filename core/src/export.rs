@@ -92,7 +92,7 @@ pub fn write_parameter_table<W: Write>(
 /// Columns of the long FRF table: one row per FRF point. Gain is linear
 /// (sway angle over platform angle, unitless), phases in degrees, the 95 %
 /// bands (Peterka's, empty when one cycle was analysed), the cross- and
-/// auto-spectra's power (unit²) and how many odd harmonics the point merges.
+/// auto-spectra (the FRF's `power_unit` per Hz) and how many odd harmonics the point merges.
 pub const FRF_TABLE_HEADERS: [&str; 13] = [
     "f_hz",
     "re",
@@ -189,6 +189,28 @@ mod tests {
             assert_eq!(x.parse::<f64>().unwrap().to_bits(), a[i].to_bits());
             assert_eq!(y.parse::<f64>().unwrap().to_bits(), b[i].to_bits());
         }
+    }
+
+    #[test]
+    fn an_frf_point_is_one_row_with_empty_cells_for_absent_bands() {
+        let point = crate::spectral::FrfPoint {
+            f_hz: 0.15000000000000002,
+            re: 0.1,
+            im: -1.0 / 3.0,
+            gain: 0.5,
+            phase_deg: -45.0,
+            coherence: 0.99,
+            gain_ci95: Some([0.25, 0.75]),
+            phase_ci95_deg: None,
+            harmonics: vec![3, 5],
+            stimulus_psd: 1e-300,
+            response_psd: 2.0,
+        };
+        assert_eq!(frf_cells(&point).len(), FRF_TABLE_HEADERS.len());
+        assert_eq!(
+            frf_cells(&point).join(","),
+            "0.15000000000000002,0.1,-0.3333333333333333,0.5,-45.0,0.99,0.25,0.75,,,1e-300,2.0,2.0"
+        );
     }
 
     #[test]

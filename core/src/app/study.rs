@@ -435,7 +435,12 @@ fn unit_cell(unit: &str) -> String {
 impl FitColumns {
     /// The parameters of the models these fits used.
     pub fn for_fits<'a>(fits: impl Iterator<Item = &'a FitReport>) -> FitColumns {
-        let used: Vec<&str> = fits.map(|f| f.model.as_str()).collect();
+        Self::for_models(fits.map(|f| f.model.as_str()))
+    }
+
+    /// The parameters of these models (by name).
+    pub fn for_models<'a>(models: impl Iterator<Item = &'a str>) -> FitColumns {
+        let used: Vec<&str> = models.collect();
         let mut parameters: Vec<(&'static str, &'static str)> = Vec::new();
         for model in MODELS.iter().filter(|m| used.contains(&m.name())) {
             for spec in model.parameters() {
@@ -534,6 +539,53 @@ model = "ic-passive"
 [files."a.csv".recording]
 skip_cycles = 2
 "#;
+
+    #[test]
+    fn the_subjects_table_may_name_the_subject_and_it_reaches_the_settings() {
+        let subjects = SubjectTable::from_csv_str(
+            "file,mass_kg,height_m,Subject\na.csv,80,1.9,P07\nb.csv,70,1.7,\n",
+        )
+        .unwrap();
+        let config = StudyConfig::default();
+        let a = config.settings_for("a.csv", &subjects).unwrap();
+        assert_eq!(a.subject_id.as_deref(), Some("P07"));
+        // An empty cell, a file not in the table, no column: no subject id.
+        assert_eq!(
+            config.settings_for("b.csv", &subjects).unwrap().subject_id,
+            None
+        );
+        assert_eq!(
+            config.settings_for("c.csv", &subjects).unwrap().subject_id,
+            None
+        );
+    }
+
+    #[test]
+    fn fit_columns_give_each_parameter_its_unit_and_both_sems() {
+        let columns = FitColumns::for_models(["ic"].into_iter()).headers();
+        let names: Vec<&str> = columns.iter().map(|(h, _)| h.as_str()).collect();
+        assert_eq!(
+            names[..6],
+            [
+                "Wp",
+                "Wp_sem",
+                "Wp_sem_residual",
+                "Kp",
+                "Kp_sem",
+                "Kp_sem_residual"
+            ]
+        );
+        assert_eq!(columns[0].1, "1");
+        assert_eq!(columns[4].1, "N·m/rad");
+        assert_eq!(
+            names[names.len() - 3..],
+            ["vaf_pct", "vaf_measured_pct", "cost"]
+        );
+        // No fit: every cell empty.
+        let cells = FitColumns::for_models(["ic"].into_iter()).cells(None);
+        assert_eq!(cells.len(), columns.len());
+        assert!(cells.iter().all(String::is_empty));
+    }
 
     #[test]
     fn file_entries_override_the_defaults_key_by_key() {
