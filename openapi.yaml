@@ -36,6 +36,15 @@ info:
     `request_id` (the detail is in the server's log). Nothing is acknowledged
     that was not durably stored. `x-request-id` is echoed, cut to 128
     characters of `A–Z a–z 0–9 - _ . :`.
+
+    Access (`swayid serve` flags): with `--auth tokens` every `/v1`
+    request and `/metrics` need a bearer token (see the `bearerToken`
+    security scheme): 401 without a valid one, 403 when its scope is too
+    small; `/healthz`, `/readyz` and `/openapi.yaml` stay open. What a
+    token stores carries `created_by_token`, the token's id. Every request
+    but the probes must name an allowed host in its Host header
+    (`--allowed-host`), else 421: the defence against DNS rebinding. CORS
+    is off unless `--cors-origin` names origins.
   license:
     name: MIT OR Apache-2.0
     identifier: MIT OR Apache-2.0
@@ -43,11 +52,18 @@ servers:
   - url: http://127.0.0.1:8080
     description: "`swayid serve` with its default --addr"
 
+# Tokens are needed only with `swayid serve --auth tokens`; `{}` is the
+# default server without them.
+security:
+  - bearerToken: []
+  - {}
+
 paths:
   /healthz:
     get:
       summary: Liveness check
       operationId: healthz
+      security: []
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
@@ -63,6 +79,7 @@ paths:
       summary: Readiness check
       description: "200 while the heavy-work queue takes jobs and the store takes writes; 503 naming what is not ready. `/healthz` is the liveness check."
       operationId: readyz
+      security: []
       responses:
         "200":
           description: Ready.
@@ -79,7 +96,9 @@ paths:
     get:
       summary: This document
       operationId: openapi
+      security: []
       responses:
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -88,6 +107,34 @@ paths:
           content:
             application/yaml:
               schema: { type: object, description: "This document (YAML; an object once parsed)." }
+
+  /metrics:
+    get:
+      summary: The service's metrics (Prometheus text format)
+      description: |
+        Requests by route template (never the raw URI) and status
+        (`swayid_http_requests_total`), request latency histograms
+        (`swayid_http_request_duration_seconds`), the heavy-work queue
+        (`swayid_heavy_jobs_running`, `swayid_heavy_jobs_waiting`,
+        `swayid_heavy_jobs_refused_total`), FRF and fit durations
+        (`swayid_frf_duration_seconds{of}`, `swayid_fit_duration_seconds{target}`),
+        store errors by operation and kind (`swayid_store_errors_total`) and
+        the database's size in bytes (`swayid_database_size_bytes`). With
+        `--auth tokens` it needs a read token, unless scraped on
+        `--metrics-addr` (a loopback address of its own, without tokens).
+      operationId: metrics
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "200":
+          description: The metrics now.
+          content:
+            text/plain:
+              schema: { type: string, description: "Prometheus text exposition format 0.0.4 (`text/plain; version=0.0.4`)." }
 
   /v1/prts:
     get:
@@ -128,6 +175,9 @@ paths:
         - { name: lead_out_s, in: query, schema: { type: number, minimum: 0, default: 0 },
             description: "Zeros after the last period, in s." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -219,6 +269,9 @@ paths:
           application/x-c3d:
             schema: { type: string, format: binary, description: "A C3D file: stimulus_column/response_column name analog channels (ANALOG:LABELS; (raw − OFFSET) × SCALE × GEN_SCALE applied); platform_markers gives the stimulus from two markers; hip_height_m/shoulder_height_m with hip_column/shoulder_column (POINT:LABELS) the sway from markers (AP position minus its mean over the trial). The rate is the analog rate when both signals are analog, else the frame rate (analog channels averaged over each frame). Invalid points are gaps. Stored as the decoded signals." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -246,6 +299,9 @@ paths:
         - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 1000, default: 50 }, description: "Page size." }
         - { name: offset, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Matching recordings to skip." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -266,6 +322,9 @@ paths:
       summary: One recording, exactly as stored
       operationId: getRecording
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -283,6 +342,9 @@ paths:
       description: "Refused with 409 (nothing deleted) while a group has the recording as a member: a group's averaged FRF is computed from its members. Delete the groups named in the problem's detail first."
       operationId: deleteRecording
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -306,6 +368,9 @@ paths:
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist)." }
         - { name: detrend, in: query, schema: { type: string, enum: [none, mean, linear], default: mean }, description: "What is taken out of the response before its spectra: none; mean (no harmonic sees a constant: the FRF equals none's, the cycle average loses its offset); linear: one line over the whole analysed span, its slope from the means of the analysed cycles (the periodic part cancels), for a drifting sway (see the drift warning)." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -332,6 +397,9 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/FitRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -355,6 +423,9 @@ paths:
       summary: The fits of a recording, oldest first
       operationId: listFits
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -390,6 +461,9 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/GroupRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -416,6 +490,9 @@ paths:
       summary: One group with its averaged FRF
       operationId: getGroup
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -432,6 +509,9 @@ paths:
       summary: Delete a group and its fits (its recordings stay)
       operationId: deleteGroup
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -454,6 +534,9 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/GroupFitRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -477,6 +560,9 @@ paths:
       summary: The fits of a group, oldest first
       operationId: listGroupFits
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -497,6 +583,9 @@ paths:
       summary: One stored fit (of a recording or of a group)
       operationId: getFit
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -522,6 +611,9 @@ paths:
         - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CoM height above the ankle, in m." }
         - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "Moment of inertia about the ankle, in kg·m²." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -547,6 +639,9 @@ paths:
             schema: { $ref: "#/components/schemas/SimulationRequest" }
             example: { subject: { mass_kg: 75, height_m: 1.8 }, cycles: 2, sample_rate_hz: 20, store: true, label: s01 }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -591,6 +686,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -621,6 +719,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -651,6 +752,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -679,6 +783,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -707,6 +814,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -735,6 +845,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -763,6 +876,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -791,6 +907,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -819,6 +938,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -845,6 +967,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -871,6 +996,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -897,6 +1025,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -929,6 +1060,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -961,6 +1095,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -993,6 +1130,9 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -1008,6 +1148,20 @@ paths:
         "422": { $ref: "#/components/responses/Unprocessable" }
 
 components:
+  securitySchemes:
+    bearerToken:
+      type: http
+      scheme: bearer
+      description: |
+        With `swayid serve --auth tokens`: `Authorization: Bearer swayid_<id>_<secret>`,
+        a token made by `swayid token create --scope read|write|admin` (only a
+        salted hash is stored; `swayid token list|revoke` manage them; there is
+        no HTTP endpoint for tokens). Scopes nest (admin ⊃ write ⊃ read): read
+        for GET, write for POST, admin for DELETE. Missing, unknown or revoked:
+        401 with `WWW-Authenticate: Bearer`; too small a scope: 403. Without
+        `--auth tokens` (the default, allowed on loopback addresses only) no
+        token is needed and none is checked.
+
   parameters:
     FigureSize:
       name: size
@@ -1054,6 +1208,25 @@ components:
       description: Fit id (from POST /v1/recordings/{id}/fits or /v1/groups/{id}/fits).
 
   responses:
+    Unauthorized:
+      description: "With `--auth tokens`: the request carried no `Authorization: Bearer` token, or one that is malformed, unknown or revoked."
+      headers:
+        WWW-Authenticate: { description: "`Bearer realm=\"swayid\"`, with `error=\"invalid_token\"` for a token that does not authorise (RFC 6750).", schema: { type: string } }
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    Forbidden:
+      description: "With `--auth tokens`: the token is valid but its scope is too small (read for GET, write for POST, admin for DELETE); the detail names the scope needed."
+      headers:
+        WWW-Authenticate: { description: "`Bearer realm=\"swayid\", error=\"insufficient_scope\", scope=\"…\"`.", schema: { type: string } }
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    Misdirected:
+      description: "The Host header names a host this server does not answer for (`swayid serve --allowed-host`; default localhost and the bound address): the defence against pages on other sites reaching the service by DNS rebinding. `field` is `Host`."
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     BadRequest:
       description: A request body that cannot be parsed at all (JSON or CSV syntax, cut off, trailing data), or a query string or path that is not valid (types, missing or unknown parameters, an id that is not valid).
       content:
@@ -1148,8 +1321,11 @@ components:
             - urn:swayid:problem:store-unavailable
             - urn:swayid:problem:job-timeout
             - urn:swayid:problem:insufficient-storage
+            - urn:swayid:problem:unauthorized
+            - urn:swayid:problem:forbidden
+            - urn:swayid:problem:misdirected-request
         title: { type: string, description: HTTP reason phrase of the status. }
-        status: { type: integer, enum: [400, 404, 405, 408, 409, 413, 414, 415, 422, 431, 500, 503, 504, 507] }
+        status: { type: integer, enum: [400, 401, 403, 404, 405, 408, 409, 413, 414, 415, 421, 422, 431, 500, 503, 504, 507] }
         request_id: { type: string, description: "On 500: the request's id, as in the `x-request-id` response header and the server's log." }
         detail: { type: string, description: "What was wrong and what is allowed." }
         field:
@@ -1296,6 +1472,7 @@ components:
         created_at: { type: string, format: date-time, description: "UTC, millisecond precision." }
         label: { type: [string, "null"] }
         condition: { type: [string, "null"] }
+        created_by_token: { type: string, description: "Id of the access token that stored it (never its secret); present when the server ran with --auth tokens." }
         summary:
           type: object
           required: [samples, sample_rate_hz, duration_s, unit, cycle_samples, cycles_found, cycles_skipped, cycles_analysed, ignored_trailing_samples]
@@ -1471,6 +1648,7 @@ components:
         frequencies: { type: array, items: { $ref: "#/components/schemas/GroupPoint" } }
         even_harmonic_power_pct: { type: number, description: "Mean of the members' even-harmonic response power shares, in %." }
         request: { $ref: "#/components/schemas/GroupRequest" }
+        created_by_token: { type: string, description: "Id of the access token that stored it (never its secret); present when the server ran with --auth tokens." }
 
     FitParameter:
       type: object
@@ -1543,6 +1721,7 @@ components:
             group_id: { type: string, format: uuid, description: "The group whose averaged FRF was fitted (fits of groups)." }
             created_at: { type: string, format: date-time }
             swayid_version: { type: string, description: "Version of swayid that computed the fit." }
+            created_by_token: { type: string, description: "Id of the access token that stored it (never its secret); present when the server ran with --auth tokens." }
             request: { $ref: "#/components/schemas/FitRequest" }
 
     FitList:

@@ -15,6 +15,7 @@ fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
         condition: Some(condition.into()),
         summary: format!(r#"{{"samples":{n}}}"#),
         document: format!(r#"{{"response":[0.1,{n}],"sample_rate_hz":100.0}}"#),
+        created_by_token: None,
     }
 }
 
@@ -25,7 +26,7 @@ async fn recordings_and_fits_round_trip_and_survive_reopening() {
     assert!(!path.exists());
     let store = SqliteStore::open(&path).unwrap();
     assert!(path.exists(), "database file is created");
-    assert_eq!(store.schema_version().unwrap(), 2);
+    assert_eq!(store.schema_version().unwrap(), 3);
 
     let a = store
         .insert_recording(recording("s01", "eyes-closed", 1))
@@ -59,6 +60,7 @@ async fn recordings_and_fits_round_trip_and_survive_reopening() {
             model: "ic".into(),
             request: r#"{"model":"ic"}"#.into(),
             report: r#"{"cost":0.5}"#.into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -157,6 +159,7 @@ async fn missing_ids_are_typed_not_found_errors() {
                 model: "ic".into(),
                 request: "{}".into(),
                 report: "{}".into(),
+                created_by_token: None,
             })
             .await,
         Err(StoreError::NotFound {
@@ -284,6 +287,7 @@ async fn groups_keep_their_members_and_fits_and_hold_recordings() {
             label: "c".into(),
             recording_ids: ids.clone(),
             request: r#"{"label":"c"}"#.into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -294,6 +298,7 @@ async fn groups_keep_their_members_and_fits_and_hold_recordings() {
             model: "ic".into(),
             request: "{}".into(),
             report: r#"{"cost":1}"#.into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -325,6 +330,7 @@ async fn groups_keep_their_members_and_fits_and_hold_recordings() {
             label: "x".into(),
             recording_ids: vec![a.id.clone(), lone.id.clone()],
             request: "{}".into(),
+            created_by_token: None,
         })
         .await
     {
@@ -392,7 +398,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 2);
+    assert_eq!(store.schema_version().unwrap(), 3);
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -413,6 +419,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
             label: "c".into(),
             recording_ids: vec!["r1".into()],
             request: "{}".into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -422,6 +429,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
             model: "ic".into(),
             request: "{}".into(),
             report: "{}".into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -441,6 +449,6 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        2
+        3
     );
 }

@@ -17,6 +17,7 @@ pub mod plot;
 pub mod prts;
 pub mod serve;
 pub mod simulate;
+pub mod token;
 
 /// Identify how a person controls upright balance from support-surface tilt
 /// experiments: generate PRTS perturbations, compute frequency response
@@ -57,6 +58,9 @@ pub enum Command {
     Convert(Box<convert::ConvertArgs>),
     /// Run the HTTP service (JSON API described by openapi.yaml) on a SQLite database.
     Serve(serve::ServeArgs),
+    /// Make, list and revoke the access tokens `swayid serve --auth tokens`
+    /// checks (stored in the service's database).
+    Token(token::TokenArgs),
 }
 
 /// Output formats shared by the subcommands that print tables of numbers.
@@ -77,5 +81,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plot(args) => plot::run(args),
         Command::Convert(args) => convert::run(*args),
         Command::Serve(args) => serve::run(args),
+        Command::Token(args) => token::run(args),
     }
 }

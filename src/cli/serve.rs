@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
+use swayid::service::auth::{host_name, AuthMode, Security};
 use swayid::service::{self, AppState, ServiceConfig};
 use swayid::store::SqliteStore;
 
@@ -63,6 +64,61 @@ pub struct ServeArgs {
     /// further bodies wait for one, within --body-timeout-s, then 503.
     #[arg(long = "max-buffered-bodies", value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub max_buffered_bodies: u32,
+    /// `tokens`: every /v1 request and /metrics need `Authorization: Bearer
+    /// <token>` (read for GET, write for POST, admin for DELETE; tokens from
+    /// `swayid token create`), and the web pages a login. `none`: anyone who
+    /// reaches the address may read and delete everything.
+    #[arg(long, value_enum, default_value = "none")]
+    pub auth: AuthFlag,
+    /// Allow listening on a non-loopback address with --auth none (only on
+    /// a network where everyone who can reach it may delete every
+    /// recording).
+    #[arg(long = "insecure-no-auth")]
+    pub insecure_no_auth: bool,
+    /// A host name (or address) requests may carry in their Host header;
+    /// repeat for several. Others get 421, which keeps pages on other sites
+    /// out by DNS rebinding. Default: localhost and the --addr address.
+    #[arg(long = "allowed-host", value_name = "HOST")]
+    pub allowed_hosts: Vec<String>,
+    /// An origin (`https://lab.example` or `http://host:port`) whose pages
+    /// may call the API from a browser (CORS); repeat for several. Default:
+    /// none, and no CORS headers are sent.
+    #[arg(long = "cors-origin", value_name = "ORIGIN", value_parser = cors_origin)]
+    pub cors_origins: Vec<axum::http::HeaderValue>,
+    /// Also serve /metrics on this loopback address, without a token (for a
+    /// Prometheus on the same machine).
+    #[arg(long = "metrics-addr", value_name = "ADDR")]
+    pub metrics_addr: Option<SocketAddr>,
+}
+
+/// `--auth`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AuthFlag {
+    None,
+    Tokens,
+}
+
+/// A CORS origin: scheme, host and optional port, nothing else.
+fn cors_origin(text: &str) -> Result<axum::http::HeaderValue, String> {
+    let rest = text
+        .strip_prefix("https://")
+        .or_else(|| text.strip_prefix("http://"));
+    let valid = rest.is_some_and(|host| {
+        !host.is_empty() && !host.contains(['/', '?', '#', '@', ' ']) && host.is_ascii()
+    });
+    if !valid {
+        return Err(format!(
+            "{text:?} is not an origin; write scheme://host[:port] with scheme http or https and no path, e.g. https://lab.example"
+        ));
+    }
+    axum::http::HeaderValue::from_str(text).map_err(|e| format!("{text:?}: {e}"))
+}
+
+/// Why a non-loopback address needs tokens.
+fn refuse_open_address(addr: SocketAddr) -> anyhow::Error {
+    anyhow::anyhow!(
+        "--addr {addr}: refusing to listen on a non-loopback address without --auth tokens: anyone who can reach it could read and delete every recording. Create tokens with `swayid token create --scope read|write|admin --db …` and start with --auth tokens, or give --insecure-no-auth if everyone on this network may do that"
+    )
 }
 
 /// A duration flag in seconds: finite, above 0 and at most a day.
@@ -81,6 +137,25 @@ fn seconds(text: &str) -> Result<Duration, String> {
 }
 
 pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
+    let auth = match args.auth {
+        AuthFlag::None => AuthMode::Off,
+        AuthFlag::Tokens => AuthMode::Tokens,
+    };
+    if auth == AuthMode::Off && !args.addr.ip().is_loopback() && !args.insecure_no_auth {
+        return Err(refuse_open_address(args.addr));
+    }
+    if let Some(metrics_addr) = args.metrics_addr {
+        if !metrics_addr.ip().is_loopback() {
+            anyhow::bail!(
+                "--metrics-addr {metrics_addr}: must be a loopback address (127.0.0.1 or [::1]): it serves /metrics without a token"
+            );
+        }
+    }
+    let security = Security {
+        auth,
+        allowed_hosts: args.allowed_hosts.iter().map(|h| host_name(h)).collect(),
+        cors_origins: args.cors_origins.clone(),
+    };
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
@@ -109,7 +184,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         max_queued_jobs: args.max_queued_jobs as usize,
         max_buffered_bodies: args.max_buffered_bodies as usize,
     };
-    let state = AppState::new(Arc::new(store), config);
+    let state = AppState::new(Arc::new(store), config).with_security(security);
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -119,8 +194,32 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
             .await
             .with_context(|| format!("binding {}", args.addr))?;
         let bound = listener.local_addr()?;
-        tracing::info!(addr = %bound, db = %args.db.display(), "swayid serving");
+        if auth == AuthMode::Tokens {
+            match state.store.list_tokens().await {
+                Ok(tokens) if tokens.iter().all(|t| t.revoked_at.is_some()) => tracing::warn!(
+                    "--auth tokens, but the database has no live token: create one with `swayid token create --scope admin --db {}`",
+                    args.db.display()
+                ),
+                Ok(_) => {}
+                Err(e) => tracing::warn!(error = %e, "could not list the tokens"),
+            }
+        }
+        tracing::info!(addr = %bound, db = %args.db.display(), auth = ?auth, "swayid serving");
         println!("listening on {bound}");
+        if let Some(metrics_addr) = args.metrics_addr {
+            let metrics_listener = tokio::net::TcpListener::bind(metrics_addr)
+                .await
+                .with_context(|| format!("binding --metrics-addr {metrics_addr}"))?;
+            println!("metrics on {}", metrics_listener.local_addr()?);
+            let router = service::metrics::metrics_only_router(state.clone());
+            // Ends with the process; scrapes are short and read-only.
+            tokio::spawn(async move {
+                if let Err(e) = axum::serve(metrics_listener, router).await {
+                    tracing::error!(error = %e, "the metrics listener failed");
+                }
+            });
+        }
+
         service::serve(listener, state, service::shutdown_signal())
             .await
             .context("serving")

@@ -4,6 +4,7 @@
 //! `GET /v1/recordings/{id}/fits`, and `GET /v1/models` from the model
 //! registry.
 
+use super::auth::Caller;
 use super::error::ApiError;
 use super::extract::{content_type, from_value, IdPath, QueryParams, RawBody, JSON};
 use super::recordings::{created_response, json_response, subject_from_parts, to_json, FrfQuery};
@@ -116,6 +117,9 @@ pub(super) fn fit_value(fit: &StoredFit) -> Result<Value, ApiError> {
     let report: Map<String, Value> =
         serde_json::from_str(&fit.report).map_err(|e| ApiError::corrupt("fit", &fit.id, e))?;
     let mut report = with_stored_fields(report, "fit", &fit.id, &fit.created_at, &fit.request)?;
+    if let Some(token) = &fit.created_by_token {
+        report.insert("created_by_token".into(), Value::String(token.clone()));
+    }
     let (key, target) = match &fit.target {
         FitTarget::Recording(id) => ("recording_id", id),
         FitTarget::Group(id) => ("group_id", id),
@@ -130,14 +134,17 @@ pub(super) fn fit_value(fit: &StoredFit) -> Result<Value, ApiError> {
 
 pub async fn post_fit(
     State(state): State<AppState>,
+    Caller(caller): Caller,
     IdPath(recording_id): IdPath,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let recording = state.recording(recording_id.clone()).await?;
-    let new = state
+    let metrics = std::sync::Arc::clone(&state.metrics);
+    let mut new = state
         .heavy(move |cancel| {
+            let started = std::time::Instant::now();
             let request = FitRequest::parse(&bytes)?;
             let model = model_by_name(&request.model)?;
             let RecordingFit { fit: report, .. } = fit_recording(
@@ -148,9 +155,12 @@ pub async fn post_fit(
                 &request.options,
                 cancel,
             )?;
-            new_fit(FitTarget::Recording(recording_id), model, &request, &report)
+            let target = FitTarget::Recording(recording_id);
+            metrics.observe_fit(&target, started);
+            new_fit(target, model, &request, &report)
         })
         .await?;
+    new.created_by_token = caller;
     created_fit(&state, new).await
 }
 
@@ -168,6 +178,7 @@ pub(super) fn new_fit(
         request: request.normalised.to_string(),
         report: serde_json::to_string(report)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
+        created_by_token: None,
     })
 }
 

@@ -11,6 +11,7 @@
 //! delete a recording while a group uses it (409). The group's fits are
 //! stored with their reports, like a recording's fits.
 
+use super::auth::Caller;
 use super::error::ApiError;
 use super::extract::{content_type, parse_json, IdPath, RawBody, JSON};
 use super::fits::{created_fit, fit_list, new_fit, with_stored_fields, FitRequest};
@@ -133,14 +134,17 @@ pub(super) struct LoadedGroup {
 pub(super) async fn load_group(state: &AppState, id: String) -> Result<LoadedGroup, ApiError> {
     let stored = state.store.get_group(id).await?;
     let members = stored_members(state, &stored).await?;
+    let metrics = Arc::clone(&state.metrics);
     state
         .heavy(move |_| {
+            let started = std::time::Instant::now();
             let request = GroupRequest::stored(&stored)?;
             let frf = average_recordings(
                 &stored.label,
                 &named(&stored.recording_ids, &members),
                 &request.frf().options()?,
             )?;
+            metrics.observe_frf("group", started);
             Ok(LoadedGroup {
                 stored,
                 members,
@@ -165,11 +169,16 @@ fn group_value(stored: &StoredGroup, frf: &GroupFrf) -> Result<Value, ApiError> 
         &stored.created_at,
         &stored.request,
     )?;
+    let mut object = object;
+    if let Some(token) = &stored.created_by_token {
+        object.insert("created_by_token".into(), Value::String(token.clone()));
+    }
     Ok(Value::Object(object))
 }
 
 pub async fn post_group(
     State(state): State<AppState>,
+    Caller(caller): Caller,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
@@ -195,6 +204,7 @@ pub async fn post_group(
             recording_ids: request.recording_ids.clone(),
             request: serde_json::to_string(&request)
                 .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
+            created_by_token: caller,
         })
         .await
         .map_err(|e| match e {
@@ -242,6 +252,7 @@ pub async fn delete_group(
 
 pub async fn post_group_fit(
     State(state): State<AppState>,
+    Caller(caller): Caller,
     IdPath(group_id): IdPath,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
@@ -264,8 +275,10 @@ pub async fn post_group_fit(
     }
     let model = model_by_name(&request.model)?;
     let group = load_group(&state, group_id).await?;
-    let new = state
+    let metrics = std::sync::Arc::clone(&state.metrics);
+    let mut new = state
         .heavy(move |cancel| {
+            let started = std::time::Instant::now();
             let members: Vec<(&str, Option<&Subject>)> =
                 named(&group.stored.recording_ids, &group.members)
                     .into_iter()
@@ -279,9 +292,12 @@ pub async fn post_group_fit(
                 &request.options,
                 cancel,
             )?;
-            new_fit(FitTarget::Group(group.stored.id), model, &request, &report)
+            let target = FitTarget::Group(group.stored.id);
+            metrics.observe_fit(&target, started);
+            new_fit(target, model, &request, &report)
         })
         .await?;
+    new.created_by_token = caller;
     created_fit(&state, new).await
 }
 

@@ -33,6 +33,12 @@ pub struct Jobs {
     /// The flags of admitted jobs, so that shutdown can cancel them all.
     live: Mutex<HashMap<u64, Cancel>>,
     next_id: AtomicU64,
+    /// `workers` and `workers + max_queued`, to read depths off the
+    /// semaphores.
+    workers: usize,
+    capacity: usize,
+    /// Jobs refused because the queue was full, since start.
+    refused: AtomicU64,
 }
 
 /// Removes a job's flag from [`Jobs::live`] and sets it when the job's
@@ -62,6 +68,9 @@ impl Jobs {
             budget,
             live: Mutex::default(),
             next_id: AtomicU64::new(0),
+            workers,
+            capacity: workers + max_queued,
+            refused: AtomicU64::new(0),
         }
     }
 
@@ -74,6 +83,23 @@ impl Jobs {
     /// Whether a new job would be refused now.
     pub fn is_full(&self) -> bool {
         self.admitted.available_permits() == 0
+    }
+
+    /// Jobs holding a worker now (including work still running after its
+    /// request was answered).
+    pub fn running(&self) -> usize {
+        self.workers - self.running.available_permits().min(self.workers)
+    }
+
+    /// Jobs admitted and waiting for a worker now.
+    pub fn waiting(&self) -> usize {
+        let admitted = self.capacity - self.admitted.available_permits().min(self.capacity);
+        admitted.saturating_sub(self.running())
+    }
+
+    /// Jobs refused with 503 since the server started.
+    pub fn refused(&self) -> u64 {
+        self.refused.load(Ordering::Relaxed)
     }
 
     /// Jobs admitted and not yet finished (running or waiting).
@@ -97,7 +123,10 @@ impl Jobs {
     {
         let admission = Arc::clone(&self.admitted)
             .try_acquire_owned()
-            .map_err(|_| ApiError::overloaded(QUEUE_FULL))?;
+            .map_err(|_| {
+                self.refused.fetch_add(1, Ordering::Relaxed);
+                ApiError::overloaded(QUEUE_FULL)
+            })?;
         let cancel = Cancel::new();
         let id = self.next_id.fetch_add(1, Ordering::Relaxed);
         self.live().insert(id, cancel.clone());
@@ -156,8 +185,10 @@ mod tests {
         };
         tokio::time::sleep(Duration::from_millis(20)).await;
         assert!(jobs.is_full());
+        assert_eq!((jobs.running(), jobs.waiting(), jobs.refused()), (1, 1, 0));
         let refused = jobs.run(|_| Ok(true)).await.unwrap_err();
         assert_eq!(refused.status, StatusCode::SERVICE_UNAVAILABLE);
+        assert_eq!(jobs.refused(), 1);
         // The budget runs out for both: the first while running, the second
         // while waiting for the worker.
         let first = first.await.unwrap().unwrap_err();

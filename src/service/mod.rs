@@ -26,6 +26,7 @@ use tower_http::trace::{DefaultOnResponse, TraceLayer};
 use tower_http::LatencyUnit;
 use tracing::Level;
 
+pub mod auth;
 pub mod cache;
 pub mod error;
 pub mod extract;
@@ -33,6 +34,7 @@ pub mod fits;
 pub mod groups;
 pub mod jobs;
 pub mod limits;
+pub mod metrics;
 pub mod plots;
 pub mod prts;
 pub mod recordings;
@@ -103,19 +105,26 @@ impl Default for ServiceConfig {
 }
 
 /// What every handler can reach: the store, the settings, the cache of
-/// parsed recordings and the heavy-work queue.
+/// parsed recordings, the heavy-work queue, the access settings and the
+/// metrics.
 #[derive(Clone)]
 pub struct AppState {
     pub store: Arc<dyn Store>,
     pub config: ServiceConfig,
     pub recordings: Arc<cache::RecordingCache>,
     pub jobs: Arc<jobs::Jobs>,
+    pub security: Arc<auth::Security>,
+    pub metrics: Arc<metrics::Metrics>,
 }
 
 impl AppState {
+    /// A server without tokens, answering to localhost and the address it
+    /// is bound to, without CORS.
     pub fn new(store: Arc<dyn Store>, config: ServiceConfig) -> Self {
+        // The names are constants, each registered once: this cannot fail.
+        let metrics = Arc::new(metrics::Metrics::new().expect("metric names are valid and unique"));
         AppState {
-            store,
+            store: Arc::new(metrics::MeteredStore::new(store, &metrics)),
             config,
             recordings: Arc::default(),
             jobs: Arc::new(jobs::Jobs::new(
@@ -123,7 +132,15 @@ impl AppState {
                 config.max_queued_jobs,
                 config.job_timeout,
             )),
+            security: Arc::default(),
+            metrics,
         }
+    }
+
+    /// The same state with these access settings.
+    pub fn with_security(mut self, security: auth::Security) -> Self {
+        self.security = Arc::new(security);
+        self
     }
 
     /// Runs CPU-bound work (parsing large documents, FRFs, fits,
@@ -192,6 +209,7 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::GET, "/healthz", healthz),
         endpoint(Method::GET, "/readyz", readyz),
         endpoint(Method::GET, "/openapi.yaml", openapi),
+        endpoint(Method::GET, "/metrics", metrics::get_metrics),
         endpoint(Method::GET, "/v1/prts", prts::get_prts),
         endpoint(Method::POST, "/v1/recordings", recordings::post_recording),
         endpoint(Method::GET, "/v1/recordings", recordings::list_recordings),
@@ -244,16 +262,35 @@ pub fn router(state: AppState) -> Router {
         limit_bytes: state.config.body_limit_bytes,
         timeout: state.config.body_timeout,
     };
-    // Layers listed innermost first.
-    router
+    // Layers listed innermost first. The Host check runs once the body is
+    // in (a slow body is a 408 whatever its Host); the token check before
+    // (an unauthenticated client cannot make the server hold a body); CORS
+    // answers preflights before either, and the metrics see every answer.
+    let mut router = router
         .merge(web::router())
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(CatchPanicLayer::custom(limits::panic_response))
         .layer(DefaultBodyLimit::max(state.config.body_limit_bytes))
         .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            auth::check_host,
+        ))
+        .layer(axum::middleware::from_fn_with_state(
             body_limits,
             limits::buffer_body,
+        ))
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            auth::authenticate,
+        ));
+    if let Some(cors) = auth::cors_layer(&state.security) {
+        router = router.layer(cors);
+    }
+    router
+        .layer(axum::middleware::from_fn_with_state(
+            Arc::clone(&state.metrics),
+            metrics::track,
         ))
         .layer(axum::middleware::from_fn(limits::check_request_size))
         .layer(axum::middleware::from_fn(limits::hide_internal_errors))
@@ -293,6 +330,9 @@ pub async fn serve(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> std::io::Result<()> {
+    let bound = listener.local_addr()?.ip();
+    let security = (*state.security).clone().with_default_hosts(bound);
+    let state = state.with_security(security);
     let (config, jobs) = (state.config, Arc::clone(&state.jobs));
     server::serve(listener, router(state), config, jobs, shutdown).await
 }

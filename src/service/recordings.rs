@@ -2,6 +2,7 @@
 //! delete, and `GET /v1/recordings/{id}/frf`. Parsing, validation and the FRF
 //! are the science core's; this module only moves documents in and out.
 
+use super::auth::Caller;
 use super::error::ApiError;
 use super::extract::{content_type, parse_query, IdPath, QueryParams, RawBody, CSV, JSON};
 use super::AppState;
@@ -66,6 +67,9 @@ pub(super) struct SummaryResource<'a> {
     label: Option<&'a str>,
     condition: Option<&'a str>,
     summary: &'a RawValue,
+    /// The id of the access token that stored it (with `--auth tokens`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    created_by_token: Option<&'a str>,
 }
 
 fn raw(entity: &'static str, id: &str, json: &str) -> Result<Box<RawValue>, ApiError> {
@@ -104,6 +108,7 @@ impl<'a> SummaryResource<'a> {
             label: meta.label.as_deref(),
             condition: meta.condition.as_deref(),
             summary,
+            created_by_token: meta.created_by_token.as_deref(),
         }
     }
 }
@@ -253,19 +258,22 @@ pub(super) fn new_recording(recording: &Recording) -> Result<NewRecording, ApiEr
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
         document: serde_json::to_string(recording)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
+        created_by_token: None,
     })
 }
 
 pub async fn post_recording(
     State(state): State<AppState>,
+    Caller(caller): Caller,
     headers: HeaderMap,
     RawQuery(query): RawQuery,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D])?;
-    let (new, recording) = state
+    let (mut new, recording) = state
         .heavy(move |_| prepare(media_type, query.as_deref(), &bytes))
         .await?;
+    new.created_by_token = caller;
     let meta = state.store.insert_recording(new).await?;
     state
         .recordings
@@ -434,9 +442,12 @@ pub async fn get_frf(
 ) -> Result<Response, ApiError> {
     let options = query.options()?;
     let recording = state.recording(id).await?;
+    let metrics = std::sync::Arc::clone(&state.metrics);
     state
         .heavy(move |_| {
+            let started = std::time::Instant::now();
             let frf = frequency_response(&recording, &options)?;
+            metrics.observe_frf("recording", started);
             Ok(json_response(StatusCode::OK, to_json(&frf)?))
         })
         .await

@@ -1,6 +1,7 @@
 //! `POST /v1/simulations`: a simulated recording from the science core's
 //! simulator, returned and, with `"store": true`, stored like a posted one.
 
+use super::auth::Caller;
 use super::error::ApiError;
 use super::extract::{content_type, from_value, parse_json, RawBody, JSON};
 use super::recordings::{
@@ -16,6 +17,7 @@ use swayid_core::app::simulation::SimulationRequest;
 
 pub async fn post_simulation(
     State(state): State<AppState>,
+    Caller(caller): Caller,
     headers: HeaderMap,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
@@ -47,7 +49,8 @@ pub async fn post_simulation(
     let document = RawValue::from_string(document)
         .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
     match (store, new) {
-        (true, Some(new)) => {
+        (true, Some(mut new)) => {
+            new.created_by_token = caller;
             let meta = state.store.insert_recording(new).await?;
             let summary = RawValue::from_string(meta.summary.clone())
                 .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;

@@ -69,6 +69,9 @@ pub enum StoreError {
 #[derive(Debug, Clone)]
 pub struct NewRecording {
     pub label: Option<String>,
+    /// The id of the access token the request carried (never its secret),
+    /// kept for audit; `None` when the service runs without tokens.
+    pub created_by_token: Option<String>,
     pub condition: Option<String>,
     pub summary: String,
     pub document: String,
@@ -84,6 +87,8 @@ pub struct RecordingMeta {
     pub condition: Option<String>,
     /// JSON object, as given at insert.
     pub summary: String,
+    /// The id of the access token that stored it, if any.
+    pub created_by_token: Option<String>,
 }
 
 /// A stored recording with its full document.
@@ -140,6 +145,8 @@ pub struct NewGroup {
     pub recording_ids: Vec<String>,
     /// The request that defined it (JSON).
     pub request: String,
+    /// The id of the access token that stored it, if any.
+    pub created_by_token: Option<String>,
 }
 
 /// A stored group.
@@ -150,6 +157,7 @@ pub struct StoredGroup {
     pub label: String,
     pub recording_ids: Vec<String>,
     pub request: String,
+    pub created_by_token: Option<String>,
 }
 
 /// A fit about to be stored: the request that asked for it (JSON) and the fit
@@ -160,6 +168,8 @@ pub struct NewFit {
     pub model: String,
     pub request: String,
     pub report: String,
+    /// The id of the access token that stored it, if any.
+    pub created_by_token: Option<String>,
 }
 
 /// A stored fit.
@@ -173,6 +183,36 @@ pub struct StoredFit {
     pub swayid_version: String,
     pub request: String,
     pub report: String,
+    pub created_by_token: Option<String>,
+}
+
+/// An access token about to be stored: its public id, what it may do and
+/// the salted hash of its secret (the secret itself is never stored; see
+/// `crate::auth`). The store keeps these as opaque text.
+#[derive(Debug, Clone)]
+pub struct NewToken {
+    pub id: String,
+    pub label: Option<String>,
+    /// `read`, `write` or `admin`.
+    pub scope: String,
+    /// Hex of the per-token salt.
+    pub salt: String,
+    /// Hex of HMAC-SHA-256(salt, secret).
+    pub hash: String,
+}
+
+/// A stored access token (without its secret, which is not kept).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredToken {
+    pub id: String,
+    pub created_at: String,
+    pub label: Option<String>,
+    pub scope: String,
+    pub salt: String,
+    pub hash: String,
+    /// When it was revoked (RFC 3339 UTC); a revoked token authorises
+    /// nothing.
+    pub revoked_at: Option<String>,
 }
 
 /// Recordings, groups and fits. Every write is atomic and durable once its future
@@ -206,4 +246,15 @@ pub trait Store: Send + Sync + 'static {
     /// The fits of a recording or group, oldest first (NotFound if the
     /// target is not there).
     fn list_fits(&self, target: FitTarget) -> StoreFuture<'_, Vec<StoredFit>>;
+    /// Stores an access token under its given id.
+    fn insert_token(&self, new: NewToken) -> StoreFuture<'_, StoredToken>;
+    /// One token, revoked or not (NotFound if it never existed).
+    fn get_token(&self, id: String) -> StoreFuture<'_, StoredToken>;
+    /// Every token, oldest first, revoked ones included.
+    fn list_tokens(&self) -> StoreFuture<'_, Vec<StoredToken>>;
+    /// Marks a token revoked from now on (NotFound if it does not exist;
+    /// revoking it again keeps the first time).
+    fn revoke_token(&self, id: String) -> StoreFuture<'_, StoredToken>;
+    /// The space the database takes, in bytes (for the service's metrics).
+    fn size_bytes(&self) -> StoreFuture<'_, u64>;
 }

@@ -21,9 +21,9 @@
 //! limit plus the largest single write.
 
 use super::{
-    FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta, RecordingQuery, Store,
-    StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, MAX_PAGE_LIMIT,
-    SWAYID_VERSION,
+    FitTarget, NewFit, NewGroup, NewRecording, NewToken, Page, RecordingMeta, RecordingQuery,
+    Store, StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, StoredToken,
+    MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
@@ -96,6 +96,22 @@ const MIGRATIONS: &[&str] = &[
     ALTER TABLE fits_v2 RENAME TO fits;
     CREATE INDEX fits_recording ON fits(recording_id, seq);
     CREATE INDEX fits_group ON fits(group_id, seq);",
+    // 3: access tokens (only a salted hash of each secret), and which token
+    // stored each recording, group and fit, for audit. No foreign key to
+    // tokens: tokens are revoked, never deleted.
+    "CREATE TABLE tokens (
+        seq        INTEGER PRIMARY KEY AUTOINCREMENT,
+        id         TEXT NOT NULL UNIQUE,
+        created_at TEXT NOT NULL,
+        label      TEXT,
+        scope      TEXT NOT NULL CHECK (scope IN ('read', 'write', 'admin')),
+        salt       TEXT NOT NULL,
+        hash       TEXT NOT NULL,
+        revoked_at TEXT
+    );
+    ALTER TABLE recordings ADD COLUMN created_by_token TEXT;
+    ALTER TABLE groups ADD COLUMN created_by_token TEXT;
+    ALTER TABLE fits ADD COLUMN created_by_token TEXT;",
 ];
 
 /// Read connections kept open; reads beyond this many at once wait.
@@ -402,11 +418,33 @@ fn recording_meta(row: &rusqlite::Row<'_>) -> rusqlite::Result<RecordingMeta> {
         label: row.get(2)?,
         condition: row.get(3)?,
         summary: row.get(4)?,
+        created_by_token: row.get(5)?,
     })
 }
 
+const TOKEN_COLUMNS: &str = "id, created_at, label, scope, salt, hash, revoked_at";
+
+fn stored_token(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredToken> {
+    Ok(StoredToken {
+        id: row.get(0)?,
+        created_at: row.get(1)?,
+        label: row.get(2)?,
+        scope: row.get(3)?,
+        salt: row.get(4)?,
+        hash: row.get(5)?,
+        revoked_at: row.get(6)?,
+    })
+}
+
+fn token_not_found(id: String) -> StoreError {
+    StoreError::NotFound {
+        entity: "token",
+        id,
+    }
+}
+
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token";
 
 fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
     let recording_id: Option<String> = row.get(1)?;
@@ -431,6 +469,7 @@ fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
         swayid_version: row.get(5)?,
         request: row.get(6)?,
         report: row.get(7)?,
+        created_by_token: row.get(8)?,
     })
 }
 
@@ -512,10 +551,10 @@ impl Store for SqliteStore {
             let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             let created_at: String = tx.query_row(
                 &format!(
-                    "INSERT INTO recordings (id, created_at, label, condition, summary, document)
-                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
+                    "INSERT INTO recordings (id, created_at, label, condition, summary, document, created_by_token)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5, ?6) RETURNING created_at"
                 ),
-                params![id, new.label, new.condition, new.summary, new.document],
+                params![id, new.label, new.condition, new.summary, new.document, new.created_by_token],
                 |r| r.get(0),
             )?;
             tx.commit()?;
@@ -525,6 +564,7 @@ impl Store for SqliteStore {
                 label: new.label,
                 condition: new.condition,
                 summary: new.summary,
+                created_by_token: new.created_by_token,
             })
         })
     }
@@ -533,13 +573,13 @@ impl Store for SqliteStore {
         self.run(move |inner| {
             let conn = inner.reader();
             conn.query_row(
-                "SELECT id, created_at, label, condition, summary, document
+                "SELECT id, created_at, label, condition, summary, created_by_token, document
                  FROM recordings WHERE id = ?1",
                 [&id],
                 |row| {
                     Ok(StoredRecording {
                         meta: recording_meta(row)?,
-                        document: row.get(5)?,
+                        document: row.get(6)?,
                     })
                 },
             )
@@ -563,7 +603,7 @@ impl Store for SqliteStore {
             )?;
             let items = {
                 let mut statement = tx.prepare(&format!(
-                    "SELECT id, created_at, label, condition, summary FROM recordings
+                    "SELECT id, created_at, label, condition, summary, created_by_token FROM recordings
                      WHERE {filter} ORDER BY seq DESC LIMIT ?3 OFFSET ?4"
                 ))?;
                 let rows = statement.query_map(
@@ -620,10 +660,10 @@ impl Store for SqliteStore {
             }
             let created_at: String = tx.query_row(
                 &format!(
-                    "INSERT INTO groups (id, created_at, label, request)
-                     VALUES (?1, {NOW}, ?2, ?3) RETURNING created_at"
+                    "INSERT INTO groups (id, created_at, label, request, created_by_token)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4) RETURNING created_at"
                 ),
-                params![id, new.label, new.request],
+                params![id, new.label, new.request, new.created_by_token],
                 |r| r.get(0),
             )?;
             {
@@ -642,6 +682,7 @@ impl Store for SqliteStore {
                 label: new.label,
                 recording_ids: new.recording_ids,
                 request: new.request,
+                created_by_token: new.created_by_token,
             })
         })
     }
@@ -650,11 +691,11 @@ impl Store for SqliteStore {
         self.run(move |inner| {
             let mut conn = inner.reader();
             let tx = conn.transaction()?;
-            let Some((created_at, label, request)) = tx
+            let Some((created_at, label, request, created_by_token)) = tx
                 .query_row(
-                    "SELECT created_at, label, request FROM groups WHERE id = ?1",
+                    "SELECT created_at, label, request, created_by_token FROM groups WHERE id = ?1",
                     [&id],
-                    |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+                    |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)),
                 )
                 .optional()?
             else {
@@ -674,6 +715,7 @@ impl Store for SqliteStore {
                 label,
                 recording_ids,
                 request,
+                created_by_token,
             })
         })
     }
@@ -701,10 +743,10 @@ impl Store for SqliteStore {
             let (recording_id, group_id) = target_columns(&new.target);
             let created_at: String = tx.query_row(
                 &format!(
-                    "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report)
-                     VALUES (?1, ?2, ?3, {NOW}, ?4, ?5, ?6, ?7) RETURNING created_at"
+                    "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token)
+                     VALUES (?1, ?2, ?3, {NOW}, ?4, ?5, ?6, ?7, ?8) RETURNING created_at"
                 ),
-                params![id, recording_id, group_id, new.model, SWAYID_VERSION, new.request, new.report],
+                params![id, recording_id, group_id, new.model, SWAYID_VERSION, new.request, new.report, new.created_by_token],
                 |r| r.get(0),
             )?;
             tx.commit()?;
@@ -716,6 +758,7 @@ impl Store for SqliteStore {
                 swayid_version: SWAYID_VERSION.to_string(),
                 request: new.request,
                 report: new.report,
+                created_by_token: new.created_by_token,
             })
         })
     }
@@ -753,6 +796,85 @@ impl Store for SqliteStore {
             };
             tx.finish()?;
             Ok(fits)
+        })
+    }
+
+    fn insert_token(&self, new: NewToken) -> StoreFuture<'_, StoredToken> {
+        self.write(move |conn| {
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            let created_at: String = tx.query_row(
+                &format!(
+                    "INSERT INTO tokens (id, created_at, label, scope, salt, hash)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
+                ),
+                params![new.id, new.label, new.scope, new.salt, new.hash],
+                |r| r.get(0),
+            )?;
+            tx.commit()?;
+            Ok(StoredToken {
+                id: new.id,
+                created_at,
+                label: new.label,
+                scope: new.scope,
+                salt: new.salt,
+                hash: new.hash,
+                revoked_at: None,
+            })
+        })
+    }
+
+    fn get_token(&self, id: String) -> StoreFuture<'_, StoredToken> {
+        self.run(move |inner| {
+            inner
+                .reader()
+                .query_row(
+                    &format!("SELECT {TOKEN_COLUMNS} FROM tokens WHERE id = ?1"),
+                    [&id],
+                    stored_token,
+                )
+                .optional()?
+                .ok_or_else(|| token_not_found(id))
+        })
+    }
+
+    fn list_tokens(&self) -> StoreFuture<'_, Vec<StoredToken>> {
+        self.run(move |inner| {
+            let conn = inner.reader();
+            let mut statement =
+                conn.prepare(&format!("SELECT {TOKEN_COLUMNS} FROM tokens ORDER BY seq"))?;
+            let rows = statement.query_map([], stored_token)?;
+            Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        })
+    }
+
+    fn revoke_token(&self, id: String) -> StoreFuture<'_, StoredToken> {
+        self.write(move |conn| {
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            let token = tx
+                .query_row(
+                    &format!(
+                        "UPDATE tokens SET revoked_at = coalesce(revoked_at, {NOW})
+                         WHERE id = ?1 RETURNING {TOKEN_COLUMNS}"
+                    ),
+                    [&id],
+                    stored_token,
+                )
+                .optional()?
+                .ok_or_else(|| token_not_found(id))?;
+            tx.commit()?;
+            Ok(token)
+        })
+    }
+
+    fn size_bytes(&self) -> StoreFuture<'_, u64> {
+        self.run(move |inner| {
+            let conn = inner.reader();
+            let pages: i64 = conn.query_row("PRAGMA page_count", [], |r| r.get(0))?;
+            let page_size: i64 = conn.query_row("PRAGMA page_size", [], |r| r.get(0))?;
+            // The WAL holds committed pages not yet copied back: part of
+            // what the database takes on disk.
+            let wal = std::fs::metadata(wal_file(&inner.path)).map_or(0, |m| m.len());
+            Ok((pages.max(0) as u64) * (page_size.max(0) as u64) + wal)
         })
     }
 }

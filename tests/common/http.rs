@@ -5,6 +5,7 @@ use serde_json::Value;
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use swayid::service::auth::Security;
 use swayid::service::{self, AppState, ServiceConfig};
 use swayid::store::SqliteStore;
 use tokio::sync::oneshot;
@@ -24,12 +25,17 @@ impl TestServer {
     }
 
     pub async fn start_with(db: &Path, config: ServiceConfig) -> TestServer {
+        Self::start_secured(db, config, Security::default()).await
+    }
+
+    /// With access settings (tokens, allowed hosts, CORS origins).
+    pub async fn start_secured(db: &Path, config: ServiceConfig, security: Security) -> TestServer {
         let path = db.to_path_buf();
         let store = tokio::task::spawn_blocking(move || SqliteStore::open(&path))
             .await
             .unwrap()
             .unwrap();
-        let state = AppState::new(Arc::new(store), config);
+        let state = AppState::new(Arc::new(store), config).with_security(security);
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let addr = listener.local_addr().unwrap();
         let (stop, stopped) = oneshot::channel::<()>();

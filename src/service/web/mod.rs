@@ -7,16 +7,22 @@
 //!
 //! Pages: `/` (upload, recordings, new group), `/ui/recordings/{id}` (FRF,
 //! fit form, fits), `/ui/fits/{id}` (parameters, VAF, plots, downloads),
-//! `/ui/groups/{id}` (averaged FRF with spread, group fit form, fits).
+//! `/ui/groups/{id}` (averaged FRF with spread, group fit form, fits), and
+//! with `--auth tokens` `/login` (the only open page: a token for a session
+//! cookie) and `/logout`. Behind a login every form carries the session's
+//! CSRF token and every submission is checked against it (`login.rs`).
 
+mod login;
 mod pages;
 
+use super::auth::{Internal, WebSession, PAGE};
 use super::AppState;
 use axum::body::Body;
 use axum::extract::{Form, Multipart, Path, State};
 use axum::http::{header, Method, Request, StatusCode};
 use axum::response::{IntoResponse, Redirect, Response};
 use axum::routing::{get, post};
+use axum::Extension;
 use axum::Router;
 use serde_json::{json, Map, Value};
 use swayid_core::recording::RecordingFormat;
@@ -36,6 +42,42 @@ pub fn router() -> Router<AppState> {
         .route("/ui/recordings/{id}/frf.csv", get(recording_frf_csv))
         .route("/ui/groups/{id}/frf.csv", get(group_frf_csv))
         .route("/ui/fits/{id}/parameters.csv", get(fit_parameters_csv))
+        .route("/login", get(login::show).post(login::log_in))
+        .route("/logout", post(login::log_out))
+}
+
+/// A page saying the session may not do this (403).
+pub(crate) fn forbidden_page(detail: &str) -> maud::Markup {
+    pages::problem("Not allowed", detail)
+}
+
+/// The session of a form submission when the pages are behind a login.
+type Session = Option<Extension<WebSession>>;
+
+/// 403 unless a form submitted behind a login carries its session's CSRF
+/// token (the pages without a login have no session and no token).
+fn csrf_refused(session: &Session, given: Option<&str>) -> Option<Response> {
+    let Some(Extension(session)) = session else {
+        return None;
+    };
+    if given.is_some_and(|given| session.csrf_matches(given)) {
+        return None;
+    }
+    Some(page(
+        StatusCode::FORBIDDEN,
+        pages::problem(
+            "Not allowed",
+            "the form did not carry this session's CSRF token (was it sent from another site, or from a page older than your login?); reload the page and send it again",
+        ),
+    ))
+}
+
+/// The `csrf` field of a urlencoded form.
+fn csrf_of(fields: &[(String, String)]) -> Option<&str> {
+    fields
+        .iter()
+        .find(|(k, _)| k == "csrf")
+        .map(|(_, v)| v.as_str())
 }
 
 /// A JSON API answer: status and body (a problem+json on errors).
@@ -70,7 +112,12 @@ async fn call(
     media: Option<&str>,
     body: Vec<u8>,
 ) -> Answer {
-    let mut request = Request::builder().method(method).uri(uri);
+    // On behalf of the logged-in user, if any: the API sees their token.
+    let principal = PAGE.try_with(|page| page.principal.clone()).ok();
+    let mut request = Request::builder()
+        .method(method)
+        .uri(uri)
+        .extension(Internal(principal));
     if let Some(media) = media {
         request = request.header(header::CONTENT_TYPE, media);
     }
@@ -153,7 +200,11 @@ const CSV_FIELDS: [&str; 12] = [
     "height_m",
 ];
 
-async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Response {
+async fn upload(
+    State(state): State<AppState>,
+    session: Session,
+    mut multipart: Multipart,
+) -> Response {
     let mut form = FormState::default();
     let mut file: Option<(String, Vec<u8>)> = None;
     loop {
@@ -189,6 +240,9 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
                     .await;
             }
         }
+    }
+    if let Some(refused) = csrf_refused(&session, form.values.get("csrf").and_then(Value::as_str)) {
+        return refused;
     }
     let Some((file_name, bytes)) = file.filter(|(_, b)| !b.is_empty()) else {
         form.error = Some((
@@ -420,8 +474,12 @@ async fn post_fit_form(
 async fn fit_recording(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    session: Session,
     Form(fields): Form<Vec<(String, String)>>,
 ) -> Response {
+    if let Some(refused) = csrf_refused(&session, csrf_of(&fields)) {
+        return refused;
+    }
     match post_fit_form(&state, &format!("/v1/recordings/{id}/fits"), fields).await {
         Ok(location) => Redirect::to(&location).into_response(),
         Err((status, form)) => recording_with(&state, &id, status, form).await,
@@ -438,8 +496,12 @@ async fn fit(State(state): State<AppState>, Path(id): Path<String>) -> Response 
 
 async fn create_group(
     State(state): State<AppState>,
+    session: Session,
     Form(fields): Form<Vec<(String, String)>>,
 ) -> Response {
+    if let Some(refused) = csrf_refused(&session, csrf_of(&fields)) {
+        return refused;
+    }
     let ids: Vec<&str> = fields
         .iter()
         .filter(|(k, _)| k == "recording_ids")
@@ -488,8 +550,12 @@ async fn group_with(state: &AppState, id: &str, status: StatusCode, form: FormSt
 async fn fit_group(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    session: Session,
     Form(fields): Form<Vec<(String, String)>>,
 ) -> Response {
+    if let Some(refused) = csrf_refused(&session, csrf_of(&fields)) {
+        return refused;
+    }
     match post_fit_form(&state, &format!("/v1/groups/{id}/fits"), fields).await {
         Ok(location) => Redirect::to(&location).into_response(),
         Err((status, form)) => group_with(&state, &id, status, form).await,

@@ -3,6 +3,7 @@
 //! `data-value`; every input has a label; errors sit next to their field.
 
 use super::FormState;
+use crate::service::auth::PAGE;
 use maud::{html, Markup, PreEscaped, DOCTYPE};
 use serde_json::Value;
 use swayid_core::plot::{significant, warnings_of, with_sem};
@@ -15,7 +16,7 @@ label{display:inline-block;min-width:11rem}.row{margin:.35rem 0}
 .error{color:#a40000;font-weight:bold;margin:.2rem 0}.warning{color:#8a4500}
 img.figure{max-width:100%;border:1px solid #ddd}
 a:focus,button:focus,input:focus,select:focus{outline:3px solid #1F77B4;outline-offset:2px}
-button{padding:.35rem 1rem;font-size:1rem}nav a{margin-right:1rem}";
+button{padding:.35rem 1rem;font-size:1rem}nav a{margin-right:1rem}form.logout{display:inline;float:right}";
 
 fn layout(title: &str, body: Markup) -> Markup {
     html! {
@@ -28,11 +29,51 @@ fn layout(title: &str, body: Markup) -> Markup {
                 style { (PreEscaped(STYLE)) }
             }
             body {
-                nav { a href="/" { "Recordings" } a href="/openapi.yaml" { "API" } }
+                nav {
+                    a href="/" { "Recordings" } a href="/openapi.yaml" { "API" }
+                    @if let Ok(page) = PAGE.try_with(Clone::clone) {
+                        form.logout method="post" action="/logout" aria-label="Log out" {
+                            (csrf_input())
+                            span { "Token " (page.principal.token_id) " (" (page.principal.scope) ") " }
+                            button type="submit" { "Log out" }
+                        }
+                    }
+                }
                 main { h1 { (title) } (body) }
             }
         }
     }
+}
+
+/// The hidden CSRF field every form carries when the pages are behind a
+/// login (empty otherwise).
+fn csrf_input() -> Markup {
+    match PAGE.try_with(|page| page.csrf.clone()) {
+        Ok(csrf) => html! { input type="hidden" name="csrf" value=(csrf); },
+        Err(_) => html! {},
+    }
+}
+
+/// The login page: the one page open when the server needs tokens.
+pub fn login(error: Option<&str>) -> Markup {
+    layout(
+        "Log in",
+        html! {
+            p { "This server needs an access token (made with " code { "swayid token create" } ")." }
+            form method="post" action="/login" aria-label="Log in" {
+                div.row {
+                    label for="f-token" { "Access token" }
+                    input id="f-token" name="token" type="password" autocomplete="off"
+                        aria-invalid=(if error.is_some() { "true" } else { "false" })
+                        aria-describedby="f-token-error";
+                    @if let Some(error) = error {
+                        p.error id="f-token-error" role="alert" data-field="token" { (error) }
+                    }
+                }
+                button type="submit" { "Log in" }
+            }
+        },
+    )
 }
 
 pub fn problem(what: &str, detail: &str) -> Markup {
@@ -137,6 +178,7 @@ pub fn index(list: &Value, upload: &FormState, group: &FormState) -> Markup {
         html! {
             h2 { "Upload a trial" }
             form method="post" action="/ui/recordings" enctype="multipart/form-data" aria-label="Upload a trial" {
+                (csrf_input())
                 (form_error(upload, &UPLOAD_FIELDS))
                 div.row {
                     label for="f-file" { "Recording file (CSV, JSON, MATLAB .mat or C3D)" }
@@ -176,6 +218,7 @@ pub fn index(list: &Value, upload: &FormState, group: &FormState) -> Markup {
                 p { "No recordings yet." }
             } @else {
                 form method="post" action="/ui/groups" aria-label="Build a group" {
+                    (csrf_input())
                     table {
                         thead { tr { th { "Group" } th { "Label" } th { "Condition" } th { "Uploaded" } th { "Cycles" } th { "Warnings" } } }
                         tbody {
@@ -221,6 +264,7 @@ const FIT_FIELDS: [&str; 8] = [
 fn fit_form(action: &str, models: &Value, form: &FormState) -> Markup {
     html! {
         form method="post" action=(action) aria-label="Run a fit" {
+            (csrf_input())
             (form_error(form, &FIT_FIELDS))
             div.row {
                 label for="f-model" { "Model" }
