@@ -4,8 +4,11 @@
 //! VAF and parameters from the page's `data-value`s and compare them with
 //! the JSON API's, upload a bad trial and find the error at its field.
 //! Screenshots of every page go to `$CARGO_TARGET_TMPDIR/browser/`.
-//! Without chromedriver the test is skipped with a message, except in CI
-//! (`CI=true`), where it fails.
+//! With `--auth tokens`: the login page takes a token, the session cookie
+//! it sets is invisible to scripts, the pages and their images work through
+//! it, what is uploaded carries the token's id, and logging out ends it.
+//! Without chromedriver the tests are skipped with a message, except in CI
+//! (`CI=true`), where they fail.
 
 use crate::common::cli::{run_ok, scratch_dir};
 use crate::common::http::{get, TestServer};
@@ -69,6 +72,28 @@ fn available() -> bool {
     present
 }
 
+/// A WebDriver session of headless Chromium with its profile in `profile`.
+async fn headless_chromium(driver: &Driver, profile: &Path) -> fantoccini::Client {
+    let mut caps = serde_json::Map::new();
+    caps.insert(
+        "goog:chromeOptions".into(),
+        json!({
+            "binary": CHROMIUM,
+            "args": [
+                "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", "--no-first-run",
+                "--window-size=1280,1800",
+                format!("--user-data-dir={}", profile.display()),
+            ],
+        }),
+    );
+    ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new())
+        .capabilities(caps)
+        .connect(&format!("http://127.0.0.1:{}", driver.port))
+        .await
+        .expect("a WebDriver session")
+}
+
 fn shots_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser");
     std::fs::create_dir_all(&dir).unwrap();
@@ -105,24 +130,7 @@ async fn upload_plot_fit_and_field_errors_in_a_real_browser() {
     let server = TestServer::start(&dir.join("web.db")).await;
     let driver = start_driver().await;
     let profile = tempfile::tempdir().unwrap();
-    let mut caps = serde_json::Map::new();
-    caps.insert(
-        "goog:chromeOptions".into(),
-        json!({
-            "binary": CHROMIUM,
-            "args": [
-                "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync", "--no-first-run",
-                "--window-size=1280,1800",
-                format!("--user-data-dir={}", profile.path().display()),
-            ],
-        }),
-    );
-    let client = ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new())
-        .capabilities(caps)
-        .connect(&format!("http://127.0.0.1:{}", driver.port))
-        .await
-        .expect("a WebDriver session");
+    let client = headless_chromium(&driver, profile.path()).await;
     let shots = shots_dir();
     let shoot = |name: &'static str| {
         let client = client.clone();
@@ -321,6 +329,170 @@ async fn upload_plot_fit_and_field_errors_in_a_real_browser() {
     // Nothing was stored by the bad upload.
     let (_, _, list) = get(&server, "/v1/recordings").await;
     assert_eq!(list["total"], 1);
+
+    client.close().await.unwrap();
+    drop(driver);
+    server.stop().await;
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn log_in_with_a_token_upload_and_log_out_in_a_real_browser() {
+    if !available() {
+        return;
+    }
+    let dir = scratch_dir("browser-login");
+    let trial = dir.join("trial.json");
+    std::fs::write(
+        &trial,
+        crate::common::fixtures::delayed_recording(20.0, 3, 0.5, 2).to_string(),
+    )
+    .unwrap();
+    let db = dir.join("login.db");
+    let (token, token_id) = crate::service_auth::make_token(&db, swayid::auth::Scope::Write).await;
+    let server = TestServer::start_secured(
+        &db,
+        swayid::service::ServiceConfig::default(),
+        crate::service_auth::tokens_on(),
+    )
+    .await;
+    let driver = start_driver().await;
+    let profile = tempfile::tempdir().unwrap();
+    let client = headless_chromium(&driver, profile.path()).await;
+    let shots = shots_dir();
+    let url = |path: &str| format!("http://{}{}", server.addr, path);
+    let type_into = |id: &'static str, text: String| {
+        let client = client.clone();
+        async move {
+            client
+                .find(Locator::Id(id))
+                .await
+                .unwrap()
+                .send_keys(&text)
+                .await
+                .unwrap();
+        }
+    };
+    let submit = |form: &'static str| {
+        let client = client.clone();
+        async move {
+            client
+                .find(Locator::Css(&format!(
+                    "form[aria-label='{form}'] button[type=submit]"
+                )))
+                .await
+                .unwrap()
+                .click()
+                .await
+                .unwrap();
+        }
+    };
+
+    // The pages send a stranger to the login; a wrong token is refused there.
+    client.goto(&url("/")).await.unwrap();
+    assert_eq!(client.current_url().await.unwrap().path(), "/login");
+    type_into("f-token", "swayid_not-a-token".into()).await;
+    submit("Log in").await;
+    let error = client
+        .wait()
+        .for_element(Locator::Id("f-token-error"))
+        .await
+        .unwrap();
+    assert!(error.text().await.unwrap().contains("not a swayid token"));
+    std::fs::write(
+        shots.join("login-1-refused.png"),
+        client.screenshot().await.unwrap(),
+    )
+    .unwrap();
+
+    // The right token: the recordings page, and a cookie no script can read.
+    type_into("f-token", token.clone()).await;
+    submit("Log in").await;
+    client
+        .wait()
+        .for_element(Locator::Css("form[aria-label='Upload a trial']"))
+        .await
+        .unwrap();
+    assert_eq!(client.current_url().await.unwrap().path(), "/");
+    let cookies = client
+        .execute("return document.cookie", vec![])
+        .await
+        .unwrap();
+    assert_eq!(
+        cookies,
+        json!(""),
+        "the session cookie is visible to scripts"
+    );
+    let session = client.get_named_cookie("swayid_session").await.unwrap();
+    assert_eq!(session.http_only(), Some(true));
+    assert_eq!(
+        session.same_site().map(|s| s.to_string()).as_deref(),
+        Some("Strict")
+    );
+    assert!(!session.value().contains(&token[24..]));
+
+    // Upload through the form (it carries the CSRF token): the recording's
+    // page and its plot, loaded with the session.
+    type_into("f-file", trial.display().to_string()).await;
+    type_into("f-label", "S02".into()).await;
+    submit("Upload a trial").await;
+    client
+        .wait()
+        .for_element(Locator::Id("frf-plot"))
+        .await
+        .unwrap();
+    let width = client
+        .execute(
+            "return document.getElementById('frf-plot').naturalWidth",
+            vec![],
+        )
+        .await
+        .unwrap();
+    assert!(
+        width.as_f64().unwrap_or(0.0) > 100.0,
+        "plot not loaded: {width}"
+    );
+    std::fs::write(
+        shots.join("login-2-recording.png"),
+        client.screenshot().await.unwrap(),
+    )
+    .unwrap();
+    let id = client
+        .current_url()
+        .await
+        .unwrap()
+        .path()
+        .rsplit('/')
+        .next()
+        .unwrap()
+        .to_string();
+    let (status, _, stored) = crate::common::http::json_response(
+        crate::common::http::client()
+            .get(url(&format!("/v1/recordings/{id}")))
+            .bearer_auth(&token)
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    assert_eq!(status, 200);
+    assert_eq!(
+        (
+            stored["label"].as_str(),
+            stored["created_by_token"].as_str()
+        ),
+        (Some("S02"), Some(token_id.as_str()))
+    );
+
+    // Logging out ends the session: the pages send to the login again.
+    submit("Log out").await;
+    client
+        .wait()
+        .for_element(Locator::Id("f-token"))
+        .await
+        .unwrap();
+    client.goto(&url("/")).await.unwrap();
+    assert_eq!(client.current_url().await.unwrap().path(), "/login");
 
     client.close().await.unwrap();
     drop(driver);

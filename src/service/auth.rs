@@ -433,7 +433,7 @@ pub async fn check_host(State(state): State<AppState>, request: Request, next: N
         .into_response();
     };
     let host = host_name(&given);
-    if state.security.allowed_hosts.iter().any(|h| *h == host) {
+    if state.security.allowed_hosts.contains(&host) {
         return next.run(request).await;
     }
     ApiError::misdirected(format!(
