@@ -192,6 +192,41 @@ async fn scopes_nest_and_every_refusal_is_a_problem_with_a_challenge() {
     spec.check("POST", "/v1/groups", status, &media, &group);
     assert_eq!(group["created_by_token"], write_id.as_str());
     let group_id = group["id"].as_str().unwrap();
+    let (status, media, group_fit, _) = send(
+        &server,
+        M::POST,
+        &format!("/v1/groups/{group_id}/fits"),
+        Some(&write),
+        Some(
+            &json!({"subject": {"mass_kg": 75, "height_m": 1.8}, "starts": 2, "fixed": {"Kf": 0}}),
+        ),
+    )
+    .await;
+    assert_eq!(status, 201, "{group_fit}");
+    spec.check("POST", "/v1/groups/{id}/fits", status, &media, &group_fit);
+    assert_eq!(group_fit["created_by_token"], write_id.as_str());
+    let (_, _, fits, _) = send(
+        &server,
+        M::GET,
+        &format!("/v1/groups/{group_id}/fits"),
+        Some(&read),
+        None,
+    )
+    .await;
+    assert_eq!(fits["items"][0]["created_by_token"], write_id.as_str());
+    let simulation = json!({"cycles": 3, "sample_rate_hz": 20.0, "store": true,
+                            "subject": {"mass_kg": 75, "height_m": 1.8}});
+    let (status, media, simulated, _) = send(
+        &server,
+        M::POST,
+        "/v1/simulations",
+        Some(&admin),
+        Some(&simulation),
+    )
+    .await;
+    assert_eq!(status, 201, "{simulated}");
+    spec.check("POST", "/v1/simulations", status, &media, &simulated);
+    assert_eq!(simulated["created_by_token"], admin_id.as_str());
 
     // write cannot DELETE; admin can.
     let (status, media, body, _) = send(

@@ -181,7 +181,7 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 2
+            supported: 3
         })
     ));
 }
