@@ -260,3 +260,48 @@ async fn metrics_addr_serves_the_metrics_without_a_token() {
     child.kill().unwrap();
     child.wait().unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn store_errors_are_counted_by_operation_and_kind() {
+    let Some(fs) = crate::store_durability::SmallFilesystem::mount("4m") else {
+        return;
+    };
+    let server = TestServer::start(&fs.path().join("full.db")).await;
+    let template = delayed_recording(100.0, 2, 0.7, 1);
+    let mut refused = 0;
+    for k in 0..200 {
+        let mut recording = template.clone();
+        recording["label"] = json!(format!("tag-{k}"));
+        let (status, ..) = post(&server, "/v1/recordings", &recording).await;
+        match status {
+            201 => {}
+            507 => {
+                refused += 1;
+                if refused == 3 {
+                    break;
+                }
+            }
+            other => panic!("post {k}: {other}"),
+        }
+    }
+    assert_eq!(refused, 3, "the filesystem never filled");
+    let samples = scrape(server.url("/metrics")).await;
+    assert_eq!(
+        value(
+            &samples,
+            "swayid_store_errors_total{kind=\"full\",operation=\"insert_recording\"}"
+        ),
+        3.0
+    );
+    assert_eq!(requests(&samples, "/v1/recordings", "POST", 507), 3.0);
+    // An unknown id is the caller's mistake, not a store error.
+    assert_eq!(get(&server, "/v1/recordings/none").await.0, 404);
+    let samples = scrape(server.url("/metrics")).await;
+    let store_errors: f64 = samples
+        .iter()
+        .filter(|(k, _)| k.starts_with("swayid_store_errors_total"))
+        .map(|(_, v)| v)
+        .sum();
+    assert_eq!(store_errors, 3.0);
+    server.stop().await;
+}

@@ -12,14 +12,14 @@ use std::process::Command;
 use swayid::store::sqlite::DEFAULT_WAL_LIMIT_BYTES;
 
 /// A tmpfs of `size` mounted for the test, unmounted when dropped.
-struct SmallFilesystem {
+pub struct SmallFilesystem {
     dir: tempfile::TempDir,
 }
 
 impl SmallFilesystem {
     /// `None` (with the reason) where mounting is not possible; in CI that
     /// is a failure.
-    fn mount(size: &str) -> Option<SmallFilesystem> {
+    pub fn mount(size: &str) -> Option<SmallFilesystem> {
         let dir = tempfile::tempdir().unwrap();
         let mounted = Command::new("mount")
             .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
@@ -42,7 +42,7 @@ impl SmallFilesystem {
         }
     }
 
-    fn path(&self) -> &Path {
+    pub fn path(&self) -> &Path {
         self.dir.path()
     }
 }
