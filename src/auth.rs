@@ -89,6 +89,11 @@ fn random_hex(bytes: usize) -> Result<String, RandomError> {
     Ok(hex(&buffer))
 }
 
+/// 128 random bits as hex: the login form's CSRF nonce.
+pub fn nonce() -> Result<String, RandomError> {
+    random_hex(16)
+}
+
 pub fn hex(bytes: &[u8]) -> String {
     use std::fmt::Write;
     let mut text = String::with_capacity(bytes.len() * 2);

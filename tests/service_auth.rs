@@ -472,31 +472,50 @@ async fn the_pages_log_in_with_a_token_and_check_csrf() {
     }
     let login = http.get(server.url("/login")).send().await.unwrap();
     assert_eq!(login.status(), 200);
-    assert!(login.text().await.unwrap().contains("name=\"token\""));
+    // The login form's nonce, also set as a SameSite=Strict cookie.
+    let nonce_cookie = login.headers()[header::SET_COOKIE]
+        .to_str()
+        .unwrap()
+        .to_string();
+    assert!(nonce_cookie.contains("HttpOnly") && nonce_cookie.contains("SameSite=Strict"));
+    let nonce_cookie = nonce_cookie.split(';').next().unwrap().to_string();
+    let login_page = login.text().await.unwrap();
+    assert!(login_page.contains("name=\"token\""));
+    let marker = "name=\"csrf\" value=\"";
+    let start = login_page.find(marker).unwrap() + marker.len();
+    let nonce = login_page[start..start + 32].to_string();
+    assert_eq!(nonce_cookie, format!("swayid_login={nonce}"));
+    let log_in = |token: &str, with_cookie: bool, csrf: &str| {
+        let mut request = http
+            .post(server.url("/login"))
+            .header(header::CONTENT_TYPE, FORM)
+            .body(form(&[("token", token), ("csrf", csrf)]));
+        if with_cookie {
+            request = request.header(header::COOKIE, &nonce_cookie);
+        }
+        request.send()
+    };
+    // A login posted from another site (no nonce cookie) is refused, even
+    // with a good token.
+    let forged = log_in(&write, false, &nonce).await.unwrap();
+    assert_eq!(forged.status(), 403);
+    assert!(forged
+        .headers()
+        .get_all(header::SET_COOKIE)
+        .iter()
+        .all(|c| !c.to_str().unwrap().starts_with("swayid_session")));
+    assert_eq!(log_in(&write, true, "0123").await.unwrap().status(), 403);
     // A wrong token: the form again, with the error at its field.
-    let wrong = http
-        .post(server.url("/login"))
-        .header(header::CONTENT_TYPE, FORM)
-        .body(form(&[("token", "swayid_nope")]))
-        .send()
-        .await
-        .unwrap();
+    let wrong = log_in("swayid_nope", true, &nonce).await.unwrap();
     assert_eq!(wrong.status(), 401);
     assert!(wrong.headers().get(header::SET_COOKIE).is_none());
     assert!(wrong.text().await.unwrap().contains("id=\"f-token-error\""));
     // The token for a cookie no script can read and no other site sends.
     let cookie = |token: &str| {
-        let http = http.clone();
-        let url = server.url("/login");
         let token = token.to_string();
+        let response = log_in(&token, true, &nonce);
         async move {
-            let response = http
-                .post(url)
-                .header(header::CONTENT_TYPE, FORM)
-                .body(form(&[("token", &token)]))
-                .send()
-                .await
-                .unwrap();
+            let response = response.await.unwrap();
             assert_eq!(response.status(), 303);
             let set = response.headers()[header::SET_COOKIE]
                 .to_str()

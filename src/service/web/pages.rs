@@ -55,12 +55,13 @@ fn csrf_input() -> Markup {
 }
 
 /// The login page: the one page open when the server needs tokens.
-pub fn login(error: Option<&str>) -> Markup {
+pub fn login(error: Option<&str>, csrf: &str) -> Markup {
     layout(
         "Log in",
         html! {
             p { "This server needs an access token (made with " code { "swayid token create" } ")." }
             form method="post" action="/login" aria-label="Log in" {
+                input type="hidden" name="csrf" value=(csrf);
                 div.row {
                     label for="f-token" { "Access token" }
                     input id="f-token" name="token" type="password" autocomplete="off"
