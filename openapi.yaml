@@ -1216,7 +1216,7 @@ components:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
     Forbidden:
-      description: "With `--auth tokens`: the token is valid but its scope is too small (read for GET, write for POST, admin for DELETE); the detail names the scope needed."
+      description: "With `--auth tokens`: the token is valid but its scope is too small (read for GET, write for POST, admin for DELETE); the detail names the scope needed. With or without tokens: a POST or DELETE from a page of another origin (`Origin` neither this server's nor a `--cors-origin`; `field` is `Origin`)."
       headers:
         WWW-Authenticate: { description: "`Bearer realm=\"swayid\", error=\"insufficient_scope\", scope=\"…\"`.", schema: { type: string } }
       content:

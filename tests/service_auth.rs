@@ -3,7 +3,7 @@
 //! matrix (read ⊂ write ⊂ admin), 401 with a Bearer challenge for missing,
 //! malformed and revoked tokens, 403 naming the scope needed, the open
 //! probes, `created_by_token` on what a token stored, the Host check
-//! against DNS rebinding, CORS preflights with and without `--cors-origin`,
+//! against DNS rebinding, changes from pages of other origins refused, CORS preflights with and without `--cors-origin`,
 //! the web login with its session cookie and CSRF tokens, and the binary's
 //! refusal to listen on a non-loopback address without tokens.
 
@@ -318,6 +318,45 @@ async fn a_foreign_host_header_is_refused_with_421_and_the_probes_are_not() {
             json_response(with_host("/v1/recordings", host.clone()).await.unwrap()).await;
         assert_eq!(status, 200, "{host}");
     }
+    // A form another site's page submits to the loopback service carries
+    // the right Host but its own Origin: refused, nothing stored.
+    let form_post = |origin: String| {
+        client()
+            .post(server.url("/ui/groups"))
+            .header(header::ORIGIN, origin)
+            .header(header::CONTENT_TYPE, FORM)
+            .body(form(&[("label", "g")]))
+            .send()
+    };
+    let (status, media, body) =
+        json_response(form_post("https://evil.example".into()).await.unwrap()).await;
+    assert_eq!((status, media.as_str()), (403, "application/problem+json"));
+    assert_eq!(body["field"], "Origin");
+    let own = form_post(format!("http://127.0.0.1:{port}")).await.unwrap();
+    assert_eq!(
+        own.status(),
+        422,
+        "the server's own page reaches the handler"
+    );
+    let api_post = client()
+        .post(server.url("/v1/recordings"))
+        .header(header::ORIGIN, "null")
+        .json(&delayed_recording(20.0, 3, 0.5, 2))
+        .send()
+        .await
+        .unwrap();
+    let (status, media, body) = json_response(api_post).await;
+    assert_eq!(status, 403);
+    spec.check("POST", "/v1/recordings", status, &media, &body);
+    let (_, _, list) = json_response(
+        client()
+            .get(server.url("/v1/recordings"))
+            .send()
+            .await
+            .unwrap(),
+    )
+    .await;
+    assert_eq!(list["total"], 0);
     // Probes answer whatever the Host.
     let (status, ..) = json_response(with_host("/healthz", "10.1.2.3".into()).await.unwrap()).await;
     assert_eq!(status, 200);

@@ -14,6 +14,11 @@
 //! a token; the cookie also authorises the GETs the pages' images and
 //! download links make, never a POST or DELETE on `/v1`.
 //!
+//! A request that changes something and carries an `Origin` that is
+//! neither this server's nor a `--cors-origin` is a 403: a page on another
+//! site may send a form or a simple `fetch` to a loopback service without
+//! reading the answer, and CORS alone does not stop that.
+//!
 //! The Host check answers 421 (Misdirected Request: this server will not
 //! answer for that authority, RFC 9110 §15.5.20) to a request whose Host is
 //! not an allowed name: a page on another site that re-points its own name
@@ -434,6 +439,9 @@ pub async fn check_host(State(state): State<AppState>, request: Request, next: N
     };
     let host = host_name(&given);
     if state.security.allowed_hosts.contains(&host) {
+        if let Some(refused) = foreign_origin(&state.security, &request) {
+            return refused;
+        }
         return next.run(request).await;
     }
     ApiError::misdirected(format!(
@@ -442,6 +450,40 @@ pub async fn check_host(State(state): State<AppState>, request: Request, next: N
     ))
     .with_field("Host")
     .into_response()
+}
+
+/// 403 for a request that changes something (not GET, HEAD or OPTIONS)
+/// sent by a page of another origin. CORS keeps other sites from reading
+/// answers, not from sending a plain form or `fetch` that changes data;
+/// browsers name the page's origin in `Origin` on such requests, so one
+/// that is neither this server's nor a `--cors-origin` is refused here,
+/// with or without tokens.
+fn foreign_origin(security: &Security, request: &Request) -> Option<Response> {
+    if matches!(
+        *request.method(),
+        Method::GET | Method::HEAD | Method::OPTIONS
+    ) {
+        return None;
+    }
+    let origin = request.headers().get(header::ORIGIN)?;
+    if security.cors_origins.contains(origin) {
+        return None;
+    }
+    let text = origin.to_str().unwrap_or("");
+    let authority = text
+        .strip_prefix("https://")
+        .or_else(|| text.strip_prefix("http://"));
+    if authority.is_some_and(|a| security.allowed_hosts.contains(&host_name(a))) {
+        return None;
+    }
+    Some(
+        ApiError::forbidden(format!(
+            "{} from a page of origin {text:?}: this server takes changes only from its own pages and the --cors-origin origins",
+            request.method()
+        ))
+        .with_field("Origin")
+        .into_response(),
+    )
 }
 
 /// The CORS layer for the allowed origins, or none (no CORS headers at
