@@ -684,6 +684,18 @@ fn the_binary_refuses_an_open_address_without_tokens() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr)
         .contains("--metrics-addr 0.0.0.0:0: must be a loopback address"));
+    // Bad access flags: named, with what is allowed, before anything starts.
+    for (flag, value, says) in [
+        ("--allowed-host", "", "is not a host name"),
+        ("--cors-origin", "lab.example", "write scheme://host[:port]"),
+        ("--auth", "password", "[possible values: none, tokens]"),
+    ] {
+        let out = run(dir.path(), &["serve", flag, value, "--db", db_text], &[]);
+        assert_eq!(out.status.code(), Some(2), "{flag}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(flag) && stderr.contains(says), "{stderr}");
+    }
+    assert!(!db.exists(), "nothing was created");
     // With tokens, or the explicit opt-out, it listens.
     for flags in [["--auth", "tokens"], ["--insecure-no-auth", "--auth=none"]] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_swayid"))

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
-use swayid::service::auth::{host_name, AuthMode, Security};
+use swayid::service::auth::{allowed_host, AuthMode, Security};
 use swayid::service::{self, AppState, ServiceConfig};
 use swayid::store::SqliteStore;
 
@@ -78,7 +78,7 @@ pub struct ServeArgs {
     /// A host name (or address) requests may carry in their Host header;
     /// repeat for several. Others get 421, which keeps pages on other sites
     /// out by DNS rebinding. Default: localhost and the --addr address.
-    #[arg(long = "allowed-host", value_name = "HOST")]
+    #[arg(long = "allowed-host", value_name = "HOST", value_parser = allowed_host_flag)]
     pub allowed_hosts: Vec<String>,
     /// An origin (`https://lab.example` or `http://host:port`) whose pages
     /// may call the API from a browser (CORS); repeat for several. Default:
@@ -96,6 +96,18 @@ pub struct ServeArgs {
 pub enum AuthFlag {
     None,
     Tokens,
+}
+
+/// An `--allowed-host`: a host name or address, optionally with a port
+/// (ignored), nothing else.
+fn allowed_host_flag(text: &str) -> Result<String, String> {
+    let host = allowed_host(text);
+    if host.is_empty() || host.contains(['/', '?', '#', '@', ' ']) || !host.is_ascii() {
+        return Err(format!(
+            "{text:?} is not a host name; write a name or address such as swayid.lab.example or 10.0.0.5 (a port is ignored)"
+        ));
+    }
+    Ok(host)
 }
 
 /// A CORS origin: scheme, host and optional port, nothing else.
@@ -153,7 +165,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     }
     let security = Security {
         auth,
-        allowed_hosts: args.allowed_hosts.iter().map(|h| host_name(h)).collect(),
+        allowed_hosts: args.allowed_hosts.clone(),
         cors_origins: args.cors_origins.clone(),
     };
     tracing_subscriber::fmt()

@@ -99,6 +99,15 @@ pub fn host_name(authority: &str) -> String {
     host.to_ascii_lowercase()
 }
 
+/// An `--allowed-host` entry as [`host_name`] writes Host headers: a bare
+/// IPv6 address gets its brackets.
+pub fn allowed_host(entry: &str) -> String {
+    match entry.trim().parse::<std::net::IpAddr>() {
+        Ok(ip) => host_of_ip(ip),
+        Err(_) => host_name(entry),
+    }
+}
+
 /// The token behind an authenticated request: its id (never its secret) and
 /// scope. Handlers store the id as `created_by_token`.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -533,6 +542,9 @@ mod tests {
         assert_eq!(host_name("127.0.0.1"), "127.0.0.1");
         assert_eq!(host_name("[::1]:8080"), "[::1]");
         assert_eq!(host_name("evil.example:80"), "evil.example");
+        assert_eq!(allowed_host("::1"), "[::1]");
+        assert_eq!(allowed_host("[::1]:8080"), "[::1]");
+        assert_eq!(allowed_host("Swayid.Lab.Example"), "swayid.lab.example");
     }
 
     #[test]
