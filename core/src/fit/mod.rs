@@ -22,6 +22,7 @@ use num_complex::Complex64;
 use std::collections::BTreeMap;
 
 mod multistart;
+pub mod outputs;
 pub mod report;
 pub mod residual;
 pub mod sem;
@@ -32,6 +33,7 @@ mod uncertainty;
 pub mod vaf;
 
 use multistart::Optimum;
+pub use outputs::{fit_outputs, OutputFit, OutputsFitReport};
 pub use report::{Correlation, FitReport, FrfPoint, ParameterEstimate, ParameterTable};
 use residual::LogError;
 use setup::ParameterSetup;
@@ -359,6 +361,18 @@ fn fit_points<'a>(
     options: &FitOptions,
     cancel: &Cancel,
 ) -> Result<Fitted<'a>, FitError> {
+    let outputs = model.outputs();
+    if outputs.len() > 1 {
+        return Err(invalid(
+            "model",
+            format!(
+                "{} predicts {} FRFs at once ({}) and one was given; fit them together with fit_outputs",
+                model.name(),
+                outputs.len(),
+                outputs.iter().map(|o| o.id).collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    }
     let body = body
         .validated()
         .map_err(|e| invalid("subject", e.to_string()))?;

@@ -8,7 +8,7 @@ use super::setup::ParameterSetup;
 use super::solver::BoundedLevenbergMarquardt;
 use super::{starts, FitError, FitOptions};
 use crate::cancel::Cancel;
-use crate::simulate::{check_stable, LoopParameters};
+use crate::simulate::stability::check_characteristic;
 use argmin::core::{Executor, State};
 use nalgebra::DVector;
 
@@ -38,11 +38,10 @@ pub(crate) struct Optimum {
 }
 
 /// Why the closed loop of `problem`'s model at `p` is not asymptotically
-/// stable (the simulator's check of the characteristic equation), or None
-/// when it is.
+/// stable (the simulator's check of the family's characteristic equation),
+/// or None when it is.
 pub(crate) fn instability(problem: &LogError<'_>, p: &[f64]) -> Option<String> {
-    LoopParameters::from_model(problem.model, p)
-        .and_then(|params| check_stable(&params, &problem.body))
+    check_characteristic(&problem.model.characteristic(p, &problem.body))
         .err()
         .map(|e| e.to_string())
 }

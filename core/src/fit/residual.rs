@@ -23,6 +23,9 @@ pub(crate) struct LogError<'a> {
     pub model: &'a dyn Model,
     pub body: Body,
     pub frequencies_hz: Vec<f64>,
+    /// The model output ([`Model::outputs`]) each point measures: all 0 but
+    /// for a fit of several FRFs at once ([`super::fit_outputs`]).
+    pub outputs: Vec<usize>,
     pub measured: Vec<Complex64>,
     /// |H_exp| per frequency, computed once rather than in every evaluation.
     measured_modulus: Vec<f64>,
@@ -62,6 +65,7 @@ impl<'a> LogError<'a> {
             model,
             body,
             frequencies_hz: band.iter().map(|p| p.f_hz).collect(),
+            outputs: vec![0; band.len()],
             measured: band.iter().map(|p| p.h).collect(),
             measured_modulus: band.iter().map(|p| p.h.norm()).collect(),
             weights: band
@@ -74,6 +78,27 @@ impl<'a> LogError<'a> {
             free,
             last_linearisation: RefCell::new(None),
         }
+    }
+
+    /// The problem over several FRFs, one per model output: `bands[k]` are
+    /// the points of output k, stacked in that order.
+    pub fn with_outputs(
+        model: &'a dyn Model,
+        body: Body,
+        bands: &[Vec<&FrfSample>],
+        template: Vec<f64>,
+        free: Vec<usize>,
+        lower: &[f64],
+        upper: &[f64],
+    ) -> Self {
+        let stacked: Vec<&FrfSample> = bands.iter().flatten().copied().collect();
+        let mut problem = LogError::new(model, body, &stacked, template, free, lower, upper);
+        problem.outputs = bands
+            .iter()
+            .enumerate()
+            .flat_map(|(k, band)| std::iter::repeat_n(k, band.len()))
+            .collect();
+        problem
     }
 
     /// The full parameter vector for normalised free coordinates x.
@@ -109,9 +134,13 @@ impl<'a> LogError<'a> {
             .zip(self.weights.iter().zip(&self.measured_modulus))
             .enumerate()
         {
-            let h = self
-                .model
-                .frequency_response_gradient(f, p, &self.body, &mut gradient);
+            let h = self.model.output_response_gradient(
+                self.outputs[k],
+                f,
+                p,
+                &self.body,
+                &mut gradient,
+            );
             let r = w * log_ratio(h_exp, h_exp_modulus, h);
             residuals[2 * k] = r.re;
             residuals[2 * k + 1] = r.im;

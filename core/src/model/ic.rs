@@ -19,7 +19,7 @@
 //! multi-start point a plausible closed loop. Stiffness-like bounds scale
 //! with m g h so that they fit any subject.
 
-use super::{Model, ParameterSpec, Scaling};
+use super::{Characteristic, Model, ParameterSpec, Scaling};
 use crate::anthropometrics::Body;
 use num_complex::Complex64;
 use std::f64::consts::TAU;
@@ -96,6 +96,7 @@ pub(crate) const IC_PARAMETERS: [ParameterSpec; 6] = [
 pub struct Ic;
 
 /// Loop quantities at one frequency, with the derivatives the gradients need.
+#[derive(Clone, Copy)]
 pub(crate) struct LoopTerms {
     pub s: Complex64,
     /// e^(−s τd)
@@ -152,6 +153,77 @@ pub(crate) fn closed_loop(
     (h, d_wp, d_q, d_ff, d_p)
 }
 
+/// The product of two polynomials (coefficients in rising powers).
+fn polynomial_product(p: &[f64], q: &[f64]) -> Vec<f64> {
+    let mut product = vec![0.0; (p.len() + q.len()).saturating_sub(1)];
+    for (i, &a) in p.iter().enumerate() {
+        for (j, &b) in q.iter().enumerate() {
+            product[i + j] += a * b;
+        }
+    }
+    product
+}
+
+/// The IC-family loop as the characteristic equation sees it: the neural
+/// controller Kp + Kd·s + Ki/s, the activation lag 1/(τA s + 1) (τA = 0:
+/// none), the delay, the force feedback and the passive impedance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LoopCoefficients {
+    pub kp: f64,
+    pub kd: f64,
+    pub ki: f64,
+    pub tau_a: f64,
+    pub tau_d: f64,
+    pub tau_f: f64,
+    pub kf: f64,
+    pub kpas: f64,
+    pub bpas: f64,
+}
+
+impl LoopCoefficients {
+    /// The loop of the six IC parameters (Wp, Kp, Kd, τd, τf, Kf).
+    pub fn ic(p: &[f64]) -> Self {
+        LoopCoefficients {
+            kp: p[1],
+            kd: p[2],
+            ki: 0.0,
+            tau_a: 0.0,
+            tau_d: p[3],
+            tau_f: p[4],
+            kf: p[5],
+            kpas: 0.0,
+            bpas: 0.0,
+        }
+    }
+
+    /// C(s): the denominator 1 − FF·Q + BD·(P + Q) of eq. 3 (Q = A·NC·TD,
+    /// P = Kpas + Bpas·s) times (J s² − mgh)(τf s + 1), times s when Ki ≠ 0
+    /// and (τA s + 1) when τA > 0, so that every factor is a polynomial:
+    /// a(s) = (τf s + 1)·s^[Ki≠0]·(τA s + 1)·(J s² − mgh + P(s)) and
+    /// b(s) = N(s)·((τf s + 1) − Kf·(J s² − mgh)), N(s) = (Kp + Kd s)·s^[Ki≠0] + Ki.
+    pub fn characteristic(&self, body: &Body) -> Characteristic {
+        let (j, mgh) = (body.j_kgm2, body.gravity_stiffness());
+        let mut a = polynomial_product(&[1.0, self.tau_f], &[-mgh + self.kpas, self.bpas, j]);
+        let mut controller = vec![self.kp, self.kd];
+        if self.ki != 0.0 {
+            a = polynomial_product(&a, &[0.0, 1.0]);
+            controller = vec![self.ki, self.kp, self.kd];
+        }
+        if self.tau_a > 0.0 {
+            a = polynomial_product(&a, &[1.0, self.tau_a]);
+        }
+        let b = polynomial_product(
+            &controller,
+            &[1.0 + self.kf * mgh, self.tau_f, -self.kf * j],
+        );
+        Characteristic {
+            a,
+            b,
+            tau_s: self.tau_d,
+        }
+    }
+}
+
 /// Writes the gradient of the six IC parameters given ∂H/∂Wp, ∂H/∂Q, ∂H/∂FF.
 #[inline]
 pub(crate) fn ic_gradient(
@@ -175,6 +247,18 @@ impl Model for Ic {
 
     fn description(&self) -> &'static str {
         "Peterka's independent-channel model: inverted pendulum, PD neural controller with lumped delay, sensory weighting Wp, low-pass positive torque feedback (seed paper eq. 3)"
+    }
+
+    fn citation(&self) -> &'static str {
+        "Pasma et al. (2018), Front. Comput. Neurosci., eq. 3; after Peterka (2002), J. Neurophysiol. 88:1097, and Peterka (2003)"
+    }
+
+    fn transfer_function(&self) -> &'static str {
+        "H = Wp·NC·TD·BD / (1 − FF·NC·TD + NC·TD·BD), BD = 1/(J s² − m g h), NC = Kp + Kd s, TD = e^(−s τd), FF = Kf/(τf s + 1); unitless (rad/rad)"
+    }
+
+    fn characteristic(&self, p: &[f64], body: &Body) -> Characteristic {
+        LoopCoefficients::ic(p).characteristic(body)
     }
 
     fn parameters(&self) -> &'static [ParameterSpec] {

@@ -9,8 +9,8 @@
 //! stiffness of roughly 0.9 × mgh in quiet stance (bounds 0–1.5 × mgh);
 //! intrinsic damping is small (bounds 0–0.3 s × mgh).
 
-use super::ic::{closed_loop, ic_gradient, LoopTerms, IC_PARAMETERS};
-use super::{Model, ParameterSpec, Scaling};
+use super::ic::{closed_loop, ic_gradient, LoopCoefficients, LoopTerms, IC_PARAMETERS};
+use super::{Characteristic, Model, ParameterSpec, Scaling};
 use crate::anthropometrics::Body;
 use num_complex::Complex64;
 
@@ -55,8 +55,25 @@ impl Model for IcPassive {
         "independent-channel model plus intrinsic ankle stiffness Kpas and damping Bpas on the body-to-feet angle"
     }
 
+    fn citation(&self) -> &'static str {
+        "eq. 3 of Pasma et al. (2018) with a passive ankle impedance in parallel with the active torque (Peterka 2002); intrinsic stiffness after Loram & Lakie (2002)"
+    }
+
+    fn transfer_function(&self) -> &'static str {
+        "H = (P·BD + Wp·NC·TD·BD) / (1 − FF·NC·TD + P·BD + NC·TD·BD), P = Kpas + Bpas s, otherwise eq. 3; unitless (rad/rad)"
+    }
+
     fn parameters(&self) -> &'static [ParameterSpec] {
         &IC_PASSIVE_PARAMETERS
+    }
+
+    fn characteristic(&self, p: &[f64], body: &Body) -> Characteristic {
+        LoopCoefficients {
+            kpas: p[6],
+            bpas: p[7],
+            ..LoopCoefficients::ic(p)
+        }
+        .characteristic(body)
     }
 
     fn frequency_response(&self, f_hz: f64, p: &[f64], body: &Body) -> Complex64 {

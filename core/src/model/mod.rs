@@ -10,7 +10,11 @@ use num_complex::Complex64;
 use serde::Serialize;
 
 pub mod ic;
+pub mod ic_activation;
+pub mod ic_dual;
 pub mod ic_passive;
+pub mod ic_pid;
+pub mod impedance;
 
 /// How a parameter's default start and bounds depend on the subject.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -89,11 +93,69 @@ pub const FIXED_QUANTITIES: [FixedQuantity; 3] = [
     },
 ];
 
-/// A model family of the SS → BS sensitivity function.
+/// What drives a measured FRF: an angle (a support-surface or visual-scene
+/// tilt, rad) or a torque applied to the joint (N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StimulusKind {
+    #[default]
+    Angle,
+    Torque,
+}
+
+impl StimulusKind {
+    /// The unit of an FRF of a sway angle (rad) over this stimulus.
+    pub fn frf_unit(self) -> &'static str {
+        match self {
+            StimulusKind::Angle => "1",
+            StimulusKind::Torque => "rad/(N·m)",
+        }
+    }
+}
+
+/// One measured FRF a family predicts: the response over one stimulus.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ModelOutput {
+    /// Identifier of the output (`surface`, `visual`, `torque`).
+    pub id: &'static str,
+    pub description: &'static str,
+    pub stimulus_kind: StimulusKind,
+    /// Unit of H: `1` (angle over angle) or `rad/(N·m)` (angle over torque).
+    pub unit: &'static str,
+}
+
+/// The one output of the single-stimulus balance families: body sway over
+/// support-surface tilt.
+pub const SURFACE_OUTPUT: [ModelOutput; 1] = [ModelOutput {
+    id: "surface",
+    description: "body sway angle BS over support-surface tilt SS",
+    stimulus_kind: StimulusKind::Angle,
+    unit: "1",
+}];
+
+/// The characteristic quasi-polynomial of a family's closed loop,
+/// C(s) = a(s) + e^(−s·tau_s)·b(s): the denominator of H cleared of its
+/// fractions. Coefficients in rising powers of s; the loop is asymptotically
+/// stable when C has no root with Re s ≥ 0 (checked by
+/// [`crate::simulate::stability`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Characteristic {
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
+    /// The loop's delay, s (0 when it has none).
+    pub tau_s: f64,
+}
+
+/// A model family of the SS → BS sensitivity function (or of the responses
+/// to several stimuli, see [`Model::outputs`]).
 pub trait Model: Send + Sync {
-    /// Name used to select the family (`ic`, `ic-passive`).
+    /// Name used to select the family (`ic`, `ic-passive`, …).
     fn name(&self) -> &'static str;
     fn description(&self) -> &'static str;
+    /// Where the family's transfer function comes from.
+    fn citation(&self) -> &'static str;
+    /// The transfer function, written out with its units.
+    fn transfer_function(&self) -> &'static str;
     /// The estimable parameters, in the order of every parameter slice.
     fn parameters(&self) -> &'static [ParameterSpec];
     /// H(f, p) (unitless: angle over angle).
@@ -107,14 +169,61 @@ pub trait Model: Send + Sync {
         gradient: &mut [Complex64],
     ) -> Complex64;
 
+    /// The closed loop's characteristic quasi-polynomial at `p`: the one
+    /// stability rule of the fit (stable optimum) and the simulator.
+    fn characteristic(&self, p: &[f64], body: &Body) -> Characteristic;
+
     /// Index of a parameter by identifier.
     fn parameter_index(&self, id: &str) -> Option<usize> {
         self.parameters().iter().position(|spec| spec.id == id)
     }
+
+    /// The measured FRFs the family predicts, in order; output 0 is
+    /// [`Model::frequency_response`]. One for every family but `ic-dual`.
+    fn outputs(&self) -> &'static [ModelOutput] {
+        &SURFACE_OUTPUT
+    }
+
+    /// H of output `output` (an index into [`Model::outputs`]) with its
+    /// gradient.
+    fn output_response_gradient(
+        &self,
+        output: usize,
+        f_hz: f64,
+        p: &[f64],
+        body: &Body,
+        gradient: &mut [Complex64],
+    ) -> Complex64 {
+        debug_assert_eq!(output, 0);
+        self.frequency_response_gradient(f_hz, p, body, gradient)
+    }
+
+    /// H of output `output`.
+    fn output_response(&self, output: usize, f_hz: f64, p: &[f64], body: &Body) -> Complex64 {
+        debug_assert_eq!(output, 0);
+        self.frequency_response(f_hz, p, body)
+    }
+
+    /// The subject quantities H depends on (none for `impedance`).
+    fn fixed(&self) -> &'static [FixedQuantity] {
+        &FIXED_QUANTITIES
+    }
+
+    /// Why the time-domain simulator cannot run this family, when it cannot.
+    fn simulation_unsupported(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// Every model family, in listing order.
-pub static MODELS: [&dyn Model; 2] = [&ic::Ic, &ic_passive::IcPassive];
+pub static MODELS: [&dyn Model; 6] = [
+    &ic::Ic,
+    &ic_passive::IcPassive,
+    &ic_pid::IcPid,
+    &ic_activation::IcActivation,
+    &ic_dual::IcDual,
+    &impedance::Impedance,
+];
 
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("model: {name:?} is not a model family; allowed: {allowed}")]
@@ -160,6 +269,14 @@ pub struct ParameterDescription {
 pub struct ModelDescription {
     pub name: &'static str,
     pub description: &'static str,
+    pub citation: &'static str,
+    pub transfer_function: &'static str,
+    /// The FRFs the family predicts, each with its stimulus and unit.
+    pub outputs: &'static [ModelOutput],
+    /// Whether `simulate` runs the family (and why not, when it does not).
+    pub simulation: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulation_note: Option<&'static str>,
     pub fixed: &'static [FixedQuantity],
     pub parameters: Vec<ParameterDescription>,
     /// The subject the `*_for_subject` values are resolved for.
@@ -179,7 +296,12 @@ pub fn describe(model: &dyn Model, body: &Body) -> ModelDescription {
     ModelDescription {
         name: model.name(),
         description: model.description(),
-        fixed: &FIXED_QUANTITIES,
+        citation: model.citation(),
+        transfer_function: model.transfer_function(),
+        outputs: model.outputs(),
+        simulation: model.simulation_unsupported().is_none(),
+        simulation_note: model.simulation_unsupported(),
+        fixed: model.fixed(),
         parameters: model
             .parameters()
             .iter()
@@ -223,29 +345,42 @@ mod tests {
             if let Some(i) = model.parameter_index("Bpas") {
                 p[i] = 30.0;
             }
+            // A default of 0 (impedance's delay) would make a step relative
+            // to the value meaningless: move it inside its bounds.
+            for (value, spec) in p.iter_mut().zip(model.parameters()) {
+                if *value == 0.0 {
+                    let (lower, upper) = spec.bounds_for(&body);
+                    *value = 0.75 * lower + 0.25 * upper;
+                }
+            }
             let n = p.len();
-            for &f in &[0.05, 0.35, 1.05, 2.05, 4.0] {
-                let mut gradient = vec![Complex64::new(0.0, 0.0); n];
-                let h = model.frequency_response_gradient(f, &p, &body, &mut gradient);
-                assert_eq!(h, model.frequency_response(f, &p, &body));
-                for i in 0..n {
-                    let step = 1e-6 * p[i].abs().max(1e-6);
-                    let mut up = p.clone();
-                    up[i] += step;
-                    let mut down = p.clone();
-                    down[i] -= step;
-                    let fd = (model.frequency_response(f, &up, &body)
-                        - model.frequency_response(f, &down, &body))
-                        / (2.0 * step);
-                    let error = (fd - gradient[i]).norm();
-                    // Relative to the derivative's size, or to H/p when it is tiny.
-                    assert!(
-                        error <= 1e-6 * (gradient[i].norm() + h.norm() / p[i].abs()),
-                        "{} ∂H/∂{} at {f} Hz: analytic {} vs finite difference {fd}",
-                        model.name(),
-                        model.parameters()[i].id,
-                        gradient[i]
-                    );
+            for output in 0..model.outputs().len() {
+                for &f in &[0.05, 0.35, 1.05, 2.05, 4.0] {
+                    let mut gradient = vec![Complex64::new(0.0, 0.0); n];
+                    let h = model.output_response_gradient(output, f, &p, &body, &mut gradient);
+                    assert_eq!(h, model.output_response(output, f, &p, &body));
+                    if output == 0 {
+                        assert_eq!(h, model.frequency_response(f, &p, &body));
+                    }
+                    for i in 0..n {
+                        let step = 1e-6 * p[i].abs().max(1e-6);
+                        let mut up = p.clone();
+                        up[i] += step;
+                        let mut down = p.clone();
+                        down[i] -= step;
+                        let fd = (model.output_response(output, f, &up, &body)
+                            - model.output_response(output, f, &down, &body))
+                            / (2.0 * step);
+                        let error = (fd - gradient[i]).norm();
+                        // Relative to the derivative's size, or to H/p when it is tiny.
+                        assert!(
+                            error <= 1e-6 * (gradient[i].norm() + h.norm() / p[i].abs()),
+                            "{} output {output} ∂H/∂{} at {f} Hz: analytic {} vs finite difference {fd}",
+                            model.name(),
+                            model.parameters()[i].id,
+                            gradient[i]
+                        );
+                    }
                 }
             }
         }
@@ -262,7 +397,7 @@ mod tests {
             ("tau_f", 17.4),
             ("Kf", 0.0018),
         ];
-        for model in MODELS {
+        for model in MODELS.iter().filter(|m| m.name() != "impedance") {
             for (id, value) in pasma {
                 let spec = &model.parameters()[model.parameter_index(id).unwrap()];
                 let (lo, hi) = spec.bounds_for(&body);
@@ -280,7 +415,7 @@ mod tests {
         let error = model_by_name("pid").err().unwrap().to_string();
         assert_eq!(
             error,
-            "model: \"pid\" is not a model family; allowed: ic, ic-passive"
+            "model: \"pid\" is not a model family; allowed: ic, ic-passive, ic-pid, ic-activation, ic-dual, impedance"
         );
     }
 

@@ -15,6 +15,10 @@ use crate::cancel::Cancel;
 /// simulated time: a few ms of work).
 const CANCEL_CHECK_SAMPLES: usize = 1000;
 
+/// The integrated state: body angle θ, its rate θ̇, the force-feedback
+/// signal y, the controller's integral z and the muscle activation a.
+const STATES: usize = 5;
+
 /// The piecewise-linear interpolant of samples at interval `dt`: 0 before the
 /// first sample, the last value after the last. `segment` forces the segment
 /// (for the end of a step, which belongs to the step's segment).
@@ -103,6 +107,8 @@ pub(super) fn integrate(
         wp,
         kp,
         kd,
+        ki,
+        tau_a,
         tau_d,
         tau_f,
         kf,
@@ -110,7 +116,9 @@ pub(super) fn integrate(
         bpas,
     } = *params;
     let (j, mgh) = (body.j_kgm2, body.gravity_stiffness());
-    // The state part Kp(θ − y) + Kd(θ̇ − ẏ) of the controller output, at every step.
+    // The state part Kp(θ − y) + Kd(θ̇ − ẏ) + Ki·z of the controller output,
+    // at every step (z = ∫u dt holds the integrated inputs too: it is smooth,
+    // so its linear interpolation in the buffer is second-order accurate).
     let mut history: Vec<f64> = Vec::with_capacity(n * substeps + 1);
     let delayed_state = |history: &[f64], t: f64| -> f64 {
         if t <= 0.0 {
@@ -136,53 +144,67 @@ pub(super) fn integrate(
         let position = (t - tau_d) / dt;
         (position >= -KINK_TOLERANCE).then(|| (position + KINK_TOLERANCE).floor() as usize)
     };
-    // Derivatives of (θ, θ̇, y) and the controller's state part at time t,
-    // with the segments of the current and the delayed inputs.
+    // Derivatives of the state (θ, θ̇, y, z, a) and the controller's state
+    // part at time t, with the segments of the current and the delayed
+    // inputs: z = ∫u dt (the PID's integral, Peterka 2002) and a the
+    // activation, τA·ȧ = c(t − τd) − a (Schovanec 2001 eq. 1, linear); with
+    // τA = 0 the delayed controller output c acts directly.
     let rhs = |history: &[f64],
                t: f64,
-               x: [f64; 3],
+               x: [f64; STATES],
                segment: Option<usize>,
                delayed: Option<usize>|
-     -> ([f64; 3], f64) {
-        let [theta, omega, y] = x;
+     -> ([f64; STATES], f64) {
+        let [theta, omega, y, z, activation] = x;
         let td = t - tau_d;
         let ((ss_d, ss_rate_d), (ns_d, ns_rate_d)) = match delayed {
             Some(i) => (stimulus.at(td, Some(i)), sensor_noise.at(td, Some(i))),
             None => ((0.0, 0.0), (0.0, 0.0)),
         };
         let input_part = kp * (ns_d - wp * ss_d) + kd * (ns_rate_d - wp * ss_rate_d);
-        let active = -(delayed_state(history, td) + input_part);
+        let command = delayed_state(history, td) + input_part;
+        let (active, activation_rate) = if tau_a > 0.0 {
+            (-activation, (command - activation) / tau_a)
+        } else {
+            (-command, 0.0)
+        };
         let (ss, ss_rate) = stimulus.at(t, segment);
         let passive = -(kpas * (theta - ss) + bpas * (omega - ss_rate));
         let torque = active + passive + torque_noise.at(t, segment).0;
         let y_rate = (kf * torque - y) / tau_f;
-        let derivative = [omega, (mgh * theta + torque) / j, y_rate];
-        (derivative, kp * (theta - y) + kd * (omega - y_rate))
+        let error = theta - y + sensor_noise.at(t, segment).0 - wp * ss;
+        let derivative = [
+            omega,
+            (mgh * theta + torque) / j,
+            y_rate,
+            error,
+            activation_rate,
+        ];
+        (
+            derivative,
+            kp * (theta - y) + kd * (omega - y_rate) + ki * z,
+        )
     };
     // One classical RK4 step from a to b, inside one segment of each input.
-    let rk4 = |history: &[f64], a: f64, b: f64, x: [f64; 3], segment: Option<usize>| {
+    let rk4 = |history: &[f64], a: f64, b: f64, x: [f64; STATES], segment: Option<usize>| {
         let step = b - a;
         let delayed = delayed_segment(0.5 * (a + b));
-        let f = |t: f64, x: [f64; 3]| rhs(history, t, x, segment, delayed).0;
-        let along = |k: [f64; 3], scale: f64| {
-            [
-                x[0] + scale * k[0],
-                x[1] + scale * k[1],
-                x[2] + scale * k[2],
-            ]
+        let f = |t: f64, x: [f64; STATES]| rhs(history, t, x, segment, delayed).0;
+        let along = |k: [f64; STATES], scale: f64| -> [f64; STATES] {
+            std::array::from_fn(|i| x[i] + scale * k[i])
         };
         let k1 = f(a, x);
         let k2 = f(a + 0.5 * step, along(k1, 0.5 * step));
         let k3 = f(a + 0.5 * step, along(k2, 0.5 * step));
         let k4 = f(b, along(k3, step));
         let mut next = x;
-        for i in 0..3 {
+        for i in 0..STATES {
             next[i] += step / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         next
     };
 
-    let mut x = [0.0; 3];
+    let mut x = [0.0; STATES];
     let mut response = Vec::with_capacity(n);
     history.push(rhs(&history, 0.0, x, Some(0), delayed_segment(0.0)).1);
     for sample in 0..n {

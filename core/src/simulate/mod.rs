@@ -6,7 +6,9 @@
 //! - sensed orientation error e = θ − Wp·SS + n_s (θ = BS; Wp·(θ − SS) + (1 − Wp)·θ),
 //! - controller input u = e − y, with y the force-feedback signal,
 //!   τf·ẏ = Kf·T − y (low-pass positive feedback of the total ankle torque),
-//! - active torque T_a(t) = −(Kp·u + Kd·u̇)(t − τd) (PD, then the lumped delay),
+//! - active torque T_a(t) = −(Kp·u + Kd·u̇ + Ki·∫u)(t − τd) (PD, or PID for
+//!   `ic-pid`, then the lumped delay), through the activation lag
+//!   τA·Ṫ_a = −(…)(t − τd) − T_a for `ic-activation`,
 //! - passive torque T_p = −(Kpas·(θ − SS) + Bpas·(θ̇ − SṠ)),
 //! - T = T_a + T_p + n_T, and the pendulum J·θ̈ = m·g·h·θ + T.
 //!
@@ -139,6 +141,10 @@ pub struct LoopParameters {
     pub kp: f64,
     /// N·m·s/rad
     pub kd: f64,
+    /// N·m/(rad·s): the PID's integral gain (0 but for `ic-pid`)
+    pub ki: f64,
+    /// s: the activation time constant (0, no lag, but for `ic-activation`)
+    pub tau_a: f64,
     /// s
     pub tau_d: f64,
     /// s
@@ -152,9 +158,14 @@ pub struct LoopParameters {
 }
 
 impl LoopParameters {
-    /// Reads a parameter vector of an IC-family model by identifier; Kpas and
-    /// Bpas default to 0 when the family has none.
+    /// Reads a parameter vector of an IC-family model by identifier; Ki,
+    /// tau_a, Kpas and Bpas default to 0 when the family has none. A family
+    /// the simulator cannot run (two stimuli, a torque stimulus) is refused
+    /// with the reason.
     pub fn from_model(model: &dyn Model, p: &[f64]) -> Result<Self, SimulationError> {
+        if let Some(reason) = model.simulation_unsupported() {
+            return Err(invalid("model", reason));
+        }
         let specs = model.parameters();
         if p.len() != specs.len() {
             return Err(SimulationError::ParameterCount {
@@ -181,6 +192,8 @@ impl LoopParameters {
             wp: get("Wp", None)?,
             kp: get("Kp", None)?,
             kd: get("Kd", None)?,
+            ki: get("Ki", Some(0.0))?,
+            tau_a: get("tau_a", Some(0.0))?,
             tau_d: get("tau_d", None)?,
             tau_f: get("tau_f", None)?,
             kf: get("Kf", None)?,
@@ -191,6 +204,7 @@ impl LoopParameters {
             ("Wp", params.wp),
             ("Kp", params.kp),
             ("Kd", params.kd),
+            ("Ki", params.ki),
             ("Kf", params.kf),
             ("Kpas", params.kpas),
             ("Bpas", params.bpas),
@@ -204,6 +218,15 @@ impl LoopParameters {
                 tau_d: params.tau_d,
                 min_s: MIN_DELAY_S,
             });
+        }
+        if !(params.tau_a.is_finite() && params.tau_a >= 0.0) {
+            return Err(invalid(
+                "tau_a",
+                format!(
+                    "{} s; the activation time constant must be 0 or more",
+                    params.tau_a
+                ),
+            ));
         }
         if !(params.tau_f.is_finite() && params.tau_f > 0.0) {
             return Err(SimulationError::TimeConstantNotPositive {

@@ -5,6 +5,8 @@
 
 use super::{LoopParameters, SimulationError};
 use crate::anthropometrics::Body;
+use crate::model::ic::LoopCoefficients;
+use crate::model::Characteristic;
 use num_complex::Complex64;
 use std::f64::consts::PI;
 
@@ -35,40 +37,36 @@ pub enum Instability {
 /// the work is capped here, whatever the parameters: about 10 ms.
 pub const MAX_SWEEP_STEPS: usize = 200_000;
 
-/// The coefficients of C(s) = Σ aₖsᵏ + e^(−sτd) Σ bₖsᵏ, the loop's
-/// characteristic quasi-polynomial: eq. 3's denominator times
-/// (J s² − mgh)(τf s + 1).
-fn characteristic(params: &LoopParameters, body: &Body) -> ([f64; 4], [f64; 4]) {
-    let LoopParameters {
-        kp,
-        kd,
-        tau_f,
-        kf,
-        kpas,
-        bpas,
-        ..
-    } = *params;
-    let (j, mgh) = (body.j_kgm2, body.gravity_stiffness());
-    let a = [
-        -mgh + kpas,
-        -mgh * tau_f + kpas * tau_f + bpas,
-        j + bpas * tau_f,
-        j * tau_f,
-    ];
-    let b = [
-        kp + kf * kp * mgh,
-        kp * tau_f + kd + kf * kd * mgh,
-        kd * tau_f - kf * kp * j,
-        -kf * kd * j,
-    ];
-    (a, b)
+/// The loop's characteristic quasi-polynomial (see
+/// [`crate::model::Characteristic`]): eq. 3's denominator times
+/// (J s² − mgh)(τf s + 1), and s for an integral term, (τA s + 1) for an
+/// activation lag.
+fn characteristic(params: &LoopParameters, body: &Body) -> Characteristic {
+    LoopCoefficients {
+        kp: params.kp,
+        kd: params.kd,
+        ki: params.ki,
+        tau_a: params.tau_a,
+        tau_d: params.tau_d,
+        tau_f: params.tau_f,
+        kf: params.kf,
+        kpas: params.kpas,
+        bpas: params.bpas,
+    }
+    .characteristic(body)
 }
 
 /// `Ok` when the loop is asymptotically stable; otherwise why not (roots in
 /// the right half-plane, a marginal or neutral loop, or a sweep beyond its
 /// bound). The one stability check of the simulator and of the fit's optima.
 pub fn check_stable(params: &LoopParameters, body: &Body) -> Result<(), SimulationError> {
-    match unstable_roots(params, body)? {
+    check_characteristic(&characteristic(params, body))
+}
+
+/// [`check_stable`] for any family's characteristic quasi-polynomial
+/// ([`crate::model::Model::characteristic`]).
+pub fn check_characteristic(c: &Characteristic) -> Result<(), SimulationError> {
+    match characteristic_unstable_roots(c)? {
         0 => Ok(()),
         roots => Err(SimulationError::Unstable(
             Instability::RightHalfPlaneRoots { roots },
@@ -80,34 +78,50 @@ pub fn check_stable(params: &LoopParameters, body: &Body) -> Result<(), Simulati
 /// part (0: asymptotically stable), by the argument principle along the
 /// imaginary axis. Errors for marginal and neutral-unstable loops.
 pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, SimulationError> {
-    let (a, b) = characteristic(params, body);
-    let tau = params.tau_d;
+    characteristic_unstable_roots(&characteristic(params, body))
+}
+
+/// [`unstable_roots`] of a characteristic quasi-polynomial
+/// a(s) + e^(−sτ) b(s) with deg b ≤ deg a = n: along the positive imaginary
+/// axis its argument grows by (n − 2r)·π/2 when it has r roots in the right
+/// half-plane and none on the axis.
+pub fn characteristic_unstable_roots(c: &Characteristic) -> Result<usize, SimulationError> {
+    let n = c.a.len().max(c.b.len()).saturating_sub(1);
+    let coefficient = |v: &[f64], k: usize| v.get(k).copied().unwrap_or(0.0);
+    let a: Vec<f64> = (0..=n).map(|k| coefficient(&c.a, k)).collect();
+    let b: Vec<f64> = (0..=n).map(|k| coefficient(&c.b, k)).collect();
+    let tau = c.tau_s;
     let eval = |w: f64| -> Complex64 {
         let s = Complex64::new(0.0, w);
         let delay = (-s * tau).exp();
         let mut power = Complex64::new(1.0, 0.0);
         let mut sum = Complex64::new(0.0, 0.0);
-        for k in 0..4 {
+        for k in 0..=n {
             sum += power * (a[k] + b[k] * delay);
             power *= s;
         }
         sum
     };
-    let principal = a[3] - b[3].abs();
+    let principal = if tau > 0.0 {
+        a[n] - b[n].abs()
+    } else {
+        a[n] + b[n]
+    };
     if principal.is_nan() || principal <= 0.0 {
         return Err(SimulationError::Unstable(Instability::NeutralType {
-            ratio: -b[3] / a[3],
+            ratio: -b[n] / a[n],
         }));
     }
     let c0 = eval(0.0);
     if c0.re == 0.0 {
         return Err(SimulationError::Unstable(Instability::RootAtZero));
     }
-    // Beyond w_max the lower-order terms change C by under 1 % of the s³ terms.
-    let mut w_max = 10.0 / tau;
-    for k in 0..3 {
+    // Beyond w_max the lower-order terms change C by under 1 % of the sⁿ terms.
+    // Without a delay, 10/τ is no bound: the coefficients alone set it.
+    let mut w_max: f64 = if tau > 0.0 { 10.0 / tau } else { 1.0 };
+    for k in 0..n {
         let ratio = 100.0 * (a[k].abs() + b[k].abs()) / principal;
-        w_max = w_max.max(ratio.powf(1.0 / (3 - k) as f64));
+        w_max = w_max.max(ratio.powf(1.0 / (n - k) as f64));
     }
     if !w_max.is_finite() {
         return Err(super::invalid(
@@ -119,7 +133,7 @@ pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, Sim
     let mut phase = phase0;
     let (mut w, mut previous) = (0.0, c0);
     let mut step = w_max * 1e-9;
-    let max_step = 0.3 / tau;
+    let max_step = if tau > 0.0 { 0.3 / tau } else { w_max };
     let mut steps = 0;
     while w < w_max {
         steps += 1;
@@ -154,8 +168,9 @@ pub fn unstable_roots(params: &LoopParameters, body: &Body) -> Result<usize, Sim
         }
         step = step.min(max_step);
     }
-    // The s³ terms' own bounded wiggle, arg(a₃ + b₃e^(−iωτ)), is not a root.
-    let wiggle = (a[3] + b[3] * Complex64::new(0.0, -w_max * tau).exp()).arg();
-    let roots = ((1.5 * PI - (phase - phase0 - wiggle)) / PI).round();
+    // The sⁿ terms' own bounded wiggle, arg(aₙ + bₙe^(−iωτ)), is not a root;
+    // nor is the phase of iⁿ itself (n·π/2), counted from arg(C(0)).
+    let wiggle = (a[n] + b[n] * Complex64::new(0.0, -w_max * tau).exp()).arg();
+    let roots = ((n as f64 * 0.5 * PI - (phase - phase0 - wiggle)) / PI).round();
     Ok(roots.max(0.0) as usize)
 }

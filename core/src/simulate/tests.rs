@@ -387,6 +387,8 @@ fn unstable_root_count_matches_the_quadratic_of_the_delay_free_loop() {
             tau_d: 1e-3,
             tau_f: 10.0,
             kf: 0.0,
+            ki: 0.0,
+            tau_a: 0.0,
             kpas: 0.0,
             bpas: 0.0,
         };
