@@ -2,5 +2,6 @@
 
 mod dependencies;
 mod fuzz_replay;
+mod model_families;
 mod quality;
 mod spectral;

@@ -93,6 +93,35 @@ fn noise_free_run_matches_frequency_domain_steady_state() {
         &IcPassive,
         &[0.6, 1200.0, 350.0, 0.13, 30.0, 0.001, 250.0, 15.0],
     );
+    // The integral term's slow mode, s ≈ −Ki/(Kp − mgh) = −0.5/s here, has
+    // died out after the two cycles (40 s) the check skips.
+    check_steady_state(
+        &crate::model::ic_pid::IcPid,
+        &[0.8, 944.0, 314.0, 0.097, 17.4, 0.0018, 170.0],
+    );
+    check_steady_state(
+        &crate::model::ic_activation::IcActivation,
+        &[0.8, 944.0, 314.0, 0.06, 17.4, 0.0018, 0.04],
+    );
+}
+
+/// The families without a time-domain counterpart are refused by name, with
+/// the reason, before any work.
+#[test]
+fn families_without_a_time_domain_loop_are_refused_with_the_reason() {
+    let dual = [0.6, 944.0, 314.0, 0.097, 17.4, 0.0018, 0.2];
+    let e = LoopParameters::from_model(&crate::model::ic_dual::IcDual, &dual).unwrap_err();
+    assert_eq!(e.field(), "model");
+    assert_eq!(
+        e.to_string(),
+        "model: ic-dual is driven by two stimuli (support surface and visual scene) and the simulator drives the support surface only; simulate the surface response with model ic and the same Wp, Kp, Kd, tau_d, tau_f, Kf"
+    );
+    let joint = [0.06, 0.2, 4.0, 0.0];
+    let e = LoopParameters::from_model(&crate::model::impedance::Impedance, &joint).unwrap_err();
+    assert_eq!(e.field(), "model");
+    assert!(e
+        .to_string()
+        .starts_with("model: impedance is driven by a joint torque"));
 }
 
 /// After the transient, the DFT ratio of a noise-free run at the excited
@@ -555,5 +584,45 @@ fn delays_and_time_constants_are_refused_by_name() {
     assert_eq!(
         e.to_string(),
         "parameters: 5 values for the 6 parameters of ic"
+    );
+}
+
+/// The generic root count on polynomials whose roots are known by
+/// construction: (s + 1)(s − 2)(s² + 0.2 s + 9)(s − 0.5 ± 3i) has 3 roots
+/// with Re s > 0; the delay-free second-order impedance I s² + B s + K has
+/// none for B > 0 and two for B < 0.
+#[test]
+fn root_count_of_any_degree_matches_polynomials_built_from_their_roots() {
+    use crate::model::{Characteristic, Model};
+    let product = |p: &[f64], q: &[f64]| -> Vec<f64> {
+        let mut r = vec![0.0; p.len() + q.len() - 1];
+        for (i, a) in p.iter().enumerate() {
+            for (j, b) in q.iter().enumerate() {
+                r[i + j] += a * b;
+            }
+        }
+        r
+    };
+    // (s − 0.5)² + 9 = s² − s + 9.25
+    let a = product(
+        &product(&product(&[1.0, 1.0], &[-2.0, 1.0]), &[9.0, 0.2, 1.0]),
+        &[9.25, -1.0, 1.0],
+    );
+    let c = Characteristic {
+        a,
+        b: Vec::new(),
+        tau_s: 0.0,
+    };
+    assert_eq!(stability::characteristic_unstable_roots(&c).unwrap(), 3);
+    let joint = crate::model::impedance::Impedance;
+    let stable = joint.characteristic(&[0.06, 0.2, 4.0, 0.01], &REFERENCE_BODY);
+    assert_eq!(
+        stability::characteristic_unstable_roots(&stable).unwrap(),
+        0
+    );
+    let negative = joint.characteristic(&[0.06, -0.2, 4.0, 0.01], &REFERENCE_BODY);
+    assert_eq!(
+        stability::characteristic_unstable_roots(&negative).unwrap(),
+        2
     );
 }
