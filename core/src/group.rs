@@ -79,6 +79,12 @@ pub enum GridDifference {
     },
     #[error("{f_hz} Hz against {reference_f_hz} Hz")]
     Frequency { f_hz: f64, reference_f_hz: f64 },
+    /// An FRF over a torque (rad/(N·m)) beside one over an angle (unitless).
+    #[error("stimulus_kind {kind} against {reference_kind} (an FRF over a torque is in rad/(N·m), over an angle unitless)")]
+    StimulusKind {
+        kind: crate::units::StimulusKind,
+        reference_kind: crate::units::StimulusKind,
+    },
     #[error("cycles of {cycle_samples} samples at {sample_rate_hz} Hz against {reference_cycle_samples} at {reference_sample_rate_hz} Hz")]
     Cycles {
         cycle_samples: usize,
@@ -107,6 +113,12 @@ pub fn check_group_size(label: &str, members: usize) -> Result<(), GroupError> {
 
 /// Why `frf` is not on the grid of `reference`, if it is not.
 fn grid_difference(reference: &Frf, frf: &Frf) -> Option<GridDifference> {
+    if reference.stimulus_kind != frf.stimulus_kind {
+        return Some(GridDifference::StimulusKind {
+            kind: frf.stimulus_kind,
+            reference_kind: reference.stimulus_kind,
+        });
+    }
     if reference.frequencies.len() != frf.frequencies.len() {
         return Some(GridDifference::Points {
             points: frf.frequencies.len(),

@@ -110,6 +110,16 @@ pub fn max_abs_angle(unit: crate::units::AngleUnit) -> f64 {
 /// noise, and small enough that the simulated sway stays finite.
 pub const MAX_TORQUE_NOISE_RMS_NM: f64 = 1e5;
 
+/// Largest magnitude of a recorded torque stimulus sample (and of a torque
+/// PRTS's `stimulus_amplitude_pp`), in N·m: the same bound as the torque
+/// noise, far beyond any torque a perturbation motor applies to a joint.
+pub const MAX_ABS_TORQUE_NM: f64 = 1e5;
+
+/// A torque amplitude from 0 to [`MAX_ABS_TORQUE_NM`], in N·m.
+pub fn check_torque(field: &'static str, value: f64) -> Result<f64, LimitError> {
+    check_range(field, value, 0.0, MAX_ABS_TORQUE_NM, "N·m")
+}
+
 /// A torque-noise RMS from 0 to [`MAX_TORQUE_NOISE_RMS_NM`], in N·m.
 pub fn check_torque_noise(field: &'static str, value: f64) -> Result<f64, LimitError> {
     check_range(field, value, 0.0, MAX_TORQUE_NOISE_RMS_NM, "N·m")

@@ -52,6 +52,63 @@ impl AngleUnit {
     }
 }
 
+/// What a recording's stimulus is: an angle (support-surface or
+/// visual-scene tilt, in the recording's angle `unit`) or a torque applied
+/// to the joint, in N·m. A torque is never converted: `unit` is then the
+/// response's angle unit only, and the FRF is angle over torque in rad/(N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StimulusKind {
+    #[default]
+    Angle,
+    Torque,
+}
+
+impl StimulusKind {
+    /// The unit of an FRF of a sway angle (rad) over this stimulus.
+    pub fn frf_unit(self) -> &'static str {
+        match self {
+            StimulusKind::Angle => "1",
+            StimulusKind::Torque => "rad/(N·m)",
+        }
+    }
+
+    /// The stimulus is an angle (the default, left out of documents).
+    pub fn is_angle(&self) -> bool {
+        *self == StimulusKind::Angle
+    }
+
+    /// The stimulus series' samples in radians (angle, in `unit`) or as
+    /// they are (torque, N·m): the one rule for what `unit` converts.
+    pub fn stimulus_to_si_in_place(self, unit: AngleUnit, values: &mut [f64]) {
+        if self == StimulusKind::Angle {
+            unit.to_radians_in_place(values);
+        }
+    }
+}
+
+impl std::fmt::Display for StimulusKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StimulusKind::Angle => "angle",
+            StimulusKind::Torque => "torque",
+        })
+    }
+}
+
+impl std::str::FromStr for StimulusKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "angle" => Ok(StimulusKind::Angle),
+            "torque" => Ok(StimulusKind::Torque),
+            other => Err(format!(
+                "stimulus_kind: {other:?} is not a stimulus kind; allowed: angle, torque"
+            )),
+        }
+    }
+}
+
 impl std::str::FromStr for AngleUnit {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {

@@ -203,3 +203,139 @@ fn a_two_output_family_refuses_one_frf_and_a_wrong_count() {
         "frfs.visual[3].coherence: 1.5 is outside [0, 1]"
     );
 }
+
+/// prts-80 at 100 Hz, six cycles, 2 N·m peak to peak: a torque stimulus.
+fn torque_prts() -> (Vec<f64>, usize) {
+    let spec = prts::PrtsSpec::preset("prts-80").unwrap();
+    let signal = spec
+        .signal(&prts::SignalOptions::new(100.0, 2.0, 6))
+        .unwrap();
+    (signal.position, signal.cycle_samples)
+}
+
+fn torque_recording(response_deg: Vec<f64>) -> swayid_core::recording::Recording {
+    let (torque, cycle) = torque_prts();
+    let mut text = serde_json::json!({
+        "sample_rate_hz": 100.0,
+        "stimulus": torque,
+        "response": response_deg,
+        "unit": "deg",
+        "stimulus_kind": "torque",
+        "cycle_samples": cycle,
+        "subject": {"mass_kg": 75.0, "height_m": 1.8},
+    })
+    .to_string();
+    text.push('\n');
+    swayid_core::recording::Recording::from_json_str(&text).unwrap()
+}
+
+/// A response of c degrees per N·m, in phase: the FRF is c·π/180 rad/(N·m)
+/// at every point (the degrees go to radians; the torque is not converted),
+/// and the FRF document says its unit.
+#[test]
+fn a_torque_stimulus_gives_an_frf_in_rad_per_newton_metre() {
+    use swayid_core::spectral::{frequency_response, FrfOptions};
+    let (torque, _) = torque_prts();
+    let c = 0.3;
+    let recording = torque_recording(torque.iter().map(|t| c * t).collect());
+    let frf = frequency_response(&recording, &FrfOptions::default()).unwrap();
+    let expected = c * std::f64::consts::PI / 180.0;
+    for point in &frf.frequencies {
+        assert!(
+            (point.re - expected).abs() < 1e-9 * expected,
+            "{}",
+            point.re
+        );
+        assert!(point.im.abs() < 1e-9 * expected);
+    }
+    let document = serde_json::to_value(&frf).unwrap();
+    assert_eq!(document["unit"], "rad/(N·m)");
+    assert_eq!(document["stimulus_kind"], "torque");
+    assert_eq!(document["power_unit"], "rad^2");
+    // The recording keeps its kind when written out and read back.
+    let written = serde_json::to_value(&recording).unwrap();
+    assert_eq!(written["stimulus_kind"], "torque");
+    // An angle recording's documents do not mention it.
+    let mut angle = recording.clone();
+    angle.stimulus_kind = swayid_core::units::StimulusKind::Angle;
+    let frf = frequency_response(&angle, &FrfOptions::default()).unwrap();
+    let document = serde_json::to_value(&frf).unwrap();
+    assert!(document.get("unit").is_none() && document.get("stimulus_kind").is_none());
+    assert!((frf.frequencies[0].re - c).abs() < 1e-9 * c);
+}
+
+/// Torques are bounded in N·m, not as angles: 5 × 10⁴ N·m is a valid torque
+/// (and would be a valid angle too), 2 × 10⁵ N·m is not.
+#[test]
+fn torque_samples_are_bounded_in_newton_metres() {
+    let (torque, cycle) = torque_prts();
+    let mut big = torque.clone();
+    big[7] = 2e5;
+    let text = serde_json::json!({
+        "sample_rate_hz": 100.0,
+        "stimulus": big,
+        "response": torque,
+        "stimulus_kind": "torque",
+        "cycle_samples": cycle,
+    })
+    .to_string();
+    let e = swayid_core::recording::Recording::from_json_str(&text).unwrap_err();
+    assert_eq!(swayid_core::error::InputError::field(&e), "stimulus[7]");
+    assert_eq!(
+        e.to_string(),
+        "stimulus[7]: 200000 N·m is out of range; allowed: torques up to 100000 N·m in magnitude (stimulus_kind = torque: the stimulus is in N·m, not in unit)"
+    );
+}
+
+/// A torque recording's FRF fitted with `impedance` gives back the
+/// impedance its response was made with (the periodic steady state, exact
+/// per harmonic); a balance family is refused by name before any work.
+#[test]
+fn a_torque_recording_fits_the_impedance_and_refuses_balance_families() {
+    use swayid_core::app::analysis::fit_recording;
+    use swayid_core::spectral::FrfOptions;
+    let model = model_by_name("impedance").unwrap();
+    let truth = [0.07, 0.3, 5.0, 0.012];
+    let (torque, cycle) = torque_prts();
+    let one_cycle = swayid_core::fit::vaf::periodic_response(&torque[..cycle], 100.0, |f| {
+        model.frequency_response(f, &truth, &REFERENCE_BODY)
+    })
+    .unwrap();
+    let response_deg: Vec<f64> = (0..torque.len())
+        .map(|i| one_cycle[i % cycle].to_degrees())
+        .collect();
+    let recording = torque_recording(response_deg);
+    let fitted = fit_recording(
+        &recording,
+        &FrfOptions::default(),
+        model,
+        None,
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
+    for (estimate, expected) in fitted.fit.parameters.0.iter().zip(truth) {
+        assert!(
+            (estimate.value - expected).abs() < 1e-6 * expected,
+            "{}: {} vs {expected}",
+            estimate.id,
+            estimate.value
+        );
+    }
+    assert!(fitted.fit.vaf_pct.unwrap() > 99.9999);
+    let ic = model_by_name("ic").unwrap();
+    let e = fit_recording(
+        &recording,
+        &FrfOptions::default(),
+        ic,
+        None,
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap_err();
+    assert_eq!(swayid_core::error::InputError::field(&e), "model");
+    assert_eq!(
+        e.to_string(),
+        "model: ic predicts body sway angle BS over support-surface tilt SS (1), but the recording's stimulus_kind is torque; models for that stimulus: impedance"
+    );
+}

@@ -9,7 +9,7 @@ use crate::cancel::Cancel;
 use crate::error::{nested, ErrorKind, InputError};
 use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
-use crate::model::Model;
+use crate::model::{Model, StimulusKind};
 use crate::quality;
 use crate::recording::{Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
@@ -85,8 +85,10 @@ pub fn fit_recording(
     let subject = subject
         .or(recording.subject.as_ref())
         .ok_or(AnalysisError::NoSubject)?;
-    // The subject is checked before the spectra are computed.
+    // The subject and the model's stimulus are checked before the spectra
+    // are computed.
     subject.body()?;
+    stimulus_matches(model, recording.stimulus_kind)?;
     let frf = frequency_response(recording, frf_options)?;
     let fit = fit_frf(&frf, model, subject, options, cancel)?;
     Ok(RecordingFit { frf, fit })
@@ -103,6 +105,7 @@ pub fn fit_frf(
     cancel: &Cancel,
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
+    stimulus_matches(model, frf.stimulus_kind)?;
     let by_harmonic = FitOptions {
         band_hz: band_by_harmonic(frf, options.band_hz),
         ..options.clone()
@@ -126,6 +129,32 @@ pub fn fit_frf(
     ];
     fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
     Ok(fit)
+}
+
+/// A model predicts the FRF over one kind of stimulus (an angle for the
+/// balance families, a torque for `impedance`): a recording of the other
+/// kind is refused by name, before any work.
+fn stimulus_matches(model: &dyn Model, kind: StimulusKind) -> Result<(), FitError> {
+    let output = &model.outputs()[0];
+    if output.stimulus_kind == kind {
+        return Ok(());
+    }
+    let allowed: Vec<&str> = crate::model::MODELS
+        .iter()
+        .filter(|m| m.outputs()[0].stimulus_kind == kind)
+        .map(|m| m.name())
+        .collect();
+    Err(FitError::Invalid {
+        field: "model".to_owned(),
+        reason: format!(
+            "{} predicts {} ({}), but the recording's stimulus_kind is {}; models for that stimulus: {}",
+            model.name(),
+            output.description,
+            output.unit,
+            kind,
+            allowed.join(", ")
+        ),
+    })
 }
 
 /// The band `(low, high)` in Hz as the frequencies of the first and last FRF

@@ -93,25 +93,7 @@ pub const FIXED_QUANTITIES: [FixedQuantity; 3] = [
     },
 ];
 
-/// What drives a measured FRF: an angle (a support-surface or visual-scene
-/// tilt, rad) or a torque applied to the joint (N·m).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum StimulusKind {
-    #[default]
-    Angle,
-    Torque,
-}
-
-impl StimulusKind {
-    /// The unit of an FRF of a sway angle (rad) over this stimulus.
-    pub fn frf_unit(self) -> &'static str {
-        match self {
-            StimulusKind::Angle => "1",
-            StimulusKind::Torque => "rad/(N·m)",
-        }
-    }
-}
+pub use crate::units::StimulusKind;
 
 /// One measured FRF a family predicts: the response over one stimulus.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

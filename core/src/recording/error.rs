@@ -138,6 +138,9 @@ pub enum RecordingError {
         max: f64,
         unit: &'static str,
     },
+    /// A torque stimulus sample beyond [`crate::limits::MAX_ABS_TORQUE_NM`].
+    #[error("stimulus[{index}]: {value} N·m is out of range; allowed: torques up to {max} N·m in magnitude (stimulus_kind = torque: the stimulus is in N·m, not in unit)")]
+    TorqueOutOfRange { index: usize, value: f64, max: f64 },
     #[error("{0}")]
     Limit(#[from] crate::limits::LimitError),
     #[error("{series}: is empty; at least one cycle of samples is needed")]
@@ -256,6 +259,7 @@ impl InputError for RecordingError {
             MatVariable { .. } => "variable".into(),
             NoSampleRate => "sample_rate_hz".into(),
             NotPositive { field, .. } => (*field).into(),
+            TorqueOutOfRange { index, .. } => format!("stimulus[{index}]").into(),
             NotFinite { series, index, .. } | AngleOutOfRange { series, index, .. } => {
                 format!("{series}[{index}]").into()
             }

@@ -34,7 +34,7 @@ pub use options::{InputOptions, RecordingFormat};
 pub use crate::anthropometrics::{Body, BodySize, Subject};
 use crate::limits;
 use crate::recording::markers::MarkerSway;
-use crate::units::AngleUnit;
+use crate::units::{AngleUnit, StimulusKind};
 use prts::{PrtsSpec, SignalOptions};
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -64,9 +64,16 @@ pub struct Recording {
     /// written back out.
     #[serde(default, skip_serializing)]
     pub response_from_markers: Option<MarkerSway>,
-    /// Angle unit of both series (and of `stimulus_amplitude_pp`).
+    /// Angle unit of both series (and of `stimulus_amplitude_pp`); of the
+    /// response alone when `stimulus_kind` is `torque`.
     #[serde(default)]
     pub unit: AngleUnit,
+    /// `angle` (default: a support-surface or visual-scene tilt, in `unit`)
+    /// or `torque` (a torque applied to the joint, in N·m, never converted;
+    /// `stimulus_amplitude_pp` in N·m too). The FRF of a torque recording is
+    /// angle over torque, rad/(N·m), fitted with the `impedance` family.
+    #[serde(default, skip_serializing_if = "StimulusKind::is_angle")]
+    pub stimulus_kind: StimulusKind,
     /// Samples per stimulus period. May be left out when `prts` is given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cycle_samples: Option<usize>,
@@ -193,6 +200,7 @@ impl Recording {
             response,
             response_from_markers: None,
             unit: AngleUnit::Deg,
+            stimulus_kind: StimulusKind::Angle,
             cycle_samples: None,
             skip_cycles: default_skip_cycles(),
             start_sample: 0,
@@ -287,7 +295,12 @@ impl Recording {
                 .stimulus_amplitude_pp
                 .ok_or(RecordingError::MissingStimulusAmplitude)?;
             positive("stimulus_amplitude_pp", amplitude)?;
-            limits::check_angle("stimulus_amplitude_pp", amplitude, self.unit)?;
+            match self.stimulus_kind {
+                StimulusKind::Angle => {
+                    limits::check_angle("stimulus_amplitude_pp", amplitude, self.unit)?
+                }
+                StimulusKind::Torque => limits::check_torque("stimulus_amplitude_pp", amplitude)?,
+            };
         }
         if let Some(spec) = &self.prts {
             spec.validate()?;
@@ -329,7 +342,10 @@ impl Recording {
                     response: self.response.len(),
                 });
             }
-            angles("stimulus", stimulus, self.unit)?;
+            match self.stimulus_kind {
+                StimulusKind::Angle => angles("stimulus", stimulus, self.unit)?,
+                StimulusKind::Torque => torques(stimulus)?,
+            }
         }
         Ok(())
     }
@@ -500,6 +516,25 @@ fn angles(series: &'static str, values: &[f64], unit: AngleUnit) -> Result<(), R
             value: values[index],
             max,
             unit: unit.symbol(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Every torque sample finite and no larger in magnitude than
+/// [`limits::MAX_ABS_TORQUE_NM`] (N·m).
+fn torques(values: &[f64]) -> Result<(), RecordingError> {
+    let max = limits::MAX_ABS_TORQUE_NM;
+    match values.iter().position(|v| !v.is_finite() || v.abs() > max) {
+        Some(index) if !values[index].is_finite() => Err(RecordingError::NotFinite {
+            series: "stimulus",
+            index,
+            value: values[index],
+        }),
+        Some(index) => Err(RecordingError::TorqueOutOfRange {
+            index,
+            value: values[index],
+            max,
         }),
         None => Ok(()),
     }

@@ -26,6 +26,7 @@ pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
 pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 
 use crate::recording::{Cycles, Recording};
+use crate::units::StimulusKind;
 use num_complex::Complex64;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
@@ -141,6 +142,15 @@ pub struct Frf {
     /// to `f_max_hz` (2.05 Hz by default), out of the even ones and the odd
     /// ones where the ideal PRTS (`prts`, when given) has power.
     pub stimulus_even_harmonic_power_pct: f64,
+    /// `torque` when the stimulus is a torque (N·m); left out for an angle.
+    #[serde(skip_serializing_if = "StimulusKind::is_angle")]
+    pub stimulus_kind: StimulusKind,
+    /// Unit of H: `rad/(N·m)` over a torque; left out for an angle stimulus,
+    /// where H is unitless. Over a torque the response PSD, `periodic_power`
+    /// and `remnant_power` are in rad² (`power_unit`) and the stimulus PSD
+    /// in (N·m)²/Hz.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unit: Option<&'static str>,
     /// Which windows were analysed.
     pub cycles: Cycles,
     /// What reading the file changed (gaps filled, resampling), if anything.
@@ -184,7 +194,8 @@ impl FrfPoint {
     }
 }
 
-/// The cycle-averaged stimulus and response windows in radians: what a fitted
+/// The cycle-averaged stimulus and response windows in radians (a torque
+/// stimulus in N·m): what a fitted
 /// model is simulated against for the variance accounted for.
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct CycleAverage {
@@ -317,6 +328,13 @@ pub fn frequency_response(
     let fs = recording.sample_rate_hz;
     let n = cycles.cycle_samples;
     let (response, slope_per_sample) = detrended_response(recording, &cycles, options.detrend);
+    // Over a torque (N·m) the FRF is angle over torque in rad/(N·m): the
+    // response goes to radians here and the torque stays as it is. Over an
+    // angle both stay in `unit`, whose factor cancels in H.
+    let response = match recording.stimulus_kind {
+        StimulusKind::Angle => response,
+        StimulusKind::Torque => std::borrow::Cow::Owned(recording.unit.to_radians(&response)),
+    };
     let mut sums = WindowSums {
         stimulus: vec![0.0; n],
         response: vec![0.0; n],
@@ -403,7 +421,15 @@ pub fn frequency_response(
             Binning::Log { points_per_decade } => Some(points_per_decade),
             _ => None,
         },
-        power_unit: format!("{}^2", recording.unit.symbol()),
+        power_unit: match recording.stimulus_kind {
+            StimulusKind::Angle => format!("{}^2", recording.unit.symbol()),
+            StimulusKind::Torque => "rad^2".to_owned(),
+        },
+        stimulus_kind: recording.stimulus_kind,
+        unit: match recording.stimulus_kind {
+            StimulusKind::Angle => None,
+            StimulusKind::Torque => Some(StimulusKind::Torque.frf_unit()),
+        },
         sample_rate_hz: fs,
         cycle_samples: n,
         fundamental_hz: f0,
@@ -646,8 +672,13 @@ fn cycle_average(
         response_mean.iter_mut().for_each(|v| *v -= offset);
     }
     let unit = recording.unit;
-    unit.to_radians_in_place(&mut stimulus_mean);
-    unit.to_radians_in_place(&mut response_mean);
+    recording
+        .stimulus_kind
+        .stimulus_to_si_in_place(unit, &mut stimulus_mean);
+    // Over a torque the response was converted before the spectra.
+    if recording.stimulus_kind == StimulusKind::Angle {
+        unit.to_radians_in_place(&mut response_mean);
+    }
     (
         CycleAverage {
             sample_rate_hz: recording.sample_rate_hz,
