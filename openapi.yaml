@@ -1235,9 +1235,10 @@ components:
       required: [sample_rate_hz, response]
       properties:
         sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, description: "Sample rate, in Hz (0.001 to 10⁶)." }
-        stimulus: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Support-surface angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad)." }
+        stimulus: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Support-surface angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad). With stimulus_kind torque: the joint torque, in N·m (magnitudes up to 10⁵ N·m)." }
         response: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, minItems: 1, description: "Body-sway angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad)." }
         unit: { $ref: "#/components/schemas/AngleUnit" }
+        stimulus_kind: { type: string, enum: [angle, torque], default: angle, description: "angle: the stimulus is a tilt in unit; torque: a joint torque in N·m (magnitudes up to 10⁵ N·m; stimulus_amplitude_pp in N·m too), never converted by unit, and the FRF is angle over torque in rad/(N·m), fitted with model impedance. Left out of documents when angle." }
         cycle_samples: { type: integer, minimum: 4, description: "Samples per stimulus cycle." }
         skip_cycles: { type: integer, minimum: 0, default: 1, description: "Leading cycles discarded as transient." }
         start_sample: { type: integer, minimum: 0, default: 0, description: "First sample of the first cycle." }
@@ -1256,7 +1257,7 @@ components:
           description: "Simulated recordings: what they were simulated with (not used by the analysis)."
           required: [model, parameters, subject, noise_torque_rms_nm, noise_sensor_rms, seed]
           properties:
-            model: { type: string, description: "Model family (ic, ic-passive)." }
+            model: { type: string, description: "Model family (ic, ic-passive, ic-pid, ic-activation; ic-dual and impedance have no time-domain loop and are a 422 naming model)." }
             parameters: { type: object, additionalProperties: { type: number }, description: "Every model parameter by id, in its SI unit (Kp N·m/rad, tau_d s, …)." }
             subject: { $ref: "#/components/schemas/Subject" }
             noise_torque_rms_nm: { type: number, description: "RMS of the pink torque noise, in N·m." }
@@ -1363,7 +1364,9 @@ components:
         remnant_power: { type: number, description: "Mean squared deviation of the cycles from their average, in power_unit." }
         binning: { type: string, enum: [none, peterka, log] }
         points_per_decade: { type: number }
-        power_unit: { type: string, description: "The recording's angle unit squared: deg^2 or rad^2." }
+        power_unit: { type: string, description: "The recording's angle unit squared: deg^2 or rad^2 (rad^2 over a torque stimulus, whose own PSD is in (N·m)^2/Hz)." }
+        stimulus_kind: { type: string, enum: [torque], description: "Present only over a torque stimulus (N·m)." }
+        unit: { type: string, enum: ["rad/(N·m)"], description: "Unit of H, present only over a torque stimulus; over an angle H is unitless." }
         sample_rate_hz: { type: number, description: "In Hz." }
         cycle_samples: { type: integer }
         fundamental_hz: { type: number, description: "In Hz." }
@@ -1409,7 +1412,7 @@ components:
 
     FitRequest:
       type: object
-      description: "Everything optional. Parameter maps are keyed by identifier (Wp, Kp, Kd, tau_d, tau_f, Kf; ic-passive adds Kpas, Bpas) with values in the parameter's unit (Kp N·m/rad, Kd N·m·s/rad, tau_d s, tau_f s, Kf rad/(N·m), Wp unitless, Kpas N·m/rad, Bpas N·m·s/rad)."
+      description: "Everything optional. Parameter maps are keyed by identifier (Wp, Kp, Kd, tau_d, tau_f, Kf; ic-passive adds Kpas, Bpas; ic-pid Ki; ic-activation tau_a; impedance has I, B, K, tau_d) with values in the parameter's unit (Kp N·m/rad, Kd N·m·s/rad, tau_d s, tau_f s, Kf rad/(N·m), Wp unitless, Kpas N·m/rad, Bpas N·m·s/rad, Ki N·m/(rad·s), tau_a s, I kg·m², B N·m·s/rad, K N·m/rad). A model predicting two FRFs (ic-dual) is a 422 naming model; a model for the other stimulus kind than the recording's is a 422 naming model."
       additionalProperties: false
       properties:
         model: { type: string, default: ic, description: "Model family (see GET /v1/models)." }
@@ -1575,17 +1578,32 @@ components:
           type: array
           items:
             type: object
-            required: [name, description, fixed, parameters, subject]
+            required: [name, description, citation, transfer_function, outputs, simulation, fixed, parameters, subject]
             properties:
-              name: { type: string }
+              name: { type: string, description: "ic, ic-passive, ic-pid, ic-activation, ic-dual, impedance." }
               description: { type: string }
+              citation: { type: string, description: "Where the family's transfer function comes from." }
+              transfer_function: { type: string, description: "H written out, with its unit." }
+              outputs:
+                type: array
+                description: "The measured FRFs the family predicts, in order (two for ic-dual: surface and visual; one otherwise)."
+                items:
+                  type: object
+                  required: [id, description, stimulus_kind, unit]
+                  properties:
+                    id: { type: string, enum: [surface, visual, torque] }
+                    description: { type: string }
+                    stimulus_kind: { type: string, enum: [angle, torque], description: "What drives this FRF: an angle (rad) or a joint torque (N·m)." }
+                    unit: { type: string, enum: ["1", "rad/(N·m)"], description: "Unit of H." }
+              simulation: { type: boolean, description: "Whether POST /v1/simulations and swayid simulate run this family." }
+              simulation_note: { type: string, description: "Why the simulator does not run it (present when simulation is false)." }
               fixed:
                 type: array
                 items:
                   type: object
                   required: [id, unit, description]
                   properties:
-                    id: { type: string, enum: [m, h, J] }
+                    id: { type: string, enum: [m, h, J], description: "Empty list for impedance, which uses no subject quantity." }
                     unit: { type: string }
                     description: { type: string }
               parameters: { type: array, items: { $ref: "#/components/schemas/ModelParameter" } }

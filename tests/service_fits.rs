@@ -117,7 +117,49 @@ async fn models_are_listed_with_units_and_subject_scaled_bounds() {
         .iter()
         .map(|m| m["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["ic", "ic-passive"]);
+    assert_eq!(
+        names,
+        [
+            "ic",
+            "ic-passive",
+            "ic-pid",
+            "ic-activation",
+            "ic-dual",
+            "impedance"
+        ]
+    );
+    // Every parameter of every family carries its unit and the source of
+    // its default start and bounds; every family its citation and outputs.
+    for model in reference["models"].as_array().unwrap() {
+        assert!(!model["citation"].as_str().unwrap().is_empty());
+        assert!(!model["transfer_function"].as_str().unwrap().is_empty());
+        for p in model["parameters"].as_array().unwrap() {
+            assert!(!p["unit"].as_str().unwrap().is_empty(), "{p}");
+            assert!(!p["source"].as_str().unwrap().is_empty(), "{p}");
+        }
+    }
+    let family = |name: &str| -> Value {
+        reference["models"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["name"] == name)
+            .unwrap()
+            .clone()
+    };
+    let ki = family("ic-pid")["parameters"][6].clone();
+    assert_eq!(
+        (ki["id"].as_str(), ki["unit"].as_str()),
+        (Some("Ki"), Some("N·m/(rad·s)"))
+    );
+    let dual = family("ic-dual");
+    assert_eq!(dual["outputs"][1]["id"], "visual");
+    assert_eq!(dual["simulation"], false);
+    let impedance = family("impedance");
+    assert_eq!(impedance["outputs"][0]["unit"], "rad/(N·m)");
+    assert_eq!(impedance["outputs"][0]["stimulus_kind"], "torque");
+    assert_eq!(impedance["fixed"].as_array().unwrap().len(), 0);
+    assert_eq!(family("ic-activation")["simulation"], true);
     let (_, _, doubled) = get(&server, "/v1/models?m_kg=150&h_m=0.83&J_kgm2=132").await;
     let kp = |doc: &Value| -> (f64, String) {
         let p = doc["models"][0]["parameters"]

@@ -9,6 +9,7 @@ mod cli_batch;
 mod cli_fit;
 mod cli_frf;
 mod cli_markers;
+mod cli_models;
 mod cli_plot;
 mod cli_prts;
 mod cli_simulate;

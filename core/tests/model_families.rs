@@ -184,7 +184,7 @@ fn a_two_output_family_refuses_one_frf_and_a_wrong_count() {
     let e = fit(model, &body, &surface, &options, &Cancel::never()).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "model: ic-dual predicts 2 FRFs at once (surface, visual) and one was given; fit them together with fit_outputs"
+        "model: ic-dual predicts 2 FRFs at once (surface, visual) and one was given: it needs one FRF per stimulus, fitted together (fit_outputs in the core API)"
     );
     let e = fit_outputs(model, &body, &[surface.clone()], &options, &Cancel::never()).unwrap_err();
     assert_eq!(

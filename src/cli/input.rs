@@ -296,8 +296,12 @@ impl SubjectArgs {
 /// The model family and how to fit it.
 #[derive(Debug, Args)]
 pub struct FitOptionArgs {
-    /// Model family: ic (Peterka's independent channel) or ic-passive (with
-    /// intrinsic ankle stiffness and damping).
+    /// Model family: ic (Peterka's independent channel), ic-passive (with
+    /// intrinsic ankle stiffness and damping), ic-pid (PID neural controller,
+    /// Ki in N·m/(rad·s)), ic-activation (activation lag tau_a, s), impedance
+    /// (angle over torque, rad/(N·m), for a recording with stimulus_kind
+    /// torque); GET /v1/models lists their parameters. ic-dual fits two FRFs
+    /// at once and is refused for one recording.
     #[arg(long, default_value = "ic")]
     pub model: String,
     /// Hold a parameter at a value (its SI unit), e.g. Kf=0; repeatable.

@@ -31,7 +31,8 @@ pub struct SimulateArgs {
     pub unit: AngleUnit,
     #[command(flatten)]
     pub subject: SubjectArgs,
-    /// Model family: ic or ic-passive.
+    /// Model family: ic, ic-passive, ic-pid or ic-activation (ic-dual and
+    /// impedance have no time-domain loop here and are refused).
     #[arg(long, default_value = "ic")]
     pub model: String,
     /// A model parameter in its SI unit, e.g. Kp=950 (N·m/rad) or tau_d=0.1 (s);

@@ -43,7 +43,8 @@ pub struct SimulationRequest {
     #[serde(default)]
     pub unit: AngleUnit,
     pub subject: Subject,
-    /// Model family (`ic`, `ic-passive`).
+    /// Model family (`ic`, `ic-passive`, `ic-pid`, `ic-activation`; `ic-dual`
+    /// and `impedance` are refused with the reason).
     #[serde(default = "default_model")]
     pub model: String,
     /// Parameters by identifier in their SI units (`Kp` N·m/rad, `tau_d` s, …);

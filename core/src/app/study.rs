@@ -57,7 +57,7 @@ pub const CONFIG_TEMPLATE: &str = r##"# swayid study config: every key is option
 plots = false                     # Bode and time plots per recording
 
 [defaults]                        # for every file
-model = "ic"                      # ic or ic-passive
+model = "ic"                      # ic, ic-passive, ic-pid, ic-activation, impedance
 binning = "none"                  # none, peterka, log (+ points_per_decade)
 # f_max_hz = 2.5                  # highest frequency analysed, Hz
 # condition = "eyes-open"

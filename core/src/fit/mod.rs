@@ -366,7 +366,7 @@ fn fit_points<'a>(
         return Err(invalid(
             "model",
             format!(
-                "{} predicts {} FRFs at once ({}) and one was given; fit them together with fit_outputs",
+                "{} predicts {} FRFs at once ({}) and one was given: it needs one FRF per stimulus, fitted together (fit_outputs in the core API)",
                 model.name(),
                 outputs.len(),
                 outputs.iter().map(|o| o.id).collect::<Vec<_>>().join(", ")
