@@ -160,6 +160,7 @@ paths:
       parameters:
         - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: sample rate, in Hz (default: derived from a uniform time column; with a time column the two must agree within 0.1 %)." }
         - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "Input option: angle unit of the stimulus and response columns (default: the units row's, else deg)." }
+        - { name: stimulus_kind, in: query, schema: { type: string, enum: [angle, torque], default: angle }, description: "Input option: the stimulus column holds an angle (in unit) or a joint torque in N·m (never converted; magnitudes up to 10⁵ N·m; fitted with model impedance, FRF in rad/(N·m))." }
         - { name: time_column, in: query, schema: { type: string, default: time }, description: "Input option: the time column, by header name or 1-based position (an all-digit value)." }
         - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "Input option: the support-surface angle column, by name or 1-based position. A name that is not there is 422 listing the columns found." }
         - { name: response_column, in: query, schema: { type: string, default: response }, description: "Input option: the body-sway angle column, by name or 1-based position." }

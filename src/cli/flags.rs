@@ -38,6 +38,7 @@ const FIELD_FLAGS: &[(&str, &str)] = &[
     ("stimulus_amplitude_pp", "--stimulus-amplitude-pp"),
     ("prts", "--prts"),
     ("unit", "--unit"),
+    ("stimulus_kind", "--stimulus-kind"),
     ("response_from_markers.hip_height_m", "--hip-height"),
     (
         "response_from_markers.shoulder_height_m",

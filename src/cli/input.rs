@@ -14,7 +14,7 @@ use swayid_core::recording::markers::SwayAngle;
 use swayid_core::recording::options::{Align, GapPolicy, LengthUnit, TimeUnit};
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::spectral::{Binning, Detrend, FrfOptions};
-use swayid_core::units::AngleUnit;
+use swayid_core::units::{AngleUnit, StimulusKind};
 
 /// A recording file and the fields the command line may override.
 #[derive(Debug, Args)]
@@ -72,6 +72,11 @@ pub struct RecordingFieldArgs {
     /// Angle unit of the series (deg or rad) [file's value or units row, else deg].
     #[arg(long)]
     pub unit: Option<AngleUnit>,
+    /// What the stimulus column holds: angle (a tilt, in --unit) or torque
+    /// (a joint torque in N·m, never converted; fit it with --model
+    /// impedance) [file's value, else angle].
+    #[arg(long = "stimulus-kind", value_name = "angle|torque")]
+    pub stimulus_kind: Option<StimulusKind>,
     /// Named PRTS design the platform played (prts-80, prts-242): gives the
     /// cycle length, and the ideal stimulus when the file has none.
     #[arg(long, alias = "prts")]
@@ -176,6 +181,7 @@ impl RecordingFieldArgs {
             cycle_starts: self.cycle_starts.clone(),
             stimulus_lag_samples: self.stimulus_lag,
             unit: self.unit,
+            stimulus_kind: self.stimulus_kind,
             preset: self.preset.clone(),
             stimulus_amplitude_pp: self.stimulus_amplitude_pp,
             stimulus_column: self.stimulus_column.clone(),

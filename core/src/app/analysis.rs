@@ -82,13 +82,16 @@ pub fn fit_recording(
     options: &FitOptions,
     cancel: &Cancel,
 ) -> Result<RecordingFit, AnalysisError> {
+    // The model's stimulus, the subject and (then) the spectra, cheapest first.
+    stimulus_matches(model, recording.stimulus_kind)?;
+    // A family whose H uses no subject quantity (`impedance`) needs no
+    // subject; its report states the reference body it was not used with.
+    let unused = Subject::Body(crate::model::REFERENCE_BODY);
     let subject = subject
         .or(recording.subject.as_ref())
+        .or(model.fixed().is_empty().then_some(&unused))
         .ok_or(AnalysisError::NoSubject)?;
-    // The subject and the model's stimulus are checked before the spectra
-    // are computed.
     subject.body()?;
-    stimulus_matches(model, recording.stimulus_kind)?;
     let frf = frequency_response(recording, frf_options)?;
     let fit = fit_frf(&frf, model, subject, options, cancel)?;
     Ok(RecordingFit { frf, fit })

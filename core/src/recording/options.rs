@@ -11,7 +11,7 @@
 
 use super::{Recording, RecordingError};
 use crate::recording::markers::{MarkerGeometry, SwayAngle};
-use crate::units::AngleUnit;
+use crate::units::{AngleUnit, StimulusKind};
 use serde::{Deserialize, Deserializer};
 
 /// Default longest run of missing samples filled by `gaps = "interpolate"`.
@@ -39,6 +39,9 @@ pub struct InputOptions {
     pub stimulus_lag_samples: Option<i64>,
     /// Angle unit of the stimulus and response (default: a units row's, else deg).
     pub unit: Option<AngleUnit>,
+    /// `angle` (default) or `torque`: the stimulus column holds a joint
+    /// torque in N·m, not converted by `unit` (see [`StimulusKind`]).
+    pub stimulus_kind: Option<StimulusKind>,
     /// A named PRTS design (`prts-80`, `prts-242`); `prts` is the older spelling.
     #[serde(alias = "prts")]
     pub preset: Option<String>,
@@ -302,6 +305,7 @@ impl InputOptions {
             cycle_starts,
             stimulus_lag_samples,
             unit,
+            stimulus_kind,
             preset,
             order,
             state_duration_s,
@@ -427,6 +431,9 @@ impl InputOptions {
         }
         if let Some(v) = self.unit {
             recording.unit = v;
+        }
+        if let Some(v) = self.stimulus_kind {
+            recording.stimulus_kind = v;
         }
         if self.order.is_some() && self.state_duration_s.is_none() && self.preset.is_none() {
             return Err(RecordingError::OrderWithoutDuration);
