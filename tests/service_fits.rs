@@ -280,3 +280,54 @@ async fn bad_fit_and_simulation_requests_are_problems_and_store_nothing() {
     assert_eq!(list["total"], 1, "a failed request stored something");
     server.stop().await;
 }
+
+/// A torque-perturbation recording over HTTP: the JSON recording says
+/// `stimulus_kind: torque` (N·m); its FRF is angle over torque in
+/// rad/(N·m) (a response of 0.5 deg per N·m, in phase, is 0.5·π/180
+/// rad/(N·m) at every point); `impedance` fits it without a subject, and a
+/// balance family is a 422 naming `model`.
+#[tokio::test]
+async fn a_torque_recording_has_its_frf_in_rad_per_newton_metre_and_fits_the_impedance() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let mut recording = delayed_recording(20.0, 3, 0.5, 0);
+    recording["stimulus_kind"] = json!("torque");
+    let (status, media, stored, _) = post(&server, "/v1/recordings", &recording).await;
+    assert_eq!(status, 201, "{}", stored["detail"]);
+    spec.check("POST", "/v1/recordings", status, &media, &stored);
+    let id = stored["id"].as_str().unwrap().to_string();
+    let (status, media, frf) = get(&server, &format!("/v1/recordings/{id}/frf")).await;
+    assert_eq!(status, 200, "{}", frf["detail"]);
+    spec.check("GET", "/v1/recordings/{id}/frf", status, &media, &frf);
+    assert_eq!(frf["unit"], "rad/(N·m)");
+    assert_eq!(frf["stimulus_kind"], "torque");
+    let expected = 0.5 * std::f64::consts::PI / 180.0;
+    for point in frf["frequencies"].as_array().unwrap() {
+        let gain = point["gain"].as_f64().unwrap();
+        assert!((gain - expected).abs() < 1e-9 * expected, "{gain}");
+    }
+    let (status, media, problem, _) = post(
+        &server,
+        &format!("/v1/recordings/{id}/fits"),
+        &json!({"model": "ic", "subject": {"mass_kg": 75.0, "height_m": 1.8}}),
+    )
+    .await;
+    assert_eq!(status, 422);
+    spec.check("POST", "/v1/recordings/{id}/fits", status, &media, &problem);
+    assert_eq!(problem["field"], "model");
+    let (status, media, fit, _) = post(
+        &server,
+        &format!("/v1/recordings/{id}/fits"),
+        &json!({"model": "impedance", "fixed": {"tau_d": 0.0}}),
+    )
+    .await;
+    assert_eq!(status, 201, "{}", fit["detail"]);
+    spec.check("POST", "/v1/recordings/{id}/fits", status, &media, &fit);
+    // A pure gain: the stiffness is 1/gain (N·m/rad); the inertia and
+    // viscosity go to their lower bounds, where they change |H| by < 0.1 %.
+    let k = fit["parameters"]["K"]["value"].as_f64().unwrap();
+    assert!((k * expected - 1.0).abs() < 2e-3, "K = {k}");
+    assert_eq!(fit["parameters"]["K"]["unit"], "N·m/rad");
+    server.stop().await;
+}

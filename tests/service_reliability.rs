@@ -161,7 +161,7 @@ async fn a_full_queue_answers_503_with_retry_after_and_readyz_says_so() {
         json_response(client().get(server.url("/v1/models")).send().await.unwrap()).await;
     assert_eq!(status, 200);
     assert!(
-        models["models"].as_array().is_some_and(|m| m.len() == 2),
+        models["models"].as_array().is_some_and(|m| m.len() == 6),
         "{models}"
     );
     assert_eq!(running.await.unwrap(), 200);

@@ -186,7 +186,14 @@ fn a_two_output_family_refuses_one_frf_and_a_wrong_count() {
         e.to_string(),
         "model: ic-dual predicts 2 FRFs at once (surface, visual) and one was given: it needs one FRF per stimulus, fitted together (fit_outputs in the core API)"
     );
-    let e = fit_outputs(model, &body, &[surface.clone()], &options, &Cancel::never()).unwrap_err();
+    let e = fit_outputs(
+        model,
+        &body,
+        std::slice::from_ref(&surface),
+        &options,
+        &Cancel::never(),
+    )
+    .unwrap_err();
     assert_eq!(
         e.to_string(),
         "frfs: 1 FRFs given; model ic-dual predicts 2 (surface, visual), one FRF each in that order"

@@ -308,7 +308,9 @@ def fit(
     f_max_hz: float | None = None,
 ) -> FitResult:
     """The model family ``model`` (``"ic"``: Peterka's independent channel,
-    eq. 3; ``"ic-passive"``) fitted to an FRF (seed paper eqs. 4–7).
+    eq. 3; ``"ic-passive"``, ``"ic-pid"``, ``"ic-activation"``,
+    ``"impedance"`` for a torque stimulus; see the README's "Model
+    families") fitted to an FRF (seed paper eqs. 4–7).
 
     ``frf_or_recording``: an :class:`Frf` (from :func:`frf`) or a
     :class:`Recording` (its FRF is computed with ``binning``,

@@ -81,7 +81,7 @@ class FitResult(Mapping[str, Any]):
 
     @property
     def model(self) -> str:
-        """Model family (``ic``, ``ic-passive``)."""
+        """Model family (``ic``, ``ic-passive``, ``ic-pid``, ``ic-activation``, ``impedance``)."""
         return self._summary["model"]
 
     @property
