@@ -13,7 +13,9 @@
 //! initial and fixed values), band selection ([`select_band`]), the
 //! multi-start search ([`multistart`]), the uncertainty at the optimum
 //! ([`uncertainty`]: both SEMs, their notes, the correlation), the VAF
-//! ([`vaf`]) and the report's assembly ([`report`] holds its types).
+//! ([`vaf`]) and the report's assembly ([`report`] holds its types). A
+//! family that predicts several FRFs at once (`ic-dual`) is fitted to all of
+//! them together by [`fit_outputs`] ([`outputs`]).
 
 use crate::anthropometrics::Body;
 use crate::cancel::{Cancel, Cancelled};
