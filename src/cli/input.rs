@@ -14,7 +14,7 @@ use swayid_core::recording::markers::SwayAngle;
 use swayid_core::recording::options::{Align, GapPolicy, LengthUnit, TimeUnit};
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::spectral::{Binning, Detrend, FrfOptions};
-use swayid_core::units::AngleUnit;
+use swayid_core::units::{AngleUnit, StimulusKind};
 
 /// A recording file and the fields the command line may override.
 #[derive(Debug, Args)]
@@ -72,6 +72,11 @@ pub struct RecordingFieldArgs {
     /// Angle unit of the series (deg or rad) [file's value or units row, else deg].
     #[arg(long)]
     pub unit: Option<AngleUnit>,
+    /// What the stimulus column holds: angle (a tilt, in --unit) or torque
+    /// (a joint torque in N·m, never converted; fit it with --model
+    /// impedance) [file's value, else angle].
+    #[arg(long = "stimulus-kind", value_name = "angle|torque")]
+    pub stimulus_kind: Option<StimulusKind>,
     /// Named PRTS design the platform played (prts-80, prts-242): gives the
     /// cycle length, and the ideal stimulus when the file has none.
     #[arg(long, alias = "prts")]
@@ -176,6 +181,7 @@ impl RecordingFieldArgs {
             cycle_starts: self.cycle_starts.clone(),
             stimulus_lag_samples: self.stimulus_lag,
             unit: self.unit,
+            stimulus_kind: self.stimulus_kind,
             preset: self.preset.clone(),
             stimulus_amplitude_pp: self.stimulus_amplitude_pp,
             stimulus_column: self.stimulus_column.clone(),
@@ -296,8 +302,12 @@ impl SubjectArgs {
 /// The model family and how to fit it.
 #[derive(Debug, Args)]
 pub struct FitOptionArgs {
-    /// Model family: ic (Peterka's independent channel) or ic-passive (with
-    /// intrinsic ankle stiffness and damping).
+    /// Model family: ic (Peterka's independent channel), ic-passive (with
+    /// intrinsic ankle stiffness and damping), ic-pid (PID neural controller,
+    /// Ki in N·m/(rad·s)), ic-activation (activation lag tau_a, s), impedance
+    /// (angle over torque, rad/(N·m), for a recording with stimulus_kind
+    /// torque); GET /v1/models lists their parameters. ic-dual fits two FRFs
+    /// at once and is refused for one recording.
     #[arg(long, default_value = "ic")]
     pub model: String,
     /// Hold a parameter at a value (its SI unit), e.g. Kf=0; repeatable.
