@@ -18,6 +18,7 @@ pub mod cancel;
 pub mod error;
 pub mod export;
 pub mod fit;
+pub mod frf_points;
 pub mod group;
 pub mod limits;
 pub mod model;

@@ -16,6 +16,8 @@
 //! | [`MAX_SIGNAL_SAMPLES`] | 2·10⁶ samples | one generated PRTS document (`swayid prts`, `GET /v1/prts`): ~100 MB of JSON |
 //! | [`MAX_PAGE_LIMIT`] | 1000 items | one page of a list; with the label bounds an item is at most ~3.5 KB |
 //! | [`MAX_GROUP_MEMBERS`] | 1000 recordings | a study's subjects × trials; each member's FRF is held while averaging |
+//! | [`MAX_FRF_POINTS`] | 20 000 points | FRF points fitted directly ([`crate::frf_points`]): every odd harmonic up to Nyquist of a 1 kHz recording with a 40 s cycle; each solver iteration evaluates the model at every point in the band (12 starts × 200 iterations × 20 000 points ≈ 5·10⁷ evaluations, a few seconds) |
+//! | [`MIN_FRF_GAIN`]–[`MAX_FRF_GAIN`], [`MAX_FRF_FREQUENCY_HZ`] | 10⁻⁶–10⁶, 5·10⁵ Hz | an FRF point's \|H\| (sway over tilt is about 0.1–10) and frequency (the Nyquist frequency of the fastest sample rate): the log error stays finite |
 //!
 //! Subject sizes (body mass, height, m, h, J) are bounded in
 //! [`crate::anthropometrics`], where the subject is defined.
@@ -49,6 +51,19 @@ pub const MAX_PAGE_LIMIT: u32 = 1000;
 
 /// Most recordings in one group (each member's FRF is computed and kept).
 pub const MAX_GROUP_MEMBERS: usize = 1000;
+
+/// Most points of an FRF fitted directly (CSV rows or JSON `points`).
+pub const MAX_FRF_POINTS: usize = 20_000;
+
+/// Smallest |H| of an FRF point fitted directly (unitless): its logarithm is fitted.
+pub const MIN_FRF_GAIN: f64 = 1e-6;
+
+/// Largest |H| of an FRF point fitted directly (unitless).
+pub const MAX_FRF_GAIN: f64 = 1e6;
+
+/// Highest frequency of an FRF point fitted directly, in Hz: the Nyquist
+/// frequency of [`MAX_SAMPLE_RATE_HZ`].
+pub const MAX_FRF_FREQUENCY_HZ: f64 = MAX_SAMPLE_RATE_HZ / 2.0;
 
 /// Something over one of these bounds: which field, its value and the bound.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -12,7 +12,7 @@
 
 use crate::fit::FitReport;
 use crate::recording::{Cycles, Recording};
-use crate::spectral::{Frf, FrfPoint};
+use crate::spectral::Frf;
 use serde::{Deserialize, Serialize};
 
 /// How much a warning matters.
@@ -135,7 +135,9 @@ pub fn frf_warnings(
 ) -> Vec<Warning> {
     let mut warnings = Vec::new();
     warnings.extend(one_cycle(frf.cycles_analysed));
-    warnings.extend(low_coherence(&frf.frequencies));
+    warnings.extend(low_coherence(
+        frf.frequencies.iter().map(|p| (p.f_hz, p.coherence)),
+    ));
     warnings.extend(high_nonexcited_power(frf.nonexcited_power_pct));
     warnings.extend(drift(recording, &frf.cycles, frf.detrend_slope_per_s));
     warnings.extend(stimulus_not_ideal(
@@ -209,12 +211,20 @@ fn one_cycle(cycles_analysed: usize) -> Option<Warning> {
     })
 }
 
-/// Median γ² of the points at or below [`COHERENCE_BAND_HIGH_HZ`].
-fn low_coherence(points: &[FrfPoint]) -> Option<Warning> {
+/// The checks of FRF points given directly (no recording behind them): the
+/// coherence, when the points give it (a point without one has γ² = 1).
+pub fn frf_points_warnings(points: &crate::frf_points::FrfPoints) -> Vec<Warning> {
+    low_coherence(points.points.iter().map(|p| (p.f_hz, p.coherence_or_one())))
+        .into_iter()
+        .collect()
+}
+
+/// Median γ² of the points (f in Hz, γ²) at or below [`COHERENCE_BAND_HIGH_HZ`].
+fn low_coherence(points: impl IntoIterator<Item = (f64, f64)>) -> Option<Warning> {
     let mut values: Vec<f64> = points
-        .iter()
-        .filter(|p| p.f_hz <= COHERENCE_BAND_HIGH_HZ * (1.0 + 1e-12))
-        .map(|p| p.coherence)
+        .into_iter()
+        .filter(|&(f_hz, _)| f_hz <= COHERENCE_BAND_HIGH_HZ * (1.0 + 1e-12))
+        .map(|(_, coherence)| coherence)
         .collect();
     let median = median(&mut values)?;
     (median < MIN_MEDIAN_COHERENCE).then(|| {

@@ -1,6 +1,7 @@
 //! swayid-core's integration tests, as one binary.
 
 mod dependencies;
+mod frf_points;
 mod fuzz_replay;
 mod quality;
 mod spectral;

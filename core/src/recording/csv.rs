@@ -112,6 +112,60 @@ fn read_table(text: &str, options: &InputOptions) -> Result<Table, RecordingErro
     })
 }
 
+/// A CSV table of numbers read with a recording's rules (a leading BOM
+/// dropped, the separator taken from the header row, cells trimmed, a decimal
+/// comma with semicolons), for other tables of numbers (FRF points): the
+/// header and, per data row, its line and its cells (NaN where blank).
+pub(crate) struct NumberTable {
+    pub headers: Vec<String>,
+    pub rows: Vec<(u64, Vec<f64>)>,
+}
+
+/// Reads `text` as a [`NumberTable`], skipping lines that start with
+/// `comment`; stops after `max_rows + 1` rows so that a caller can refuse
+/// more than `max_rows` without holding them all.
+pub(crate) fn read_numbers(
+    text: &str,
+    comment: Option<u8>,
+    max_rows: usize,
+) -> Result<NumberTable, RecordingError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let delimiter = detect_delimiter(text, comment);
+    let mut reader = ::csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .comment(comment)
+        .trim(::csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let syntax = |error: ::csv::Error| csv_syntax(error, 0);
+    let headers: Vec<String> = reader
+        .headers()
+        .map_err(syntax)?
+        .iter()
+        .map(|h| h.to_string())
+        .collect();
+    let decimal_comma = delimiter == b';';
+    let mut record = ::csv::StringRecord::new();
+    let mut rows = Vec::new();
+    while rows.len() <= max_rows && reader.read_record(&mut record).map_err(syntax)? {
+        let line = record.position().map_or(0, |p| p.line());
+        let index = rows.len();
+        let cells = record
+            .iter()
+            .zip(&headers)
+            .map(|(text, column)| {
+                number(text, decimal_comma).ok_or_else(|| RecordingError::CsvNotNumber {
+                    column: column.clone(),
+                    index,
+                    line,
+                    text: text.to_string(),
+                })
+            })
+            .collect::<Result<Vec<f64>, _>>()?;
+        rows.push((line, cells));
+    }
+    Ok(NumberTable { headers, rows })
+}
+
 /// `text` after its first `skip` lines.
 fn skip_lines(text: &str, skip: usize) -> Result<&str, RecordingError> {
     let mut rest = text;

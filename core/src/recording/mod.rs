@@ -20,7 +20,7 @@
 
 pub mod align;
 pub mod c3d;
-mod csv;
+pub(crate) mod csv;
 mod error;
 pub mod markers;
 pub mod mat;
