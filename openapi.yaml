@@ -490,11 +490,151 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
 
+  /v1/frfs:
+    post:
+      summary: Store FRF points to fit directly
+      description: |
+        FRF points given directly (a published or normative FRF, or one
+        computed elsewhere), fitted with POST /v1/frfs/{id}/fits by the same
+        weighted log error (eqs. 4–5) as a recording's FRF, without a VAF.
+        The body is the JSON points document, or with `Content-Type:
+        text/csv` a CSV table with the header `f_hz,re,im[,coherence]` or
+        `f_hz,gain,phase_deg[,coherence]` (gain |H| unitless, phase in
+        degrees; comma, semicolon or tab separated; lines starting with `#`
+        are comments), its label and subject as query parameters (not
+        accepted with JSON bodies: 400 on `query`). A point without coherence
+        has γ² = 1. Frequencies must increase; at most 20 000 points, 0 <
+        f_hz ≤ 500 000 Hz, 10⁻⁶ ≤ |H| ≤ 10⁶, γ² in [0, 1]. An error names the
+        field (`points[k].im` in JSON, `im[k]` with its line in CSV). The
+        points are checked before anything is stored and kept in the form
+        given, every number exactly as posted.
+      operationId: postFrf
+      parameters:
+        - { name: label, in: query, schema: { type: string, maxLength: 256 }, description: "CSV: free label." }
+        - { name: mass_kg, in: query, schema: { type: number, minimum: 10, maximum: 300 }, description: "CSV: subject body mass, in kg (with height_m)." }
+        - { name: height_m, in: query, schema: { type: number, minimum: 0.5, maximum: 2.5 }, description: "CSV: subject height, in m (with mass_kg)." }
+        - { name: m_kg, in: query, schema: { type: number, minimum: 5, maximum: 300 }, description: "CSV: body mass above the ankles, in kg (with h_m, J_kgm2)." }
+        - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CSV: centre-of-mass height above the ankle, in m." }
+        - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "CSV: moment of inertia about the ankle, in kg·m²." }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/FrfPointsDocument" }
+            example:
+              points:
+                - { f_hz: 0.05, gain: 1.1, phase_deg: -10, coherence: 0.9 }
+                - { f_hz: 0.15, gain: 1.2, phase_deg: -30, coherence: 0.9 }
+              subject: { mass_kg: 75, height_m: 1.8 }
+              label: normative
+          text/csv:
+            schema: { type: string }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "201":
+          description: Stored.
+          headers:
+            Location: { description: "/v1/frfs/{id}", schema: { type: string } }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/FrfPointsSummary" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/frfs/{id}:
+    parameters:
+      - { $ref: "#/components/parameters/FrfId" }
+    get:
+      summary: Stored FRF points, exactly as stored
+      operationId: getFrf
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: The summary and the canonical points document.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StoredFrfPoints" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+    delete:
+      summary: Delete FRF points and their fits
+      operationId: deleteFrf
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "204": { description: Deleted. }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+
+  /v1/frfs/{id}/fits:
+    parameters:
+      - { $ref: "#/components/parameters/FrfId" }
+    post:
+      summary: Fit a model to stored FRF points and store the fit
+      description: "The fit of POST /v1/recordings/{id}/fits on the points as given: the same subject (the request's, else the points'), fit options, cost (eqs. 4–5 with the points' coherences) and SEM (eq. 7); vaf_pct and vaf_measured_pct are null with a vaf_note (no time series). The FRF options (binning, points_per_decade, f_max_hz, detrend) are refused (422). The stored fit carries frf_id and is read through GET /v1/fits/{id} (its timeseries figures are 404)."
+      operationId: postFrfFit
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/GroupFitRequest" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "201":
+          description: Fitted and stored.
+          headers:
+            Location: { description: "/v1/fits/{id}", schema: { type: string } }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StoredFit" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+    get:
+      summary: The fits of stored FRF points, oldest first
+      operationId: listFrfFits
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: The fits.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/FitList" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+
   /v1/fits/{id}:
     parameters:
       - { $ref: "#/components/parameters/FitId" }
     get:
-      summary: One stored fit (of a recording or of a group)
+      summary: One stored fit (of a recording, a group or FRF points)
       operationId: getFit
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
@@ -1051,7 +1191,13 @@ components:
       in: path
       required: true
       schema: { type: string }
-      description: Fit id (from POST /v1/recordings/{id}/fits or /v1/groups/{id}/fits).
+      description: Fit id (from POST /v1/recordings/{id}/fits, /v1/groups/{id}/fits or /v1/frfs/{id}/fits).
+    FrfId:
+      name: id
+      in: path
+      required: true
+      schema: { type: string }
+      description: FRF points id (from POST /v1/frfs).
 
   responses:
     BadRequest:
@@ -1535,15 +1681,66 @@ components:
         - type: object
           required: [id, created_at, swayid_version, request]
           oneOf:
-            - { required: [recording_id], not: { required: [group_id] } }
-            - { required: [group_id], not: { required: [recording_id] } }
+            - { required: [recording_id], not: { anyOf: [{ required: [group_id] }, { required: [frf_id] }] } }
+            - { required: [group_id], not: { anyOf: [{ required: [recording_id] }, { required: [frf_id] }] } }
+            - { required: [frf_id], not: { anyOf: [{ required: [recording_id] }, { required: [group_id] }] } }
           properties:
             id: { type: string, format: uuid }
             recording_id: { type: string, format: uuid, description: "The recording fitted (fits of recordings)." }
             group_id: { type: string, format: uuid, description: "The group whose averaged FRF was fitted (fits of groups)." }
+            frf_id: { type: string, format: uuid, description: "The FRF points fitted (fits of POST /v1/frfs/{id}/fits)." }
             created_at: { type: string, format: date-time }
             swayid_version: { type: string, description: "Version of swayid that computed the fit." }
             request: { $ref: "#/components/schemas/FitRequest" }
+
+    FrfPointsDocument:
+      type: object
+      additionalProperties: false
+      required: [points]
+      description: "FRF points fitted directly. Each point gives H as re and im, or as gain and phase_deg (not both); coherence is γ², 1 when absent. Frequencies increase from point to point."
+      properties:
+        points:
+          type: array
+          minItems: 1
+          maxItems: 20000
+          items:
+            type: object
+            additionalProperties: false
+            required: [f_hz]
+            properties:
+              f_hz: { type: number, exclusiveMinimum: 0, maximum: 500000, description: "Frequency, in Hz." }
+              re: { type: number, description: "Re H (unitless), with im." }
+              im: { type: number, description: "Im H (unitless), with re." }
+              gain: { type: number, minimum: 0.000001, maximum: 1000000, description: "|H| (unitless), with phase_deg." }
+              phase_deg: { type: number, minimum: -1000000, maximum: 1000000, description: "arg H, in degrees, with gain." }
+              coherence: { type: number, minimum: 0, maximum: 1, description: "γ² (unitless); 1 when absent." }
+        subject: { $ref: "#/components/schemas/Subject" }
+        label: { type: string, maxLength: 256 }
+
+    FrfPointsSummary:
+      type: object
+      required: [id, created_at, label, summary]
+      properties:
+        id: { type: string, format: uuid }
+        created_at: { type: string, format: date-time }
+        label: { type: [string, "null"] }
+        summary:
+          type: object
+          required: [points, f_min_hz, f_max_hz, coherence_given, warnings]
+          properties:
+            points: { type: integer, minimum: 1, description: "Number of points." }
+            f_min_hz: { type: number, description: "Lowest frequency, in Hz." }
+            f_max_hz: { type: number, description: "Highest frequency, in Hz." }
+            coherence_given: { type: boolean, description: "Whether any point gives its coherence (else every γ² is 1)." }
+            warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks of the points (low_coherence)." }
+
+    StoredFrfPoints:
+      allOf:
+        - { $ref: "#/components/schemas/FrfPointsSummary" }
+        - type: object
+          required: [frf]
+          properties:
+            frf: { $ref: "#/components/schemas/FrfPointsDocument" }
 
     FitList:
       type: object

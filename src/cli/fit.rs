@@ -1,9 +1,10 @@
 //! `swayid fit`: the independent-channel model (or another family) fitted to
-//! a recording's FRF, with SEM and VAF, to stdout.
+//! a recording's FRF, with SEM and VAF, or to FRF points given directly
+//! (`--frf FILE`, without VAF), to stdout.
 
 use super::figure::FigureArgs;
 use super::flags::flagged;
-use super::input::{FitOptionArgs, FrfOptionArgs, RecordingArgs, SubjectArgs};
+use super::input::{FitOptionArgs, FrfOptionArgs, RecordingFieldArgs, SubjectArgs};
 use super::output::{file_label, write_json};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
@@ -11,9 +12,11 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid_core::app::analysis::fit_recording;
+use swayid_core::app::frf_points::fit_frf_points;
 use swayid_core::cancel::Cancel;
 use swayid_core::export::write_parameter_table;
 use swayid_core::fit::FitReport;
+use swayid_core::frf_points::FrfPoints;
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure};
 use swayid_core::quality::{any_warning, codes, Severity};
 
@@ -31,8 +34,24 @@ pub enum FitFormat {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct FitArgs {
+    /// Recording file, in any format `swayid frf` reads (CSV with a header
+    /// row, the canonical JSON recording, MAT, C3D); the flags below
+    /// override its fields. Or --frf FILE instead.
+    #[arg(required_unless_present = "frf_points")]
+    pub recording: Option<PathBuf>,
     #[command(flatten)]
-    pub input: RecordingArgs,
+    pub fields: RecordingFieldArgs,
+    /// FRF points to fit instead of a recording: CSV with the header
+    /// f_hz,re,im[,coherence] or f_hz,gain,phase_deg[,coherence] (gain
+    /// unitless, phase in degrees; coherence 1 when absent), or JSON
+    /// {"points": [{"f_hz", "re", "im" | "gain", "phase_deg", "coherence"?}],
+    /// "subject"?, "label"?}. No VAF (no time series).
+    #[arg(
+        long = "frf",
+        value_name = "FILE.csv|json",
+        conflicts_with_all = ["recording", "RecordingFieldArgs", "FrfOptionArgs", "timeseries_plot"]
+    )]
+    pub frf_points: Option<PathBuf>,
     #[command(flatten)]
     pub frf: FrfOptionArgs,
     #[command(flatten)]
@@ -69,25 +88,97 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.timeseries_plot {
         args.figure.check(path, "--timeseries-plot")?;
     }
-    let recording = args
-        .input
-        .fields
-        .load(&args.input.recording, args.subject.height)?;
     let model = args.fit.model()?;
     let options = args.fit.options(model)?;
     let subject = args.subject.subject();
+    let report = match (&args.frf_points, &args.recording) {
+        (Some(path), _) => {
+            fit_points_file(&args, path, model, subject.as_ref(), &options, bode_figure)?
+        }
+        (None, Some(path)) => fit_recording_file(
+            &args,
+            path,
+            model,
+            subject.as_ref(),
+            &options,
+            bode_figure,
+            time_figure,
+        )?,
+        (None, None) => anyhow::bail!("give a recording file, or --frf FILE"),
+    };
+    match args.format {
+        FitFormat::Json => write_json(&report)?,
+        FitFormat::Table => print!("{}", table(&report)),
+        FitFormat::Csv => {
+            let mut bytes = Vec::new();
+            write_parameter_table(&mut bytes, &report)?;
+            std::io::Write::write_all(&mut std::io::stdout(), &bytes)?;
+        }
+    }
+    if args.strict && any_warning(&report.warnings) {
+        eprintln!(
+            "swayid fit --strict: the result has warnings: {}",
+            codes(&report.warnings)
+        );
+        return Ok(ExitCode::from(STRICT_EXIT_CODE));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The fit of the FRF points in `path`, with its Bode plot when asked.
+fn fit_points_file(
+    args: &FitArgs,
+    path: &std::path::Path,
+    model: &dyn swayid_core::model::Model,
+    subject: Option<&swayid_core::anthropometrics::Subject>,
+    options: &swayid_core::fit::FitOptions,
+    bode_figure: Figure,
+) -> anyhow::Result<FitReport> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    // Errors in the file's text name the file's own fields.
+    let points = FrfPoints::from_text(&text)
+        .map_err(anyhow::Error::new)
+        .with_context(|| format!("reading {}", path.display()))?;
+    let report = fit_frf_points(&points, model, subject, options, &Cancel::never())
+        .map_err(flagged)
+        .with_context(|| format!("fitting {}", path.display()))?;
+    if let Some(plot) = &args.plot {
+        let bode = Bode {
+            figure: bode_figure,
+            ..Bode::new(
+                format!("Fit of {}", file_label(path)),
+                vec![BodeSeries::frf("points", points.spectral_points()).with_fit(&report)],
+            )
+        };
+        args.figure.write(plot, &bode_svg(&bode)?, "--plot")?;
+    }
+    Ok(report)
+}
+
+/// The fit of the recording in `path`, with its plots when asked.
+fn fit_recording_file(
+    args: &FitArgs,
+    path: &std::path::Path,
+    model: &dyn swayid_core::model::Model,
+    subject: Option<&swayid_core::anthropometrics::Subject>,
+    options: &swayid_core::fit::FitOptions,
+    bode_figure: Figure,
+    time_figure: Figure,
+) -> anyhow::Result<FitReport> {
+    let recording = args.fields.load(path, args.subject.height)?;
     let result = fit_recording(
         &recording,
         &args.frf.options()?,
         model,
-        subject.as_ref(),
-        &options,
+        subject,
+        options,
         &Cancel::never(),
     )
     .map_err(flagged)
-    .with_context(|| format!("fitting {}", args.input.recording.display()))?;
-    let name = file_label(&args.input.recording);
-    if let Some(path) = &args.plot {
+    .with_context(|| format!("fitting {}", path.display()))?;
+    let name = file_label(path);
+    if let Some(plot) = &args.plot {
         let bode = Bode {
             figure: bode_figure,
             ..Bode::new(
@@ -96,34 +187,18 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
                     .with_fit(&result.fit)],
             )
         };
-        args.figure.write(path, &bode_svg(&bode)?, "--plot")?;
+        args.figure.write(plot, &bode_svg(&bode)?, "--plot")?;
     }
-    if let Some(path) = &args.timeseries_plot {
+    if let Some(plot) = &args.timeseries_plot {
         let svg = timeseries_svg(
             &result.frf.cycle_average,
             Some(&result.fit),
             &format!("Cycle average of {name}"),
             time_figure,
         )?;
-        args.figure.write(path, &svg, "--timeseries-plot")?;
+        args.figure.write(plot, &svg, "--timeseries-plot")?;
     }
-    match args.format {
-        FitFormat::Json => write_json(&result.fit)?,
-        FitFormat::Table => print!("{}", table(&result.fit)),
-        FitFormat::Csv => {
-            let mut bytes = Vec::new();
-            write_parameter_table(&mut bytes, &result.fit)?;
-            std::io::Write::write_all(&mut std::io::stdout(), &bytes)?;
-        }
-    }
-    if args.strict && any_warning(&result.fit.warnings) {
-        eprintln!(
-            "swayid fit --strict: the result has warnings: {}",
-            codes(&result.fit.warnings)
-        );
-        return Ok(ExitCode::from(STRICT_EXIT_CODE));
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(result.fit)
 }
 
 /// The report as aligned text: one parameter per row, then the fit quality.

@@ -1,6 +1,6 @@
 //! Fit and model endpoints: `POST /v1/recordings/{id}/fits` (FRF of the
 //! stored recording → model fit → stored with its request and the swayid
-//! version), `GET /v1/fits/{id}` (fits of recordings and of groups),
+//! version), `GET /v1/fits/{id}` (fits of recordings, groups and FRF points),
 //! `GET /v1/recordings/{id}/fits`, and `GET /v1/models` from the model
 //! registry.
 
@@ -119,6 +119,7 @@ pub(super) fn fit_value(fit: &StoredFit) -> Result<Value, ApiError> {
     let (key, target) = match &fit.target {
         FitTarget::Recording(id) => ("recording_id", id),
         FitTarget::Group(id) => ("group_id", id),
+        FitTarget::Frf(id) => ("frf_id", id),
     };
     report.insert(key.into(), Value::String(target.clone()));
     report.insert(

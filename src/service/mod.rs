@@ -30,6 +30,7 @@ pub mod cache;
 pub mod error;
 pub mod extract;
 pub mod fits;
+pub mod frfs;
 pub mod groups;
 pub mod jobs;
 pub mod limits;
@@ -214,6 +215,11 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::POST, "/v1/groups/{id}/fits", groups::post_group_fit),
         endpoint(Method::GET, "/v1/groups/{id}/fits", groups::list_group_fits),
         endpoint(Method::GET, "/v1/fits/{id}", fits::get_fit),
+        endpoint(Method::POST, "/v1/frfs", frfs::post_frf),
+        endpoint(Method::GET, "/v1/frfs/{id}", frfs::get_frf),
+        endpoint(Method::DELETE, "/v1/frfs/{id}", frfs::delete_frf),
+        endpoint(Method::POST, "/v1/frfs/{id}/fits", frfs::post_frf_fit),
+        endpoint(Method::GET, "/v1/frfs/{id}/fits", frfs::list_frf_fits),
         endpoint(Method::GET, "/v1/models", fits::list_models),
         endpoint(
             Method::POST,

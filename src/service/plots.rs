@@ -308,6 +308,16 @@ async fn fitted_data(state: &AppState, fit: &StoredFit) -> Result<FittedData, Ap
                 group: Some(group.frf),
             })
         }
+        FitTarget::Frf(id) => {
+            let stored = state.store.get_frf(id.clone()).await?;
+            let points = super::frfs::stored_points(&stored)?;
+            Ok(FittedData {
+                points: points.spectral_points(),
+                group: None,
+                cycle_average: CycleAverage::default(),
+                name: format!("FRF points {}", points.label.as_deref().unwrap_or(id)),
+            })
+        }
     }
 }
 
@@ -369,6 +379,13 @@ async fn fit_timeseries<const F: u8>(
     let figure = query.figure(Figure::TIMESERIES)?;
     let dpi = query.dpi()?;
     let fit = state.store.get_fit(id).await?;
+    if let FitTarget::Frf(frf_id) = &fit.target {
+        return Err(ApiError::not_found(format!(
+            "fit {:?} was fitted to FRF points ({frf_id:?}): there are no time series to plot",
+            fit.id
+        ))
+        .with_field("id"));
+    }
     let data = fitted_data(&state, &fit).await?;
     state
         .heavy(move |_| {

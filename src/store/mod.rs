@@ -1,4 +1,4 @@
-//! Persistence for the HTTP service: recordings, groups and fits behind one small
+//! Persistence for the HTTP service: recordings, groups, FRF points and fits behind one small
 //! interface, so that handlers never see a database and another backend (e.g.
 //! PostgreSQL for multi-instance deployments) is one new implementation of
 //! [`Store`].
@@ -123,11 +123,40 @@ pub struct Page<T> {
     pub total: u64,
 }
 
-/// What a fit was fitted to: one recording's FRF or a group's averaged FRF.
+/// What a fit was fitted to: one recording's FRF, a group's averaged FRF
+/// or FRF points given directly.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FitTarget {
     Recording(String),
     Group(String),
+    Frf(String),
+}
+
+/// FRF points about to be stored: the canonical points document (JSON) and
+/// a JSON object summarising them.
+#[derive(Debug, Clone)]
+pub struct NewFrf {
+    pub label: Option<String>,
+    pub summary: String,
+    pub document: String,
+}
+
+/// The indexed part of stored FRF points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrfMeta {
+    pub id: String,
+    /// RFC 3339 UTC timestamp with millisecond precision.
+    pub created_at: String,
+    pub label: Option<String>,
+    /// JSON object, as given at insert.
+    pub summary: String,
+}
+
+/// Stored FRF points with their document, byte for byte as inserted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredFrf {
+    pub meta: FrfMeta,
+    pub document: String,
 }
 
 /// A group about to be stored: its definition. The averaged FRF is not
@@ -175,7 +204,7 @@ pub struct StoredFit {
     pub report: String,
 }
 
-/// Recordings, groups and fits. Every write is atomic and durable once its future
+/// Recordings, groups, FRF points and fits. Every write is atomic and durable once its future
 /// resolves with `Ok`: an acknowledged write survives a crash of the process,
 /// and a write that fails (`Full`, `Unavailable`, …) left nothing behind.
 pub trait Store: Send + Sync + 'static {
@@ -199,11 +228,16 @@ pub trait Store: Send + Sync + 'static {
     fn get_group(&self, id: String) -> StoreFuture<'_, StoredGroup>;
     /// Deletes a group and its fits (its recordings stay).
     fn delete_group(&self, id: String) -> StoreFuture<'_, ()>;
-    /// Stores a fit of an existing recording or group under a new id
+    /// Stores FRF points under a new id.
+    fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta>;
+    fn get_frf(&self, id: String) -> StoreFuture<'_, StoredFrf>;
+    /// Deletes FRF points and their fits.
+    fn delete_frf(&self, id: String) -> StoreFuture<'_, ()>;
+    /// Stores a fit of an existing recording, group or FRF under a new id
     /// (NotFound if the target is not there).
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit>;
     fn get_fit(&self, id: String) -> StoreFuture<'_, StoredFit>;
-    /// The fits of a recording or group, oldest first (NotFound if the
+    /// The fits of a recording, group or FRF, oldest first (NotFound if the
     /// target is not there).
     fn list_fits(&self, target: FitTarget) -> StoreFuture<'_, Vec<StoredFit>>;
 }

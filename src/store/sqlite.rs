@@ -21,9 +21,9 @@
 //! limit plus the largest single write.
 
 use super::{
-    FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta, RecordingQuery, Store,
-    StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, MAX_PAGE_LIMIT,
-    SWAYID_VERSION,
+    FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewRecording, Page, RecordingMeta,
+    RecordingQuery, Store, StoreError, StoreFuture, StoredFit, StoredFrf, StoredGroup,
+    StoredRecording, MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
@@ -96,6 +96,37 @@ const MIGRATIONS: &[&str] = &[
     ALTER TABLE fits_v2 RENAME TO fits;
     CREATE INDEX fits_recording ON fits(recording_id, seq);
     CREATE INDEX fits_group ON fits(group_id, seq);",
+    // 3: FRF points given directly, stored like recordings; a fit may
+    // belong to one instead. fits is rebuilt again for its CHECK (rows, ids
+    // and order kept).
+    "CREATE TABLE frfs (
+        seq        INTEGER PRIMARY KEY AUTOINCREMENT,
+        id         TEXT NOT NULL UNIQUE,
+        created_at TEXT NOT NULL,
+        label      TEXT,
+        summary    TEXT NOT NULL,
+        document   TEXT NOT NULL
+    );
+    CREATE TABLE fits_v3 (
+        seq            INTEGER PRIMARY KEY AUTOINCREMENT,
+        id             TEXT NOT NULL UNIQUE,
+        recording_id   TEXT REFERENCES recordings(id) ON DELETE CASCADE,
+        group_id       TEXT REFERENCES groups(id) ON DELETE CASCADE,
+        frf_id         TEXT REFERENCES frfs(id) ON DELETE CASCADE,
+        created_at     TEXT NOT NULL,
+        model          TEXT NOT NULL,
+        swayid_version TEXT NOT NULL,
+        request        TEXT NOT NULL,
+        report         TEXT NOT NULL,
+        CHECK ((recording_id IS NOT NULL) + (group_id IS NOT NULL) + (frf_id IS NOT NULL) = 1)
+    );
+    INSERT INTO fits_v3 (seq, id, recording_id, group_id, created_at, model, swayid_version, request, report)
+        SELECT seq, id, recording_id, group_id, created_at, model, swayid_version, request, report FROM fits;
+    DROP TABLE fits;
+    ALTER TABLE fits_v3 RENAME TO fits;
+    CREATE INDEX fits_recording ON fits(recording_id, seq);
+    CREATE INDEX fits_group ON fits(group_id, seq);
+    CREATE INDEX fits_frf ON fits(frf_id, seq);",
 ];
 
 /// Read connections kept open; reads beyond this many at once wait.
@@ -406,16 +437,18 @@ fn recording_meta(row: &rusqlite::Row<'_>) -> rusqlite::Result<RecordingMeta> {
 }
 
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, frf_id";
 
 fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
     let recording_id: Option<String> = row.get(1)?;
     let group_id: Option<String> = row.get(2)?;
-    // The table's CHECK makes exactly one of the two non-null.
-    let target = match (recording_id, group_id) {
-        (Some(id), _) => FitTarget::Recording(id),
-        (None, Some(id)) => FitTarget::Group(id),
-        (None, None) => {
+    let frf_id: Option<String> = row.get(8)?;
+    // The table's CHECK makes exactly one of the three non-null.
+    let target = match (recording_id, group_id, frf_id) {
+        (Some(id), _, _) => FitTarget::Recording(id),
+        (None, Some(id), _) => FitTarget::Group(id),
+        (None, None, Some(id)) => FitTarget::Frf(id),
+        (None, None, None) => {
             return Err(rusqlite::Error::InvalidColumnType(
                 1,
                 "recording_id".into(),
@@ -434,11 +467,12 @@ fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
     })
 }
 
-/// The target's (recording_id, group_id) columns.
-fn target_columns(target: &FitTarget) -> (Option<&str>, Option<&str>) {
+/// The target's (recording_id, group_id, frf_id) columns.
+fn target_columns(target: &FitTarget) -> (Option<&str>, Option<&str>, Option<&str>) {
     match target {
-        FitTarget::Recording(id) => (Some(id), None),
-        FitTarget::Group(id) => (None, Some(id)),
+        FitTarget::Recording(id) => (Some(id), None, None),
+        FitTarget::Group(id) => (None, Some(id), None),
+        FitTarget::Frf(id) => (None, None, Some(id)),
     }
 }
 
@@ -449,6 +483,10 @@ fn target_exists(conn: &Connection, target: &FitTarget) -> Result<bool, StoreErr
             .query_row("SELECT 1 FROM groups WHERE id = ?1", [id], |_| Ok(()))
             .optional()?
             .is_some()),
+        FitTarget::Frf(id) => Ok(conn
+            .query_row("SELECT 1 FROM frfs WHERE id = ?1", [id], |_| Ok(()))
+            .optional()?
+            .is_some()),
     }
 }
 
@@ -456,7 +494,12 @@ fn target_not_found(target: FitTarget) -> StoreError {
     match target {
         FitTarget::Recording(id) => recording_not_found(id),
         FitTarget::Group(id) => group_not_found(id),
+        FitTarget::Frf(id) => frf_not_found(id),
     }
+}
+
+fn frf_not_found(id: String) -> StoreError {
+    StoreError::NotFound { entity: "frf", id }
 }
 
 fn group_not_found(id: String) -> StoreError {
@@ -691,6 +734,64 @@ impl Store for SqliteStore {
         })
     }
 
+    fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {
+        self.write(move |conn| {
+            let id = new_id();
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            let created_at: String = tx.query_row(
+                &format!(
+                    "INSERT INTO frfs (id, created_at, label, summary, document)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4) RETURNING created_at"
+                ),
+                params![id, new.label, new.summary, new.document],
+                |r| r.get(0),
+            )?;
+            tx.commit()?;
+            Ok(FrfMeta {
+                id,
+                created_at,
+                label: new.label,
+                summary: new.summary,
+            })
+        })
+    }
+
+    fn get_frf(&self, id: String) -> StoreFuture<'_, StoredFrf> {
+        self.run(move |inner| {
+            let conn = inner.reader();
+            conn.query_row(
+                "SELECT id, created_at, label, summary, document FROM frfs WHERE id = ?1",
+                [&id],
+                |row| {
+                    Ok(StoredFrf {
+                        meta: FrfMeta {
+                            id: row.get(0)?,
+                            created_at: row.get(1)?,
+                            label: row.get(2)?,
+                            summary: row.get(3)?,
+                        },
+                        document: row.get(4)?,
+                    })
+                },
+            )
+            .optional()?
+            .ok_or_else(|| frf_not_found(id))
+        })
+    }
+
+    fn delete_frf(&self, id: String) -> StoreFuture<'_, ()> {
+        self.write(move |conn| {
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            // Fits go with it: ON DELETE CASCADE.
+            let deleted = tx.execute("DELETE FROM frfs WHERE id = ?1", [&id])?;
+            if deleted == 0 {
+                return Err(frf_not_found(id));
+            }
+            tx.commit()?;
+            Ok(())
+        })
+    }
+
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit> {
         self.write(move |conn| {
             let id = new_id();
@@ -698,13 +799,13 @@ impl Store for SqliteStore {
             if !target_exists(&tx, &new.target)? {
                 return Err(target_not_found(new.target));
             }
-            let (recording_id, group_id) = target_columns(&new.target);
+            let (recording_id, group_id, frf_id) = target_columns(&new.target);
             let created_at: String = tx.query_row(
                 &format!(
-                    "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report)
-                     VALUES (?1, ?2, ?3, {NOW}, ?4, ?5, ?6, ?7) RETURNING created_at"
+                    "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report)
+                     VALUES (?1, ?2, ?3, ?4, {NOW}, ?5, ?6, ?7, ?8) RETURNING created_at"
                 ),
-                params![id, recording_id, group_id, new.model, SWAYID_VERSION, new.request, new.report],
+                params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, new.report],
                 |r| r.get(0),
             )?;
             tx.commit()?;
@@ -743,6 +844,7 @@ impl Store for SqliteStore {
             let (column, id) = match &target {
                 FitTarget::Recording(id) => ("recording_id", id),
                 FitTarget::Group(id) => ("group_id", id),
+                FitTarget::Frf(id) => ("frf_id", id),
             };
             let fits = {
                 let mut statement = tx.prepare(&format!(
