@@ -25,7 +25,7 @@ async fn recordings_and_fits_round_trip_and_survive_reopening() {
     assert!(!path.exists());
     let store = SqliteStore::open(&path).unwrap();
     assert!(path.exists(), "database file is created");
-    assert_eq!(store.schema_version().unwrap(), 2);
+    assert_eq!(store.schema_version().unwrap(), 3);
 
     let a = store
         .insert_recording(recording("s01", "eyes-closed", 1))
@@ -178,7 +178,7 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 2
+            supported: 3
         })
     ));
 }
@@ -392,7 +392,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 2);
+    assert_eq!(store.schema_version().unwrap(), 3);
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -441,6 +441,69 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        2
+        3
     );
+}
+
+#[tokio::test]
+async fn frf_points_keep_their_document_and_fits_and_take_them_along() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.db");
+    let store = SqliteStore::open(&path).unwrap();
+    let document = r#"{"points":[{"f_hz":0.05,"re":0.1,"im":-0.30000000000000004}]}"#;
+    let frf = store
+        .insert_frf(swayid::store::NewFrf {
+            label: Some("normative".into()),
+            summary: r#"{"points":1}"#.into(),
+            document: document.into(),
+        })
+        .await
+        .unwrap();
+    let fit = store
+        .insert_fit(NewFit {
+            target: FitTarget::Frf(frf.id.clone()),
+            model: "ic".into(),
+            request: "{}".into(),
+            report: r#"{"cost":1}"#.into(),
+        })
+        .await
+        .unwrap();
+    drop(store);
+    // Reopened: the document byte for byte, the fit with its target.
+    let store = SqliteStore::open(&path).unwrap();
+    let stored = store.get_frf(frf.id.clone()).await.unwrap();
+    assert_eq!(stored.document, document);
+    assert_eq!(stored.meta, frf);
+    assert_eq!(
+        store.get_fit(fit.id.clone()).await.unwrap().target,
+        FitTarget::Frf(frf.id.clone())
+    );
+    let listed = store
+        .list_fits(FitTarget::Frf(frf.id.clone()))
+        .await
+        .unwrap();
+    assert_eq!(listed.len(), 1);
+    store.delete_frf(frf.id.clone()).await.unwrap();
+    assert!(matches!(
+        store.get_fit(fit.id.clone()).await,
+        Err(StoreError::NotFound { entity: "fit", .. })
+    ));
+    for result in [
+        store.delete_frf(frf.id.clone()).await,
+        store.get_frf(frf.id.clone()).await.map(|_| ()),
+        store
+            .insert_fit(NewFit {
+                target: FitTarget::Frf(frf.id.clone()),
+                model: "ic".into(),
+                request: "{}".into(),
+                report: "{}".into(),
+            })
+            .await
+            .map(|_| ()),
+    ] {
+        assert!(matches!(
+            result,
+            Err(StoreError::NotFound { entity: "frf", .. })
+        ));
+    }
 }
