@@ -185,3 +185,41 @@ fn formats_plots_strict_and_errors() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// The fenced block of `language` in README's section on FRF points.
+fn readme_block(language: &str) -> String {
+    let readme =
+        std::fs::read_to_string(crate::common::cli::package_root().join("README.md")).unwrap();
+    let section = readme
+        .split("## Fitting FRF points directly")
+        .nth(1)
+        .unwrap();
+    let start = section.find(&format!("```{language}\n")).unwrap() + language.len() + 4;
+    section[start..start + section[start..].find("```").unwrap()].to_string()
+}
+
+#[test]
+fn the_readme_examples_of_frf_points_run() {
+    let dir = scratch_dir("cli-fit-frf-readme");
+    std::fs::write(dir.join("normative.csv"), readme_block("csv")).unwrap();
+    let shell = readme_block("sh");
+    let command = shell
+        .lines()
+        .find(|l| l.starts_with("swayid fit --frf"))
+        .unwrap();
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let out = run_ok(&dir, &args, &[]);
+    let fit = report(&out.stdout);
+    assert_eq!(fit["frequencies_used"], 8);
+    // The table is the IC model with Kp = 1.55 m g h (1118.9 N·m/rad for
+    // this subject) rounded to 3 or 4 digits: the fit comes back close.
+    assert!(fit["cost"].as_f64().unwrap() < 1e-5, "{}", fit["cost"]);
+    let kp = fit["parameters"]["Kp"]["value"].as_f64().unwrap();
+    assert!((kp - 1118.9).abs() < 0.05 * 1118.9, "Kp = {kp}");
+    assert!(std::fs::read_to_string(dir.join("bode.svg"))
+        .unwrap()
+        .starts_with("<svg"));
+    let points = swayid_core::frf_points::FrfPoints::from_json_str(&readme_block("json")).unwrap();
+    assert_eq!(points.points.len(), 2);
+    assert_eq!(points.label.as_deref(), Some("normative"));
+}
