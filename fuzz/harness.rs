@@ -100,6 +100,36 @@ pub fn json_recording(data: &[u8]) {
     }
 }
 
+/// Parses FRF points (CSV or JSON, by the first character) and fits what
+/// parses, with few starts and iterations: the log error of hostile points
+/// (tiny or huge |H|, frequencies at the bounds) must stay an answer or an
+/// error.
+pub fn frf_points(data: &[u8]) {
+    use swayid_core::anthropometrics::{Body, Subject};
+    let text = String::from_utf8_lossy(data);
+    if let Ok(points) = swayid_core::frf_points::FrfPoints::from_text(&text) {
+        let subject = Subject::Body(Body {
+            m_kg: 75.0,
+            h_m: 0.9,
+            j_kgm2: 70.0,
+        });
+        let options = swayid_core::fit::FitOptions {
+            starts: 2,
+            max_iterations: 5,
+            ..Default::default()
+        };
+        let _ = swayid_core::app::frf_points::fit_frf_points(
+            &points,
+            swayid_core::model::model_by_name("ic").expect("ic is registered"),
+            Some(&subject),
+            &options,
+            &swayid_core::cancel::Cancel::never(),
+        );
+        let _ = points.spectral_points();
+        let _ = serde_json::to_string(&points);
+    }
+}
+
 /// Parses a batch study's config (and, from the same bytes, a subjects
 /// table) and resolves the settings of every file it names.
 pub fn study_config(data: &[u8]) {

@@ -60,6 +60,11 @@ fn c3d_recording_corpus_and_crashes() {
 }
 
 #[test]
+fn frf_points_corpus_and_crashes() {
+    assert!(replay("frf_points", harness::frf_points) >= 3);
+}
+
+#[test]
 fn study_config_corpus_and_crashes() {
     assert!(replay("study_config", harness::study_config) >= 3);
 }
@@ -73,6 +78,13 @@ fn seeds_parse() {
     for (name, data) in inputs("corpus", "json_recording") {
         let text = String::from_utf8(data).unwrap();
         assert!(Recording::from_json_str(&text).is_ok(), "{name}");
+    }
+    for (name, data) in inputs("corpus", "frf_points") {
+        let text = String::from_utf8(data).unwrap();
+        assert!(
+            swayid_core::frf_points::FrfPoints::from_text(&text).is_ok(),
+            "{name}"
+        );
     }
     // Each binary seed parses with at least one of the ways the harness
     // reads it.
