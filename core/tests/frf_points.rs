@@ -2,8 +2,9 @@
 //! here on their own (Pasma et al. 2018): the model's H term by term, the
 //! weighted complex log error ε(f) = sqrt(γ²/(1 + f))·|log(H_exp/H_est)| and
 //! E = εᵀε/N, computed at the reported optimum without any of the fit's
-//! code; noise-free points recover the parameters they were made from, in
-//! both CSV forms; the two forms of the same points give the same fit.
+//! code, and eq. 7's SEM from a finite-difference Jacobian of that ε;
+//! noise-free points recover the parameters they were made from, in both
+//! CSV forms; the two forms of the same points give the same fit.
 
 use num_complex::Complex64;
 use std::f64::consts::PI;
@@ -276,4 +277,47 @@ fn warnings_apply_to_points_as_to_any_fit() {
     // Without coherences (γ² = 1) there is no coherence warning.
     let clean = fit(&FrfPoints::from_csv_str(&re_im_csv(&f, &h, None)).unwrap());
     assert!(clean.warnings.iter().all(|w| w.code != Code::LowCoherence));
+}
+
+#[test]
+fn reported_sem_is_equation_7_at_the_reported_optimum() {
+    let (f, h, coherence) = perturbed();
+    let points = FrfPoints::from_csv_str(&re_im_csv(&f, &h, Some(&coherence))).unwrap();
+    let report = fit(&points);
+    let p = report.values();
+    // ε of eq. 4 at every point for parameters q.
+    let epsilon = |q: &[f64]| -> Vec<f64> {
+        (0..f.len())
+            .map(|i| {
+                let ratio = h[i] / eq3(f[i], q);
+                let log = Complex64::new(ratio.norm().ln(), ratio.im.atan2(ratio.re));
+                (coherence[i] / (1.0 + f[i])).sqrt() * log.norm()
+            })
+            .collect()
+    };
+    let e0 = epsilon(&p);
+    let cost = e0.iter().map(|e| e * e).sum::<f64>() / f.len() as f64;
+    // J by central differences, then P = E·(JᵀJ)⁻¹ (eq. 7).
+    let n = p.len();
+    let mut jacobian = nalgebra::DMatrix::<f64>::zeros(f.len(), n);
+    for j in 0..n {
+        let step = 1e-6 * p[j].abs();
+        let (mut up, mut down) = (p.clone(), p.clone());
+        up[j] += step;
+        down[j] -= step;
+        let (eu, ed) = (epsilon(&up), epsilon(&down));
+        for i in 0..f.len() {
+            jacobian[(i, j)] = (eu[i] - ed[i]) / (2.0 * step);
+        }
+    }
+    let covariance = (jacobian.transpose() * &jacobian).try_inverse().unwrap() * cost;
+    for (j, estimate) in report.parameters.0.iter().enumerate() {
+        let expected = covariance[(j, j)].sqrt();
+        let sem = estimate.sem.unwrap();
+        assert!(
+            (sem - expected).abs() <= 1e-5 * expected,
+            "{}: SEM {sem} against eq. 7 here {expected}",
+            estimate.id
+        );
+    }
 }

@@ -18,6 +18,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 use swayid_core::anthropometrics::{AnthropometricsError, Subject};
 use swayid_core::app::analysis::{fit_frf, fit_recording, AnalysisError};
+use swayid_core::app::frf_points::fit_frf_points;
+use swayid_core::frf_points::{FrfPoints, FrfPointsError};
 use swayid_core::app::signal_document::{
     choose_spec, published_signal, SignalDocument, SignalError,
 };
@@ -106,6 +108,7 @@ input_errors!(
     SimulationRequestError,
     SpectralError,
     SignalError,
+    FrfPointsError,
 );
 
 impl From<AnthropometricsError> for Failure {
@@ -701,6 +704,24 @@ fn fit_of_recording(
     ))
 }
 
+/// A fit of FRF points given as CSV or JSON text (see `swayid.fit_points`).
+#[pyfunction]
+#[pyo3(signature = (text, subject_json, model, options_json))]
+fn fit_of_frf_points(
+    py: Python<'_>,
+    text: &str,
+    subject_json: Option<&str>,
+    model: &str,
+    options_json: &str,
+) -> Result<PyFitReport, Failure> {
+    let (subject, model, options) = fit_inputs(subject_json, model, options_json)?;
+    let points = FrfPoints::from_text(text)?;
+    let report = py.detach(|| {
+        fit_frf_points(&points, model, subject.as_ref(), &options, &Cancel::never())
+    })?;
+    Ok(PyFitReport { report })
+}
+
 fn report_json(report: &swayid_core::fit::FitReport) -> Result<String, Failure> {
     serde_json::to_string(report).map_err(|e| input_error("fit", ErrorKind::Invalid, e.to_string()))
 }
@@ -900,6 +921,7 @@ fn _swayid(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(frf_of_recording, module)?)?;
     module.add_function(wrap_pyfunction!(fit_of_frf, module)?)?;
     module.add_function(wrap_pyfunction!(fit_of_recording, module)?)?;
+    module.add_function(wrap_pyfunction!(fit_of_frf_points, module)?)?;
     module.add_function(wrap_pyfunction!(simulate, module)?)?;
     module.add_function(wrap_pyfunction!(read, module)?)?;
     module.add_function(wrap_pyfunction!(recording_from_json, module)?)?;

@@ -47,6 +47,7 @@ __all__ = [
     "Recording",
     "Signal",
     "fit",
+    "fit_points",
     "frf",
     "prts",
     "read",
@@ -356,6 +357,58 @@ def fit(
         "frf_or_recording",
         "malformed",
     )
+
+
+def fit_points(
+    points: str | os.PathLike[str],
+    subject: Mapping[str, float] | None = None,
+    model: str = "ic",
+    *,
+    fixed: Mapping[str, float] | None = None,
+    bounds: Mapping[str, tuple[float, float]] | None = None,
+    starts: int | None = None,
+    initial: Mapping[str, float] | None = None,
+    band_hz: tuple[float, float] | None = None,
+    max_iterations: int | None = None,
+) -> FitResult:
+    """The model family ``model`` fitted to FRF points given directly (a
+    published or normative FRF, or one computed elsewhere), as ``swayid fit
+    --frf FILE``: the same cost (eqs. 4–5, weighted by the points'
+    coherence) and SEM (eq. 7); no VAF (``vaf_pct`` is None, ``vaf_note``
+    says why).
+
+    ``points``: a path to, or the text of, CSV with the header
+    ``f_hz,re,im[,coherence]`` or ``f_hz,gain,phase_deg[,coherence]`` (gain
+    unitless, phase in degrees; coherence 1 when absent), or JSON
+    ``{"points": [{"f_hz", "re", "im" | "gain", "phase_deg",
+    "coherence"?}], "subject"?, "label"?}``. ``subject`` (default: the
+    document's) and the fit options as for :func:`fit`.
+    """
+    if isinstance(points, os.PathLike) or (
+        isinstance(points, str) and "\n" not in points and os.path.exists(points)
+    ):
+        with open(points, encoding="utf-8") as file:
+            text = file.read()
+    elif isinstance(points, str):
+        text = points
+    else:
+        raise InputError(
+            f"points: expected a path or CSV/JSON text, got {type(points).__name__}",
+            "points",
+            "malformed",
+        )
+    options = _json(
+        {
+            "fixed": fixed,
+            "bounds": None if bounds is None else {k: list(v) for k, v in bounds.items()},
+            "starts": starts,
+            "initial": initial,
+            "band_hz": None if band_hz is None else list(band_hz),
+            "max_iterations": max_iterations,
+        }
+    )
+    subject_json = None if subject is None else json.dumps(_plain(subject, "subject"))
+    return FitResult(_swayid.fit_of_frf_points(text, subject_json, model, options))
 
 
 def simulate(
