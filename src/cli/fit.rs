@@ -88,21 +88,28 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.timeseries_plot {
         args.figure.check(path, "--timeseries-plot")?;
     }
+    // The recording is read before the fit flags are checked, as it always
+    // was: a recording piped on stdin is consumed whatever the flags.
+    let recording = match (&args.frf_points, &args.recording) {
+        (None, Some(path)) => Some((path, args.fields.load(path, args.subject.height)?)),
+        (None, None) => anyhow::bail!("give a recording file, or --frf FILE"),
+        (Some(_), _) => None,
+    };
     let model = args.fit.model()?;
     let options = args.fit.options(model)?;
     let subject = args.subject.subject();
-    let report = match (&args.frf_points, &args.recording) {
+    let report = match (&args.frf_points, recording) {
         (Some(path), _) => {
             fit_points_file(&args, path, model, subject.as_ref(), &options, bode_figure)?
         }
-        (None, Some(path)) => fit_recording_file(
+        (None, Some((path, recording))) => fit_recording_file(
             &args,
             path,
+            &recording,
             model,
             subject.as_ref(),
             &options,
-            bode_figure,
-            time_figure,
+            (bode_figure, time_figure),
         )?,
         (None, None) => anyhow::bail!("give a recording file, or --frf FILE"),
     };
@@ -156,19 +163,19 @@ fn fit_points_file(
     Ok(report)
 }
 
-/// The fit of the recording in `path`, with its plots when asked.
+/// The fit of `recording`, read from `path`, with its plots (Bode, time
+/// series) when asked.
 fn fit_recording_file(
     args: &FitArgs,
     path: &std::path::Path,
+    recording: &swayid_core::recording::Recording,
     model: &dyn swayid_core::model::Model,
     subject: Option<&swayid_core::anthropometrics::Subject>,
     options: &swayid_core::fit::FitOptions,
-    bode_figure: Figure,
-    time_figure: Figure,
+    (bode_figure, time_figure): (Figure, Figure),
 ) -> anyhow::Result<FitReport> {
-    let recording = args.fields.load(path, args.subject.height)?;
     let result = fit_recording(
-        &recording,
+        recording,
         &args.frf.options()?,
         model,
         subject,
