@@ -116,6 +116,9 @@ pub enum FrfPointsError {
     },
     #[error("points: no FRF points; at least one is needed")]
     Empty,
+    /// Reading stopped at the first row past the bound.
+    #[error("points: the file has more than {max} rows of points; allowed: at most {max}")]
+    TooManyRows { max: usize },
     #[error("{0}")]
     Limit(#[from] LimitError),
     /// Not a source: the message already holds the subject error's.
@@ -134,7 +137,7 @@ impl InputError for FrfPointsError {
             | FrfPointsError::NotIncreasing { field, .. } => field.as_str().into(),
             FrfPointsError::Csv(e) => e.field(),
             FrfPointsError::CsvHeader { .. } => "csv".into(),
-            FrfPointsError::Empty => "points".into(),
+            FrfPointsError::Empty | FrfPointsError::TooManyRows { .. } => "points".into(),
             FrfPointsError::Limit(e) => e.field(),
             FrfPointsError::Subject(e) => nested("subject", &e.field()).into(),
         }
@@ -289,7 +292,11 @@ impl FrfPoints {
     /// Reads and validates CSV points (no subject or label: a caller adds them).
     pub fn from_csv_str(text: &str) -> Result<FrfPoints, FrfPointsError> {
         let table = read_numbers(text, Some(b'#'), MAX_FRF_POINTS).map_err(FrfPointsError::Csv)?;
-        limits::check_count("points", table.rows.len(), MAX_FRF_POINTS)?;
+        if table.rows.len() > MAX_FRF_POINTS {
+            return Err(FrfPointsError::TooManyRows {
+                max: MAX_FRF_POINTS,
+            });
+        }
         let names: Vec<&str> = table.headers.iter().map(|h| h.trim()).collect();
         let form = match names.as_slice() {
             ["f_hz", a, b] | ["f_hz", a, b, "coherence"] if [*a, *b] == RE_IM => RE_IM,
@@ -633,10 +640,17 @@ mod tests {
         assert_eq!(e.field(), "points");
         assert_eq!(
             e.to_string(),
-            format!(
-                "points: {} items is too many; allowed: at most {MAX_FRF_POINTS}",
-                MAX_FRF_POINTS + 1
-            )
+            "points: the file has more than 20000 rows of points; allowed: at most 20000"
+        );
+        // JSON counts its points exactly.
+        let points: Vec<String> = (1..=MAX_FRF_POINTS + 1)
+            .map(|k| format!(r#"{{"f_hz":{k},"re":1,"im":0}}"#))
+            .collect();
+        let e = FrfPoints::from_json_str(&format!(r#"{{"points":[{}]}}"#, points.join(",")))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "points: 20001 items is too many; allowed: at most 20000"
         );
     }
 }

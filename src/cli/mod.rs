@@ -37,8 +37,8 @@ pub enum Command {
     Prts(prts::PrtsArgs),
     /// Frequency response (FRF), coherence and 95 % bands of a recording.
     Frf(Box<frf::FrfArgs>),
-    /// Fit the independent-channel model to a recording's FRF: parameters
-    /// with SEM, cost and VAF.
+    /// Fit the independent-channel model to a recording's FRF (or to FRF
+    /// points given with --frf): parameters with SEM, cost and VAF.
     Fit(Box<fit::FitArgs>),
     /// Analyse every recording of a study folder (FRF and fit, in parallel):
     /// results.csv, one JSON per recording, plots, group averages.
