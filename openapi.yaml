@@ -1709,8 +1709,8 @@ components:
             required: [f_hz]
             properties:
               f_hz: { type: number, exclusiveMinimum: 0, maximum: 500000, description: "Frequency, in Hz." }
-              re: { type: number, description: "Re H (unitless), with im." }
-              im: { type: number, description: "Im H (unitless), with re." }
+              re: { type: number, minimum: -1000000, maximum: 1000000, description: "Re H (unitless), with im; 10⁻⁶ ≤ |H| ≤ 10⁶." }
+              im: { type: number, minimum: -1000000, maximum: 1000000, description: "Im H (unitless), with re." }
               gain: { type: number, minimum: 0.000001, maximum: 1000000, description: "|H| (unitless), with phase_deg." }
               phase_deg: { type: number, minimum: -1000000, maximum: 1000000, description: "arg H, in degrees, with gain." }
               coherence: { type: number, minimum: 0, maximum: 1, description: "γ² (unitless); 1 when absent." }
