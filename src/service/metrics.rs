@@ -14,8 +14,9 @@ use super::auth::Internal;
 use super::jobs::Jobs;
 use super::AppState;
 use crate::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, NewToken, Page, RecordingMeta, RecordingQuery,
-    Store, StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, StoredToken,
+    FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewRecording, NewToken, Page, RecordingMeta,
+    RecordingQuery, Store, StoreError, StoreFuture, StoredFit, StoredFrf, StoredGroup,
+    StoredRecording, StoredToken,
 };
 use axum::extract::{MatchedPath, Request, State};
 use axum::http::{header, HeaderValue};
@@ -140,6 +141,7 @@ impl Metrics {
         let target = match target {
             FitTarget::Recording(_) => "recording",
             FitTarget::Group(_) => "group",
+            FitTarget::Frf(_) => "frf",
         };
         self.fit_seconds
             .with_label_values(&[target])
@@ -302,6 +304,15 @@ impl Store for MeteredStore {
     }
     fn list_fits(&self, target: FitTarget) -> StoreFuture<'_, Vec<StoredFit>> {
         self.observe("list_fits", self.inner.list_fits(target))
+    }
+    fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {
+        self.observe("insert_frf", self.inner.insert_frf(new))
+    }
+    fn get_frf(&self, id: String) -> StoreFuture<'_, StoredFrf> {
+        self.observe("get_frf", self.inner.get_frf(id))
+    }
+    fn delete_frf(&self, id: String) -> StoreFuture<'_, ()> {
+        self.observe("delete_frf", self.inner.delete_frf(id))
     }
     fn insert_token(&self, new: NewToken) -> StoreFuture<'_, StoredToken> {
         self.observe("insert_token", self.inner.insert_token(new))
