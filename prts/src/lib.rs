@@ -1,14 +1,20 @@
-//! Maximal-length pseudorandom ternary sequences (PRTS) and the support-surface
-//! perturbation signals built from them.
+//! The support-surface perturbation signals a balance lab plays on its
+//! platform: maximal-length pseudorandom ternary sequences (PRTS), and the
+//! designed stimuli built from sinusoids (multisines, sums of sines, stepped
+//! sines).
 //!
 //! This crate is standalone: it knows nothing of recordings, spectra or models.
-//! It owns three things:
+//! It owns four things:
 //!
 //! * the shift-register sequence over GF(3) ([`sequence`]), in Peterka's
 //!   convention so that published sequences are reproduced state for state;
 //! * the sampled velocity and position signal a lab plays on its platform
 //!   ([`PrtsSpec::signal`]);
-//! * the frequencies that signal excites ([`odd_harmonics`]).
+//! * the frequencies that signal excites ([`odd_harmonics`]);
+//! * multisines with low crest factor ([`MultisineSpec`]), sums of sines
+//!   ([`SumOfSinesSpec`]) and stepped sines ([`SteppedSineSpec`]), each
+//!   sampled as a [`Stimulus`] with its crest factor and the peak velocity and
+//!   acceleration a platform must deliver.
 //!
 //! Why ternary: a maximal-length ternary sequence is antisymmetric over half its
 //! period (`x[k + N/2] = -x[k]`), so all of its power lies on the odd harmonics
@@ -17,11 +23,20 @@
 
 use std::fmt;
 
+mod multisine;
 mod register;
 mod signal;
+mod sines;
+mod stimulus;
 
+pub use multisine::{
+    schroeder_phases, LineGrid, LineGridParseError, MultisineLines, MultisineOptions,
+    MultisineSpec, PhaseRule, MAX_AMPLITUDE_EXPONENT,
+};
 pub use register::{builtin_feedback, default_seed, sequence};
-pub use signal::{odd_harmonics, Signal, SignalOptions};
+pub use signal::{odd_harmonics, Signal, SignalOptions, MAX_SAMPLES};
+pub use sines::{Step, SteppedSineSpec, SumOfSinesSpec};
+pub use stimulus::{crest_factor, peak_abs, Periodic, Stimulus, StimulusError};
 
 /// Smallest and largest supported register length (number of stages).
 pub const MIN_ORDER: u8 = 2;
