@@ -14,6 +14,10 @@
 //! | [`MAX_METADATA_BYTES`] | 64 KiB of JSON | free-form notes kept with a recording, not data |
 //! | [`MAX_SIMULATION_SAMPLES`] | 10⁶ samples | a 16-minute trial at 1 kHz; the simulator's time and memory grow with it (2·10⁷ samples took 12 s and 2.75 GB, so 10⁶ is about 0.6 s and 140 MB) |
 //! | [`MAX_SIGNAL_SAMPLES`] | 2·10⁶ samples | one generated PRTS document (`swayid prts`, `GET /v1/prts`): ~100 MB of JSON |
+//! | [`MAX_STIMULUS_LINES`] | 100 000 lines | excited lines of one multisine (`swayid stimulus multisine`, `GET /v1/stimuli/multisine`): a 1000 s period at 200 Hz resolution; synthesis is one FFT of the period whatever the count |
+//! | [`MAX_OPTIMISED_CYCLE_SAMPLES`] | 262 144 samples | a period whose crest factor is optimised: each of the optimisation's few hundred FFTs grows with it (a 20 000-sample period takes tens of ms, so this is about a second) |
+//! | [`MAX_SINES`] | 1000 frequencies | one sum of sines, or the steps of one stepped sine |
+//! | [`MAX_SINE_TERMS`] | 10⁸ | a sum of sines is evaluated in closed form, frequencies × samples sines: about a second |
 //! | [`MAX_PAGE_LIMIT`] | 1000 items | one page of a list; with the label bounds an item is at most ~3.5 KB |
 //! | [`MAX_GROUP_MEMBERS`] | 1000 recordings | a study's subjects × trials; each member's FRF is held while averaging |
 //!
@@ -43,6 +47,18 @@ pub const MAX_SIMULATION_SAMPLES: usize = 1_000_000;
 /// Most samples one generated PRTS signal document may hold (`cycles` ×
 /// samples per cycle + lead-in + lead-out).
 pub const MAX_SIGNAL_SAMPLES: usize = 2_000_000;
+
+/// Most excited lines of one multisine.
+pub const MAX_STIMULUS_LINES: usize = 100_000;
+
+/// Longest period, in samples, whose crest factor is optimised.
+pub const MAX_OPTIMISED_CYCLE_SAMPLES: usize = 262_144;
+
+/// Most frequencies of one sum of sines, or steps of one stepped sine.
+pub const MAX_SINES: usize = 1000;
+
+/// Most sine evaluations (frequencies × samples) of one sum of sines.
+pub const MAX_SINE_TERMS: u128 = 100_000_000;
 
 /// Most items one list request returns.
 pub const MAX_PAGE_LIMIT: u32 = 1000;

@@ -342,7 +342,7 @@ fn bad_designs_are_named_with_what_is_allowed() {
             }
             .samples(100.0)
             .map(|_| ()),
-            "amplitudes: 1 values given, but frequencies_hz has 2",
+            "amplitudes: 1 values given for 2 frequencies",
         ),
         (
             SteppedSineSpec {

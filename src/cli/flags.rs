@@ -69,6 +69,18 @@ const FIELD_FLAGS: &[(&str, &str)] = &[
     ("noise_torque_rms_nm", "--noise-torque"),
     ("noise_sensor_rms", "--noise-sensor"),
     ("label", "--label"),
+    ("period_s", "--period"),
+    ("f_min_hz", "--f-min"),
+    ("lines", "--lines"),
+    ("amplitude_exponent", "--amplitude-exponent"),
+    ("frequencies_hz", "--freqs"),
+    ("amplitudes", "--amplitudes"),
+    ("phases_deg", "--phases"),
+    ("duration_s", "--duration"),
+    ("periods", "--periods"),
+    ("ramp_periods", "--ramp-periods"),
+    ("max_velocity", "--max-velocity"),
+    ("max_acceleration", "--max-acceleration"),
 ];
 
 /// Member → repeatable `ID=…` flag, for fields under a map of parameters

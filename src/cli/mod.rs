@@ -17,6 +17,7 @@ pub mod plot;
 pub mod prts;
 pub mod serve;
 pub mod simulate;
+pub mod stimulus;
 
 /// Identify how a person controls upright balance from support-surface tilt
 /// experiments: generate PRTS perturbations, compute frequency response
@@ -35,6 +36,9 @@ pub struct Cli {
 pub enum Command {
     /// Generate a pseudorandom ternary sequence (PRTS) perturbation signal.
     Prts(prts::PrtsArgs),
+    /// Design a multisine, sum of sines or stepped sine stimulus, with its
+    /// crest factor and peak velocity and acceleration.
+    Stimulus(stimulus::StimulusArgs),
     /// Frequency response (FRF), coherence and 95 % bands of a recording.
     Frf(Box<frf::FrfArgs>),
     /// Fit the independent-channel model to a recording's FRF: parameters
@@ -69,6 +73,7 @@ pub enum Format {
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Prts(args) => prts::run(args),
+        Command::Stimulus(args) => stimulus::run(args),
         Command::Frf(args) => frf::run(*args),
         Command::Fit(args) => fit::run(*args),
         Command::Simulate(args) => simulate::run(args),

@@ -14,6 +14,20 @@ pub fn write_csv_columns(headers: &[&str], columns: &[&[f64]]) -> anyhow::Result
         .context("writing CSV to stdout")
 }
 
+/// Writes a stimulus document (a PRTS or a designed stimulus) as CSV
+/// `time,velocity,position` or as one line of JSON: the one path every
+/// stimulus subcommand prints through.
+pub fn write_signal<T>(format: super::Format, document: &T) -> anyhow::Result<()>
+where
+    T: serde::Serialize + swayid_core::app::signal_document::SignalColumns,
+{
+    use swayid_core::app::signal_document::SIGNAL_CSV_HEADERS;
+    match format {
+        super::Format::Csv => write_csv_columns(&SIGNAL_CSV_HEADERS, &document.csv_columns()),
+        super::Format::Json => write_json(document),
+    }
+}
+
 /// Writes `contents` to the file at `path` (a plot, a result document).
 pub fn write_file(path: &std::path::Path, contents: &[u8]) -> anyhow::Result<()> {
     std::fs::write(path, contents).with_context(|| format!("writing {}", path.display()))

@@ -1,14 +1,12 @@
 //! `swayid prts`: write a PRTS perturbation signal to stdout.
 
 use super::flags::flagged;
-use super::output::{write_csv_columns, write_json};
+use super::output::write_signal;
 use super::Format;
 use clap::Args;
 use prts::{PrtsSpec, SignalOptions};
 use std::process::ExitCode;
-use swayid_core::app::signal_document::{
-    choose_spec, published_signal, SignalDocument, SIGNAL_CSV_HEADERS,
-};
+use swayid_core::app::signal_document::{choose_spec, published_signal, SignalDocument};
 
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
@@ -86,9 +84,6 @@ pub fn run(args: PrtsArgs) -> anyhow::Result<ExitCode> {
     options.lead_out_s = args.lead_out;
     let signal = published_signal(&spec, &options, args.unit).map_err(flagged)?;
     let document = SignalDocument::new(&spec, &signal, args.unit, args.cycles);
-    match args.format {
-        Format::Csv => write_csv_columns(&SIGNAL_CSV_HEADERS, &document.csv_columns())?,
-        Format::Json => write_json(&document)?,
-    }
+    write_signal(args.format, &document)?;
     Ok(ExitCode::SUCCESS)
 }

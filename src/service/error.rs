@@ -286,6 +286,7 @@ from_input_errors!(
     prts::PrtsError,
     swayid_core::limits::LimitError,
     swayid_core::app::signal_document::SignalError,
+    swayid_core::app::stimulus::StimulusError,
 );
 
 /// A subject given in a request sits under `subject`.

@@ -38,6 +38,7 @@ pub mod prts;
 pub mod recordings;
 pub mod server;
 pub mod simulations;
+pub mod stimuli;
 pub mod web;
 
 pub use error::ApiError;
@@ -193,6 +194,17 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::GET, "/readyz", readyz),
         endpoint(Method::GET, "/openapi.yaml", openapi),
         endpoint(Method::GET, "/v1/prts", prts::get_prts),
+        endpoint(Method::GET, "/v1/stimuli/multisine", stimuli::get_multisine),
+        endpoint(
+            Method::GET,
+            "/v1/stimuli/sum-of-sines",
+            stimuli::get_sum_of_sines,
+        ),
+        endpoint(
+            Method::GET,
+            "/v1/stimuli/stepped-sine",
+            stimuli::get_stepped_sine,
+        ),
         endpoint(Method::POST, "/v1/recordings", recordings::post_recording),
         endpoint(Method::GET, "/v1/recordings", recordings::list_recordings),
         endpoint(

@@ -10,7 +10,7 @@ use axum::response::{IntoResponse, Response};
 use prts::SignalOptions;
 use serde::Deserialize;
 use swayid_core::app::signal_document::{
-    choose_spec, published_signal, SignalDocument, SIGNAL_CSV_HEADERS,
+    choose_spec, published_signal, SignalColumns, SignalDocument, SIGNAL_CSV_HEADERS,
 };
 use swayid_core::export::write_csv_columns;
 use swayid_core::units::AngleUnit;
@@ -106,6 +106,16 @@ fn render(query: &PrtsQuery, csv: bool) -> Result<Response, ApiError> {
     // Refused before anything is generated when too long.
     let signal = published_signal(&spec, &options, query.unit)?;
     let document = SignalDocument::new(&spec, &signal, query.unit, query.cycles);
+    signal_response(&document, csv)
+}
+
+/// A stimulus document (a PRTS or a designed stimulus) as the response body:
+/// CSV `time,velocity,position` or JSON, the one path every stimulus route
+/// answers through.
+pub fn signal_response<T>(document: &T, csv: bool) -> Result<Response, ApiError>
+where
+    T: serde::Serialize + SignalColumns,
+{
     if csv {
         let mut body = Vec::new();
         write_csv_columns(&mut body, &SIGNAL_CSV_HEADERS, &document.csv_columns())
@@ -116,7 +126,7 @@ fn render(query: &PrtsQuery, csv: bool) -> Result<Response, ApiError> {
         )
             .into_response())
     } else {
-        let body = serde_json::to_vec(&document)
+        let body = serde_json::to_vec(document)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
         Ok((
             [(header::CONTENT_TYPE, HeaderValue::from_static(JSON))],

@@ -1,9 +1,11 @@
 //! The use cases both shells call: one recording analysed and fitted, group
 //! averages and the group-fit rule, a simulation as callers ask for it, the
-//! published PRTS signal document, and a study's per-file settings. Each
+//! published PRTS signal document and the designed-stimulus documents
+//! (multisine, sum of sines, stepped sine), and a study's per-file settings. Each
 //! composes the science modules and adds no science of its own.
 
 pub mod analysis;
 pub mod signal_document;
 pub mod simulation;
+pub mod stimulus;
 pub mod study;

@@ -1,14 +1,22 @@
 //! The published form of a PRTS signal: one document type that `swayid prts
-//! --format json` prints and `GET /v1/prts` returns, and the column layout both
-//! use for CSV.
+//! --format json` prints and `GET /v1/prts` returns, and the column layout
+//! every stimulus document (this one and [`super::stimulus`]'s) uses for CSV.
 
 use crate::limits::{self, LimitError, MAX_SIGNAL_SAMPLES};
 use crate::units::AngleUnit;
 use prts::{PrtsError, PrtsSpec, Signal, SignalOptions};
 use serde::Serialize;
 
-/// CSV header of a signal table, in the order of [`SignalDocument::csv_columns`].
+/// CSV header of a signal table, in the order of [`SignalColumns::csv_columns`].
 pub const SIGNAL_CSV_HEADERS: [&str; 3] = ["time", "velocity", "position"];
+
+/// A stimulus document as a table: the columns under
+/// [`SIGNAL_CSV_HEADERS`], the same for a PRTS and a designed stimulus, so
+/// the shells write every stimulus through one path.
+pub trait SignalColumns {
+    /// Time (s), velocity (unit/s) and position (unit), one row per sample.
+    fn csv_columns(&self) -> [&[f64]; 3];
+}
 
 /// A generated signal with everything needed to use it: the spec that made
 /// it, its timing and the excited frequencies. Angles are in `unit`, velocity
@@ -56,9 +64,10 @@ impl<'a> SignalDocument<'a> {
             position: &signal.position,
         }
     }
+}
 
-    /// The columns under [`SIGNAL_CSV_HEADERS`].
-    pub fn csv_columns(&self) -> [&[f64]; 3] {
+impl SignalColumns for SignalDocument<'_> {
+    fn csv_columns(&self) -> [&[f64]; 3] {
         [&self.time_s, self.velocity, self.position]
     }
 }
