@@ -143,6 +143,148 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "422": { $ref: "#/components/responses/Unprocessable" }
 
+  /v1/stimuli/multisine:
+    get:
+      summary: Design a multisine
+      description: |
+        A periodic multisine x(t) = Σ a_i cos(2π k_i t / period_s + φ_i): power
+        on the chosen harmonics k_i of 1/period_s only (exactly zero, up to
+        rounding, on every other DFT line of a period), amplitudes flat or
+        ∝ f^−k, phases by Schroeder's formula or optimised for a low crest
+        factor (iterative clipping, then L_p-norm minimisation after Guillaume
+        et al. 1991; deterministic). The position spans amplitude_pp peak to
+        peak over a period. JSON by default; `Accept: text/csv` gives the CSV
+        table. At most 2 000 000 samples, 100 000 lines, and 262 144 samples
+        in a period whose phases are optimised (422 before anything is made).
+      operationId: getMultisine
+      parameters:
+        - { name: period_s, in: query, required: true, schema: { type: number, exclusiveMinimum: 0 },
+            description: "Period, in s; period_s × sample_rate_hz must be a whole number (at least 4)." }
+        - { name: lines, in: query, schema: { type: string, default: odd },
+            description: "Excited lines: all, odd, odd-odd (harmonics 1, 5, 9, …), random-odd (one of every three consecutive odd harmonics left out at random, from seed), or comma-separated harmonic numbers (1 = 1/period_s), strictly increasing, below Nyquist." }
+        - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "Highest excited frequency, in Hz, below Nyquist (required unless lines is a list)." }
+        - { name: f_min_hz, in: query, schema: { type: number, minimum: 0, default: 0 },
+            description: "Lowest excited frequency, in Hz." }
+        - { name: amplitude_exponent, in: query, schema: { type: number, minimum: -4, maximum: 4, default: 0 },
+            description: "Line amplitudes ∝ f^−k: 0 flat, 1 for 1/f." }
+        - { name: phases, in: query, schema: { type: string, enum: [schroeder, optimised, optimized], default: schroeder },
+            description: "Phase rule: Schroeder's closed form, or crest-factor optimised from it." }
+        - { name: seed, in: query, schema: { type: integer, minimum: 0, default: 0 },
+            description: "Seed of the random-odd grid." }
+        - { name: amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0, maximum: 1000000, default: 1 },
+            description: "Peak-to-peak position over a period, in unit." }
+        - { name: cycles, in: query, schema: { type: integer, minimum: 1, default: 1 },
+            description: "Number of complete periods." }
+        - { name: sample_rate_hz, in: query, required: true, schema: { type: number, minimum: 0.001, maximum: 1000000 },
+            description: "Sample rate, in Hz (0.001 to 10⁶)." }
+        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" },
+            description: "Angle unit of the amplitudes, limits and output (velocity in unit/s, acceleration in unit/s²)." }
+        - { name: max_velocity, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "The platform's largest |velocity|, in unit/s: a design whose peak velocity exceeds it is 422 naming max_velocity, its value and the limit." }
+        - { name: max_acceleration, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "The platform's largest |acceleration|, in unit/s²: a design whose peak acceleration exceeds it is 422 naming max_acceleration." }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: The stimulus.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StimulusDocument" }
+            text/csv:
+              schema: { type: string, description: "Header `time,velocity,position` (as GET /v1/prts); time in s, velocity in unit/s, position in unit; shortest round-trip decimals." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/stimuli/sum-of-sines:
+    get:
+      summary: Design a sum of sines
+      description: |
+        x(t) = Σ a_i sin(2π f_i t + φ_i) for duration_s, evaluated in closed
+        form at every sample with its exact velocity and acceleration. At most
+        1000 frequencies and 10⁸ frequencies × samples.
+      operationId: getSumOfSines
+      parameters:
+        - { name: frequencies_hz, in: query, required: true, schema: { type: string },
+            description: "Frequencies f_i, in Hz, comma separated or an inclusive range start:stop:step; each above 0 and below Nyquist." }
+        - { name: amplitudes, in: query, required: true, schema: { type: string },
+            description: "Zero-to-peak amplitudes a_i, in unit, comma separated, one per frequency, each above 0." }
+        - { name: phases_deg, in: query, schema: { type: string },
+            description: "Phases φ_i, in degrees, comma separated, one per frequency (default all 0)." }
+        - { name: duration_s, in: query, required: true, schema: { type: number, exclusiveMinimum: 0 },
+            description: "Length, in s (a whole number of samples)." }
+        - { name: sample_rate_hz, in: query, required: true, schema: { type: number, minimum: 0.001, maximum: 1000000 },
+            description: "Sample rate, in Hz (0.001 to 10⁶)." }
+        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" },
+            description: "Angle unit of the amplitudes, limits and output (velocity in unit/s, acceleration in unit/s²)." }
+        - { name: max_velocity, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "The platform's largest |velocity|, in unit/s: a design whose peak velocity exceeds it is 422 naming max_velocity, its value and the limit." }
+        - { name: max_acceleration, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "The platform's largest |acceleration|, in unit/s²: a design whose peak acceleration exceeds it is 422 naming max_acceleration." }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: The stimulus.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StimulusDocument" }
+            text/csv:
+              schema: { type: string, description: "Header `time,velocity,position` (as GET /v1/prts); time in s, velocity in unit/s, position in unit; shortest round-trip decimals." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/stimuli/stepped-sine:
+    get:
+      summary: Design a stepped sine
+      description: |
+        One sine of amplitude_pp / 2 held for `periods` whole periods at each
+        frequency in turn (the postural-coordination protocol: 0.1:0.65:0.05,
+        10 periods), every step starting at phase 0, with optional linear
+        frequency ramps of ramp_periods cycles between steps (phase
+        continuous). The document lists each step's start and duration. At
+        most 1000 steps and 2 000 000 samples.
+      operationId: getSteppedSine
+      parameters:
+        - { name: frequencies_hz, in: query, required: true, schema: { type: string },
+            description: "Step frequencies in playing order, in Hz: an inclusive range start:stop:step (values rounded to 10⁻¹² Hz, so 0.1:0.65:0.05 ends at 0.65) or comma separated; each above 0 and below Nyquist." }
+        - { name: periods, in: query, schema: { type: integer, minimum: 1, default: 10 },
+            description: "Whole periods held at each step." }
+        - { name: ramp_periods, in: query, schema: { type: number, minimum: 0, default: 0 },
+            description: "Cycles of the linear frequency ramp between consecutive steps (it lasts 2·ramp_periods / (f_i + f_i+1) s)." }
+        - { name: amplitude_pp, in: query, schema: { type: number, exclusiveMinimum: 0, maximum: 1000000, default: 1 },
+            description: "Peak-to-peak position, in unit." }
+        - { name: sample_rate_hz, in: query, required: true, schema: { type: number, minimum: 0.001, maximum: 1000000 },
+            description: "Sample rate, in Hz (0.001 to 10⁶)." }
+        - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" },
+            description: "Angle unit of the amplitudes, limits and output (velocity in unit/s, acceleration in unit/s²)." }
+        - { name: max_velocity, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "The platform's largest |velocity|, in unit/s: a design whose peak velocity exceeds it is 422 naming max_velocity, its value and the limit." }
+        - { name: max_acceleration, in: query, schema: { type: number, exclusiveMinimum: 0 },
+            description: "The platform's largest |acceleration|, in unit/s²: a design whose peak acceleration exceeds it is 422 naming max_acceleration." }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: The stimulus.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StimulusDocument" }
+            text/csv:
+              schema: { type: string, description: "Header `time,velocity,position` (as GET /v1/prts); time in s, velocity in unit/s, position in unit; shortest round-trip decimals." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
   /v1/recordings:
     post:
       summary: Store a recording
@@ -1205,6 +1347,63 @@ components:
         time_s: { type: array, items: { type: number }, description: "Sample times, in s." }
         velocity: { type: array, items: { type: number }, description: "Tilt velocity, in unit/s." }
         position: { type: array, items: { type: number }, description: "Tilt angle, in unit." }
+
+    StimulusDocument:
+      type: object
+      description: |
+        A designed stimulus (GET /v1/stimuli/…) with the series and fields of
+        SignalDocument a lab plays (time_s, velocity, position,
+        excited_frequencies_hz), its design, its crest factor and the peak
+        velocity and acceleration the platform must deliver.
+      required: [design, unit, sample_rate_hz, samples, excited_frequencies_hz, crest_factor,
+                 peak_velocity, peak_acceleration, platform, time_s, velocity, position]
+      properties:
+        design:
+          type: object
+          description: "The design as requested: `kind` (multisine, sum-of-sines, stepped-sine) and its parameters (multisine: period_s, f_min_hz, f_max_hz, lines (a grid name or {list: [harmonics]}), amplitude_exponent, phases, seed, amplitude_pp, cycles; sum-of-sines: frequencies_hz, amplitudes, phases_deg, duration_s; stepped-sine: frequencies_hz, periods, ramp_periods, amplitude_pp)."
+          required: [kind]
+          properties:
+            kind: { type: string, enum: [multisine, sum-of-sines, stepped-sine] }
+        unit: { $ref: "#/components/schemas/AngleUnit" }
+        sample_rate_hz: { type: number, description: "Sample rate, in Hz." }
+        samples: { type: integer, minimum: 1, description: "Length of each series." }
+        period_s: { type: number, description: "Period, in s (multisine)." }
+        fundamental_hz: { type: number, description: "1 / period, in Hz (multisine)." }
+        cycle_samples: { type: integer, minimum: 4, description: "Samples in one period (multisine)." }
+        cycles: { type: integer, minimum: 1, description: "Periods played (multisine)." }
+        excited_frequencies_hz: { type: array, items: { type: number }, description: "The frequencies that carry the stimulus' power, in Hz, increasing." }
+        lines:
+          type: object
+          description: "Multisine: its lines, x(t) = Σ a_i cos(2π k_i t / period_s + φ_i)."
+          required: [harmonics, amplitudes, phases_rad, schroeder_crest_factor]
+          properties:
+            harmonics: { type: array, items: { type: integer, minimum: 1 }, description: "Harmonic numbers k_i of 1/period_s." }
+            amplitudes: { type: array, items: { type: number }, description: "Zero-to-peak amplitudes a_i, in unit." }
+            phases_rad: { type: array, items: { type: number }, description: "Phases φ_i, in rad." }
+            schroeder_crest_factor: { type: number, description: "The crest factor with Schroeder's phases, for comparison." }
+        steps:
+          type: array
+          description: "Stepped sine: each step in playing order."
+          items:
+            type: object
+            required: [frequency_hz, start_s, duration_s, periods]
+            properties:
+              frequency_hz: { type: number, description: "Step frequency, in Hz." }
+              start_s: { type: number, description: "Start of the step's first period, in s." }
+              duration_s: { type: number, description: "periods / frequency_hz, in s." }
+              periods: { type: integer, minimum: 1 }
+        crest_factor: { type: number, description: "Peak |position| over RMS position (over one period for a multisine); √2 for one sine." }
+        peak_velocity: { type: number, minimum: 0, description: "Largest |velocity| over the samples, in unit/s (the exact derivative, sampled)." }
+        peak_acceleration: { type: number, minimum: 0, description: "Largest |acceleration| over the samples, in unit/s²." }
+        platform:
+          type: object
+          description: "The platform limits the design was checked against (those given)."
+          properties:
+            max_velocity: { type: number, description: "In unit/s." }
+            max_acceleration: { type: number, description: "In unit/s²." }
+        time_s: { type: array, items: { type: number }, description: "Sample times, in s." }
+        velocity: { type: array, items: { type: number }, description: "Velocity, in unit/s." }
+        position: { type: array, items: { type: number }, description: "Position, in unit." }
 
     Subject:
       description: "Subject data: body mass and height (the model computes m, h, J from Winter's tables), or the pendulum parameters directly."

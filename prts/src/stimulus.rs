@@ -48,9 +48,7 @@ pub enum StimulusError {
         problem: &'static str,
         nyquist_harmonic: u64,
     },
-    #[error(
-        "{name}: {count} values given, but frequencies_hz has {expected}; give one per frequency"
-    )]
+    #[error("{name}: {count} values given for {expected} frequencies; give one per frequency")]
     WrongLength {
         name: &'static str,
         count: usize,

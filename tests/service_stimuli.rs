@@ -1,0 +1,102 @@
+//! `GET /v1/stimuli/…` on the real server: documents validated against
+//! openapi.yaml, CSV equal to JSON, values against closed forms, errors
+//! naming the parameter.
+
+use crate::common::cli::csv_table;
+use crate::common::http::{client, json_response, TestServer};
+use crate::common::spec::Spec;
+use std::f64::consts::{SQRT_2, TAU};
+
+#[tokio::test]
+async fn stimuli_are_served_as_json_and_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let http = client();
+
+    let path = "/v1/stimuli/multisine?period_s=10&sample_rate_hz=20&lines=1,2,5&phases=optimised&amplitude_pp=2&cycles=2";
+    let (status, media, body) =
+        json_response(http.get(server.url(path)).send().await.unwrap()).await;
+    assert_eq!(status, 200, "{body}");
+    spec.check("GET", "/v1/stimuli/multisine", status, &media, &body);
+    assert_eq!(body["samples"], 400);
+    assert_eq!(
+        body["excited_frequencies_hz"],
+        serde_json::json!([0.1, 0.2, 0.5])
+    );
+    assert_eq!(
+        body["design"]["lines"],
+        serde_json::json!({"list": [1, 2, 5]})
+    );
+    let response = http
+        .get(server.url(path))
+        .header("accept", "text/csv")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.headers()["content-type"], "text/csv");
+    let text = response.text().await.unwrap();
+    let (header, rows) = csv_table(&text);
+    assert_eq!(header, "time,velocity,position");
+    assert_eq!(rows.len(), 400);
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row[0], i as f64 / 20.0);
+        assert_eq!(row[1], body["velocity"][i].as_f64().unwrap());
+        assert_eq!(row[2], body["position"][i].as_f64().unwrap());
+    }
+
+    // One sine of 3 rad at 0.5 Hz with phase 90°: 3 cos(π t).
+    let path = "/v1/stimuli/sum-of-sines?frequencies_hz=0.5&amplitudes=3&phases_deg=90&duration_s=4&sample_rate_hz=10&unit=rad";
+    let (status, media, body) =
+        json_response(http.get(server.url(path)).send().await.unwrap()).await;
+    assert_eq!(status, 200, "{body}");
+    spec.check("GET", "/v1/stimuli/sum-of-sines", status, &media, &body);
+    assert_eq!(body["unit"], "rad");
+    for i in 0..40 {
+        let t = i as f64 / 10.0;
+        let x = body["position"][i].as_f64().unwrap();
+        assert!((x - 3.0 * (TAU * 0.5 * t).cos()).abs() < 1e-12);
+    }
+    assert!((body["crest_factor"].as_f64().unwrap() - SQRT_2).abs() < 1e-12);
+    assert!((body["peak_acceleration"].as_f64().unwrap() - 3.0 * (TAU * 0.5).powi(2)).abs() < 1e-9);
+
+    let path = "/v1/stimuli/stepped-sine?frequencies_hz=0.1:0.65:0.05&periods=2&ramp_periods=1&sample_rate_hz=10";
+    let (status, media, body) =
+        json_response(http.get(server.url(path)).send().await.unwrap()).await;
+    assert_eq!(status, 200, "{body}");
+    spec.check("GET", "/v1/stimuli/stepped-sine", status, &media, &body);
+    let steps = body["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 12);
+    assert_eq!(steps[11]["frequency_hz"], 0.65);
+    // Step 2 starts after 2 periods at 0.1 Hz and a ramp of 2·1/(0.1 + 0.15) s.
+    let start = steps[1]["start_s"].as_f64().unwrap();
+    assert!((start - (20.0 + 8.0)).abs() < 1e-9, "{start}");
+    server.stop().await;
+}
+
+#[tokio::test]
+async fn bad_designs_are_refused_naming_the_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let http = client();
+    let cases = [
+        ("/v1/stimuli/multisine?period_s=20&sample_rate_hz=100&lines=odd&f_max_hz=2&max_velocity=0.5", 422, "max_velocity"),
+        ("/v1/stimuli/multisine?period_s=20&sample_rate_hz=100&lines=evens&f_max_hz=2", 400, "lines"),
+        ("/v1/stimuli/multisine?period_s=20&sample_rate_hz=100&lines=odd", 400, "f_max_hz"),
+        ("/v1/stimuli/multisine?period_s=20&sample_rate_hz=100&f_max_hz=2&cycles=1001", 422, "cycles"),
+        ("/v1/stimuli/sum-of-sines?frequencies_hz=1,2&amplitudes=1&duration_s=1&sample_rate_hz=100", 422, "amplitudes"),
+        ("/v1/stimuli/sum-of-sines?frequencies_hz=1,x&amplitudes=1,1&duration_s=1&sample_rate_hz=100", 400, "frequencies_hz"),
+        ("/v1/stimuli/stepped-sine?frequencies_hz=0.1,60&sample_rate_hz=100", 422, "frequencies_hz"),
+        ("/v1/stimuli/stepped-sine?frequencies_hz=0.1&sample_rate_hz=100&max_acceleration=0.001", 422, "max_acceleration"),
+    ];
+    for (path, expected, field) in cases {
+        let (status, media, body) =
+            json_response(http.get(server.url(path)).send().await.unwrap()).await;
+        assert_eq!(status, expected, "{path}: {body}");
+        assert_eq!(body["field"], field, "{path}: {body}");
+        let route = path.split('?').next().unwrap();
+        spec.check("GET", route, status, &media, &body);
+    }
+    server.stop().await;
+}
