@@ -15,6 +15,7 @@
 pub mod anthropometrics;
 pub mod app;
 pub mod cancel;
+pub mod coordination;
 pub mod error;
 pub mod export;
 pub mod fit;

@@ -285,9 +285,51 @@ impl MultisineSpec {
         let phases = match self.phases {
             PhaseRule::Schroeder => schroeder,
             PhaseRule::Optimised => {
-                let (phases, best) = grid.optimise(&harmonics, &relative, schroeder, &position);
-                position = best;
-                phases
+                // The search runs on a coarser grid when the period is
+                // oversampled more than OPTIMISE_OVERSAMPLING times: the
+                // phases are the same on any grid holding the lines, and a
+                // power-of-two grid with 8 samples per cycle of the highest
+                // line finds the peaks within a few per cent at a fraction
+                // of the cost. The crest factor reported is the full grid's.
+                let highest = harmonics.last().copied().unwrap_or(1) as usize;
+                let coarse = (OPTIMISE_OVERSAMPLING * (highest + 1)).next_power_of_two();
+                let phases = if coarse < n {
+                    let mut search = Grid::new(coarse);
+                    let start =
+                        search.synthesise(&harmonics, &relative, &schroeder, |_| 1.0.into());
+                    let found = search
+                        .optimise(&harmonics, &relative, schroeder.clone(), &start)
+                        .0;
+                    // A few steps of the finest norm on the full grid, where
+                    // the peaks between coarse samples show.
+                    let signal = grid.synthesise(&harmonics, &relative, &found, |_| 1.0.into());
+                    let mut best = Best {
+                        crest: crest_factor(&signal),
+                        phases: found.clone(),
+                        signal,
+                    };
+                    let last = LP_NORMS[LP_NORMS.len() - 1];
+                    grid.minimise_lp(
+                        &harmonics,
+                        &relative,
+                        found,
+                        last,
+                        REFINE_ITERATIONS,
+                        &mut best,
+                    );
+                    best.phases
+                } else {
+                    grid.optimise(&harmonics, &relative, schroeder.clone(), &position)
+                        .0
+                };
+                let optimised = grid.synthesise(&harmonics, &relative, &phases, |_| 1.0.into());
+                // Never worse than the closed form it started from.
+                if crest_factor(&optimised) < schroeder_crest_factor {
+                    position = optimised;
+                    phases
+                } else {
+                    schroeder
+                }
             }
         };
         let crest = crest_factor(&position);
@@ -472,6 +514,9 @@ impl Grid {
     ///    norm tends to the peak), here by L-BFGS with the exact gradient,
     ///    one inverse and one forward FFT per evaluation, in place of their
     ///    Gauss-Newton steps.
+    ///
+    /// On a heavily oversampled period [`MultisineSpec::signal`] runs this on
+    /// a coarser grid and refines the result on the full one.
     fn optimise(
         &mut self,
         harmonics: &[u64],
@@ -513,7 +558,7 @@ impl Grid {
         }
         let mut phases = best.phases.clone();
         for p in LP_NORMS {
-            phases = self.minimise_lp(harmonics, amplitudes, phases, p, &mut best);
+            phases = self.minimise_lp(harmonics, amplitudes, phases, p, LP_ITERATIONS, &mut best);
         }
         (best.phases, best.signal)
     }
@@ -528,6 +573,7 @@ impl Grid {
         amplitudes: &[f64],
         mut phases: Vec<f64>,
         p: i32,
+        iterations: usize,
         best: &mut Best,
     ) -> Vec<f64> {
         let scale = peak_abs(&self.synthesise(harmonics, amplitudes, &phases, |_| 1.0.into()));
@@ -544,7 +590,7 @@ impl Grid {
         let mut memory: std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)> =
             std::collections::VecDeque::with_capacity(LBFGS_MEMORY);
         let mut trial_gradient = vec![0.0; phases.len()];
-        for _ in 0..LP_ITERATIONS {
+        for _ in 0..iterations {
             let mut direction = lbfgs_direction(&gradient, &memory);
             let mut slope = dot(&gradient, &direction);
             if slope.is_nan() || slope >= 0.0 {
@@ -625,7 +671,25 @@ impl Grid {
         best: &mut Best,
     ) -> f64 {
         let signal = self.synthesise(harmonics, amplitudes, phases, |_| 1.0.into());
-        let mut weights: Vec<f64> = signal.iter().map(|x| (x / scale).powi(p - 1)).collect();
+        // (x/s)^(p−1) = (x/s)^p / (x/s), with p = 2^m reached by m squarings:
+        // a loop the compiler vectorises, where powi calls out per sample.
+        let squarings = p.trailing_zeros();
+        let inverse_scale = 1.0 / scale;
+        let mut weights: Vec<f64> = signal
+            .iter()
+            .map(|&x| {
+                let y = x * inverse_scale;
+                let mut power = y;
+                for _ in 0..squarings {
+                    power *= power;
+                }
+                if y == 0.0 {
+                    0.0
+                } else {
+                    power / y
+                }
+            })
+            .collect();
         let sum: f64 = weights
             .iter()
             .zip(&signal)
@@ -702,6 +766,10 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(a, b)| a * b).sum()
 }
 
+/// Samples per cycle of the highest line on the grid the crest-factor search
+/// runs on (at least; rounded up to a power of two).
+const OPTIMISE_OVERSAMPLING: usize = 8;
+
 /// How far below the peak each clipping step cuts, as a share of the way
 /// from the peak to the RMS.
 const CLIP_DEPTH: f64 = 0.3;
@@ -709,11 +777,16 @@ const CLIP_DEPTH: f64 = 0.3;
 /// Clipping iterations before the L_p stage, at most.
 const CLIP_ITERATIONS: usize = 20;
 
-/// The L_p norms minimised in turn (even, so |x|^p = x^p).
+/// The L_p norms minimised in turn (powers of two, so |x|^p = x^p is
+/// reached by squarings).
 const LP_NORMS: [i32; 3] = [8, 32, 128];
 
 /// L-BFGS iterations per norm, at most.
 const LP_ITERATIONS: usize = 40;
+
+/// L-BFGS iterations of the finest norm on the full grid after a coarse
+/// search.
+const REFINE_ITERATIONS: usize = 20;
 
 /// Curvature pairs L-BFGS keeps.
 const LBFGS_MEMORY: usize = 8;
