@@ -6,6 +6,7 @@ mod common;
 
 mod browser;
 mod cli_batch;
+mod cli_coordination;
 mod cli_fit;
 mod cli_frf;
 mod cli_markers;

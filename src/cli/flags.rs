@@ -81,6 +81,11 @@ const FIELD_FLAGS: &[(&str, &str)] = &[
     ("ramp_periods", "--ramp-periods"),
     ("max_velocity", "--max-velocity"),
     ("max_acceleration", "--max-acceleration"),
+    ("steps", "--steps"),
+    ("skip_periods", "--skip-periods"),
+    ("start_s", "--start"),
+    ("ankle", "--ankle-column"),
+    ("hip", "--hip-column"),
 ];
 
 /// Member → repeatable `ID=…` flag, for fields under a map of parameters

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 pub mod batch;
 pub mod convert;
+pub mod coordination;
 pub mod figure;
 pub mod fit;
 pub mod flags;
@@ -39,6 +40,10 @@ pub enum Command {
     /// Design a multisine, sum of sines or stepped sine stimulus, with its
     /// crest factor and peak velocity and acceleration.
     Stimulus(stimulus::StimulusArgs),
+    /// Postural coordination of a stepped-sine trial: per step, ankle and hip
+    /// amplitude and phase, their Hilbert relative phase (mean, circular SD),
+    /// in-phase or anti-phase, and the transition frequency.
+    Coordination(Box<coordination::CoordinationArgs>),
     /// Frequency response (FRF), coherence and 95 % bands of a recording.
     Frf(Box<frf::FrfArgs>),
     /// Fit the independent-channel model to a recording's FRF: parameters
@@ -74,6 +79,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Prts(args) => prts::run(args),
         Command::Stimulus(args) => stimulus::run(args),
+        Command::Coordination(args) => coordination::run(*args),
         Command::Frf(args) => frf::run(*args),
         Command::Fit(args) => fit::run(*args),
         Command::Simulate(args) => simulate::run(args),

@@ -5,6 +5,7 @@
 //! composes the science modules and adds no science of its own.
 
 pub mod analysis;
+pub mod coordination;
 pub mod signal_document;
 pub mod simulation;
 pub mod stimulus;

@@ -1,0 +1,90 @@
+//! `swayid coordination` end to end on a trial written here with known
+//! ankle and hip phases at every step.
+
+use crate::common::cli::{csv_table, run_ok, scratch_dir, swayid_in};
+use std::f64::consts::TAU;
+use std::fmt::Write;
+
+/// Steps 0.1:0.65:0.05 Hz, 4 periods each, at 50 Hz: ankle 2 sin(ωt + 15°)
+/// and hip 3 sin(ωt − 5°) below 0.4 Hz (relative phase 20°), ankle 0.5
+/// sin(ωt + 100°) and hip 4 sin(ωt − 60°) from 0.4 Hz (160°).
+fn trial() -> String {
+    let frequencies: Vec<f64> = (0..12).map(|i| 0.1 + 0.05 * i as f64).collect();
+    let starts: Vec<f64> = frequencies
+        .iter()
+        .scan(0.0, |t, f| {
+            let start = *t;
+            *t += 4.0 / f;
+            Some(start)
+        })
+        .collect();
+    let end = starts[11] + 4.0 / 0.65;
+    let mut text = String::from("time,ankle,hip\n");
+    let n = (end * 50.0).ceil() as usize;
+    for i in 0..n {
+        let t = i as f64 / 50.0;
+        let step = starts.iter().rposition(|&s| t >= s - 1e-12).unwrap();
+        let f = frequencies[step];
+        let w = TAU * f * (t - starts[step]);
+        let (aa, pa, ah, ph) = if step < 6 {
+            (2.0, 15f64, 3.0, -5f64)
+        } else {
+            (0.5, 100f64, 4.0, -60f64)
+        };
+        let ankle = aa * (w + pa.to_radians()).sin();
+        let hip = ah * (w + ph.to_radians()).sin();
+        writeln!(text, "{t},{ankle},{hip}").unwrap();
+    }
+    text
+}
+
+#[test]
+fn relative_phase_and_transition_of_a_known_trial() {
+    let dir = scratch_dir("coordination");
+    std::fs::write(dir.join("trial.csv"), trial()).unwrap();
+    let args = [
+        "coordination",
+        "trial.csv",
+        "--ankle-column",
+        "ankle",
+        "--hip-column",
+        "hip",
+        "--steps",
+        "0.1:0.65:0.05",
+        "--periods",
+        "4",
+        "--skip-periods",
+        "1",
+    ];
+    let out = run_ok(&dir, &args, &[]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let steps = doc["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 12);
+    for (i, step) in steps.iter().enumerate() {
+        let expected = if i < 6 { 20.0 } else { 160.0 };
+        let phase = step["relative_phase_deg"].as_f64().unwrap();
+        assert!((phase - expected).abs() < 1.0, "step {i}: {phase}");
+        let mode = if i < 6 { "in-phase" } else { "anti-phase" };
+        assert_eq!(step["mode"], mode);
+        assert_eq!(step["periods_analysed"], 3);
+    }
+    assert_eq!(doc["transition_frequency_hz"], 0.4);
+
+    let mut csv_args = args.to_vec();
+    csv_args.extend(["--format", "csv"]);
+    let out = run_ok(&dir, &csv_args, &[]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let (header, rows) = csv_table(&text);
+    assert!(header.starts_with("frequency_hz,relative_phase_deg,relative_phase_sd_deg"));
+    assert_eq!(rows.len(), 12);
+    assert_eq!(rows[0][4], 1.0);
+    assert_eq!(rows[11][4], 0.0);
+
+    // Steps beyond the recording are refused naming --steps.
+    let mut long = args.to_vec();
+    long[9] = "6";
+    let out = swayid_in(&dir, &long);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--steps: step "), "{stderr}");
+}
