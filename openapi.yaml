@@ -717,6 +717,43 @@ paths:
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Unprocessable" }
 
+  /v1/coordination:
+    post:
+      summary: Postural coordination of a stepped-sine trial
+      description: |
+        Per frequency step (located as GET /v1/stimuli/stepped-sine lays the
+        steps out, shifted by start_s; the first skip_periods periods of each
+        skipped as transient): amplitude and phase of the ankle and the hip at
+        the step frequency (DFT over the analysed whole periods), their
+        relative phase ankle − hip from the Hilbert analytic signals (circular
+        mean and circular SD √(−2 ln R̄) over the per-period means), the mean
+        per-period maximum and minimum of each joint, and the mode (in-phase
+        when |relative phase| < 90°, else anti-phase); and the transition
+        frequency, the first step whose mode differs from the first step's.
+        The same document as `swayid coordination --format json`.
+      operationId: postCoordination
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/CoordinationRequest" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "200":
+          description: The coordination per step.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/CoordinationDocument" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
   /v1/recordings/{id}/frf.svg:
     parameters:
       - { $ref: "#/components/parameters/RecordingId" }
@@ -1347,6 +1384,57 @@ components:
         time_s: { type: array, items: { type: number }, description: "Sample times, in s." }
         velocity: { type: array, items: { type: number }, description: "Tilt velocity, in unit/s." }
         position: { type: array, items: { type: number }, description: "Tilt angle, in unit." }
+
+    CoordinationRequest:
+      type: object
+      additionalProperties: false
+      required: [sample_rate_hz, ankle, hip, steps]
+      properties:
+        sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, description: "Sample rate, in Hz." }
+        unit: { $ref: "#/components/schemas/AngleUnit" }
+        ankle: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Ankle angle, in unit." }
+        hip: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Hip angle, in unit (as many samples as ankle)." }
+        steps: { type: string, description: "Step frequencies as played, in Hz: start:stop:step (e.g. 0.1:0.65:0.05) or comma separated; at most 1000." }
+        periods: { type: integer, minimum: 1, default: 10, description: "Whole periods played at each step." }
+        ramp_periods: { type: number, minimum: 0, default: 0, description: "Cycles of the frequency ramp between steps, as played." }
+        skip_periods: { type: integer, minimum: 0, default: 1, description: "Leading periods of each step left out as transient (fewer than periods)." }
+        start_s: { type: number, minimum: 0, default: 0, description: "When the first step starts in the series, in s." }
+
+    CoordinationDocument:
+      type: object
+      required: [unit, sample_rate_hz, skip_periods, steps, transition_frequency_hz]
+      properties:
+        unit: { $ref: "#/components/schemas/AngleUnit" }
+        sample_rate_hz: { type: number, description: "Sample rate, in Hz." }
+        skip_periods: { type: integer, minimum: 0 }
+        transition_frequency_hz: { type: [number, "null"], description: "The first step frequency whose mode differs from the first step's, in Hz; null when the mode never changes." }
+        steps:
+          type: array
+          items:
+            type: object
+            required: [frequency_hz, analysed_from_s, periods_analysed, ankle, hip, relative_phase_deg, relative_phase_sd_deg, dft_relative_phase_deg, mode]
+            properties:
+              frequency_hz: { type: number, description: "Step frequency, in Hz." }
+              analysed_from_s: { type: number, description: "Start of the analysed periods, in s." }
+              periods_analysed: { type: integer, minimum: 1 }
+              ankle: { type: object, required: [amplitude, phase_deg, mean_max, mean_min, peak_to_peak],
+                    properties: {
+                      amplitude: { type: number, description: "Zero-to-peak amplitude at the step frequency, in unit." },
+                      phase_deg: { type: number, description: "Phase of amplitude·cos(2π f (t − step start) + phase), in degrees." },
+                      mean_max: { type: number, description: "Mean of each analysed period's maximum, in unit." },
+                      mean_min: { type: number, description: "Mean of each analysed period's minimum, in unit." },
+                      peak_to_peak: { type: number, description: "mean_max − mean_min, in unit." } } }
+              hip: { type: object, required: [amplitude, phase_deg, mean_max, mean_min, peak_to_peak],
+                    properties: {
+                      amplitude: { type: number, description: "Zero-to-peak amplitude at the step frequency, in unit." },
+                      phase_deg: { type: number, description: "Phase of amplitude·cos(2π f (t − step start) + phase), in degrees." },
+                      mean_max: { type: number, description: "Mean of each analysed period's maximum, in unit." },
+                      mean_min: { type: number, description: "Mean of each analysed period's minimum, in unit." },
+                      peak_to_peak: { type: number, description: "mean_max − mean_min, in unit." } } }
+              relative_phase_deg: { type: number, description: "Circular mean of the per-period mean ankle − hip Hilbert phase, in degrees, in (−180, 180]." }
+              relative_phase_sd_deg: { type: number, minimum: 0, description: "Circular SD √(−2 ln R̄) of the per-period means, in degrees." }
+              dft_relative_phase_deg: { type: number, description: "Ankle − hip phase of the DFT at the step frequency, in degrees." }
+              mode: { type: string, enum: [in-phase, anti-phase], description: "in-phase when |relative_phase_deg| < 90." }
 
     StimulusDocument:
       type: object

@@ -100,3 +100,62 @@ async fn bad_designs_are_refused_naming_the_parameter() {
     }
     server.stop().await;
 }
+
+#[tokio::test]
+async fn coordination_of_a_posted_trial() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let http = client();
+    // Two steps of 4 periods at 0.25 and 0.5 Hz (200 and 100 samples a
+    // period at 50 Hz): ankle 2 sin(ωt + 30°), hip sin(ωt) at the first
+    // (relative phase 30°); ankle sin(ωt + 90°), hip sin(ωt − 100°) at the
+    // second (190° → −170°).
+    let (mut ankle, mut hip) = (Vec::new(), Vec::new());
+    for i in 0..(800 + 400) {
+        let t = i as f64 / 50.0;
+        if i < 800 {
+            let w = TAU * 0.25 * t;
+            ankle.push(2.0 * (w + 30f64.to_radians()).sin());
+            hip.push(w.sin());
+        } else {
+            let w = TAU * 0.5 * (t - 16.0);
+            ankle.push((w + 90f64.to_radians()).sin());
+            hip.push((w - 100f64.to_radians()).sin());
+        }
+    }
+    let body = serde_json::json!({
+        "sample_rate_hz": 50, "ankle": ankle, "hip": hip,
+        "steps": "0.25,0.5", "periods": 4, "skip_periods": 1
+    });
+    let response = http
+        .post(server.url("/v1/coordination"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    let (status, media, doc) = json_response(response).await;
+    assert_eq!(status, 200, "{doc}");
+    spec.check("POST", "/v1/coordination", status, &media, &doc);
+    let first = doc["steps"][0]["relative_phase_deg"].as_f64().unwrap();
+    let second = doc["steps"][1]["relative_phase_deg"].as_f64().unwrap();
+    assert!((first - 30.0).abs() < 1e-9, "{first}");
+    assert!((second + 170.0).abs() < 1e-9, "{second}");
+    assert!((doc["steps"][0]["ankle"]["amplitude"].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    assert_eq!(doc["steps"][1]["mode"], "anti-phase");
+    assert_eq!(doc["transition_frequency_hz"], 0.5);
+
+    let mut bad = body.clone();
+    bad["hip"][3] = serde_json::json!(2e6);
+    let response = http
+        .post(server.url("/v1/coordination"))
+        .json(&bad)
+        .send()
+        .await
+        .unwrap();
+    let (status, media, problem) = json_response(response).await;
+    assert_eq!(status, 422, "{problem}");
+    assert_eq!(problem["field"], "hip[3]");
+    spec.check("POST", "/v1/coordination", status, &media, &problem);
+    server.stop().await;
+}

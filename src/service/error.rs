@@ -287,6 +287,7 @@ from_input_errors!(
     swayid_core::limits::LimitError,
     swayid_core::app::signal_document::SignalError,
     swayid_core::app::stimulus::StimulusError,
+    swayid_core::app::coordination::CoordinationBodyError,
 );
 
 /// A subject given in a request sits under `subject`.

@@ -27,6 +27,7 @@ use tower_http::LatencyUnit;
 use tracing::Level;
 
 pub mod cache;
+pub mod coordination;
 pub mod error;
 pub mod extract;
 pub mod fits;
@@ -227,6 +228,11 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::GET, "/v1/groups/{id}/fits", groups::list_group_fits),
         endpoint(Method::GET, "/v1/fits/{id}", fits::get_fit),
         endpoint(Method::GET, "/v1/models", fits::list_models),
+        endpoint(
+            Method::POST,
+            "/v1/coordination",
+            coordination::post_coordination,
+        ),
         endpoint(
             Method::POST,
             "/v1/simulations",

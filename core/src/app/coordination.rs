@@ -97,3 +97,111 @@ pub fn coordination_of(
         transition_frequency_hz: report.transition_frequency_hz,
     })
 }
+
+/// A coordination request as a JSON body: the two angle series with their
+/// sample rate and unit, and the steps as played.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoordinationRequest {
+    pub sample_rate_hz: f64,
+    #[serde(default)]
+    pub unit: crate::units::AngleUnit,
+    /// Ankle angle, in `unit`.
+    pub ankle: Vec<f64>,
+    /// Hip angle, in `unit`.
+    pub hip: Vec<f64>,
+    /// Step frequencies in Hz: `start:stop:step` or comma separated.
+    pub steps: String,
+    #[serde(default = "ten")]
+    pub periods: u32,
+    #[serde(default)]
+    pub ramp_periods: f64,
+    #[serde(default = "one")]
+    pub skip_periods: u32,
+    #[serde(default)]
+    pub start_s: f64,
+}
+
+fn ten() -> u32 {
+    10
+}
+
+fn one() -> u32 {
+    1
+}
+
+/// Why a coordination request was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CoordinationBodyError {
+    #[error(transparent)]
+    Limit(#[from] crate::limits::LimitError),
+    #[error(transparent)]
+    Steps(#[from] super::stimulus::StimulusError),
+    #[error(transparent)]
+    Analysis(#[from] CoordinationRequestError),
+    #[error("{series}[{index}]: {value} is not a finite angle within ±{max} {unit}")]
+    Sample {
+        series: &'static str,
+        index: usize,
+        value: f64,
+        max: f64,
+        unit: &'static str,
+    },
+}
+
+impl crate::error::InputError for CoordinationBodyError {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
+        match self {
+            CoordinationBodyError::Limit(e) => e.field(),
+            CoordinationBodyError::Steps(e) => e.field(),
+            CoordinationBodyError::Analysis(e) => e.field(),
+            CoordinationBodyError::Sample { series, index, .. } => {
+                format!("{series}[{index}]").into()
+            }
+        }
+    }
+
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            CoordinationBodyError::Steps(e) => e.kind(),
+            _ => crate::error::ErrorKind::Invalid,
+        }
+    }
+}
+
+impl CoordinationRequest {
+    /// The document for this body: sample rate and every sample checked
+    /// against [`crate::limits`] first.
+    pub fn run(self) -> Result<CoordinationDocument, CoordinationBodyError> {
+        crate::limits::check_sample_rate("sample_rate_hz", self.sample_rate_hz)?;
+        let max = crate::limits::max_abs_angle(self.unit);
+        for (series, values) in [("ankle", &self.ankle), ("hip", &self.hip)] {
+            if let Some((index, &value)) = values
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && v.abs() <= max))
+            {
+                return Err(CoordinationBodyError::Sample {
+                    series,
+                    index,
+                    value,
+                    max,
+                    unit: self.unit.symbol(),
+                });
+            }
+        }
+        let options = CoordinationOptions {
+            steps: prts::SteppedSineSpec {
+                frequencies_hz: super::stimulus::parse_frequencies("steps", &self.steps)?,
+                periods: self.periods,
+                ramp_periods: self.ramp_periods,
+            },
+            skip_periods: self.skip_periods,
+            start_s: self.start_s,
+        };
+        let mut recording = Recording::new(self.sample_rate_hz, Vec::new(), self.hip);
+        recording.stimulus = Some(self.ankle);
+        recording.unit = self.unit;
+        Ok(coordination_of(&recording, &options)?)
+    }
+}
