@@ -80,6 +80,26 @@ fn relative_phase_and_transition_of_a_known_trial() {
     assert_eq!(rows[0][4], 1.0);
     assert_eq!(rows[11][4], 0.0);
 
+    // The figure: one marker per step; the in-phase steps (20°) sit below
+    // the anti-phase ones (160°), at increasing frequency left to right.
+    let mut plot_args = args.to_vec();
+    plot_args.extend(["--plot", "phase.svg"]);
+    run_ok(&dir, &plot_args, &[]);
+    let svg = std::fs::read_to_string(dir.join("phase.svg")).unwrap();
+    let tree = roxmltree::Document::parse(&svg).unwrap();
+    let marks: Vec<(f64, f64)> = tree
+        .descendants()
+        .filter(|n| n.has_tag_name("circle") && n.attribute("class") == Some("mean"))
+        .map(|n| {
+            let at = |a| n.attribute(a).unwrap().parse::<f64>().unwrap();
+            (at("cx"), at("cy"))
+        })
+        .collect();
+    assert_eq!(marks.len(), 12);
+    assert!(marks.windows(2).all(|w| w[1].0 > w[0].0));
+    assert!((marks[0].1 - marks[5].1).abs() < 1.0);
+    assert!(marks[6].1 < marks[5].1 - 50.0);
+
     // Steps beyond the recording are refused naming --steps.
     let mut long = args.to_vec();
     long[9] = "6";

@@ -314,10 +314,14 @@ pub fn circular_mean_sd(angles: &[f64]) -> (f64, f64) {
     }
     let sum: Complex64 = angles.iter().map(|&a| Complex64::from_polar(1.0, a)).sum();
     let resultant = (sum.norm() / angles.len() as f64).min(1.0);
-    let sd = if resultant > 0.0 {
-        (-2.0 * resultant.ln()).max(0.0).sqrt()
-    } else {
+    // R̄ rounds to 1 for identical angles: a spread of exactly +0.
+    let variance = -2.0 * resultant.ln();
+    let sd = if resultant == 0.0 {
         f64::INFINITY
+    } else if variance > 0.0 {
+        variance.sqrt()
+    } else {
+        0.0
     };
     (sum.arg(), sd)
 }
@@ -350,7 +354,7 @@ mod tests {
         assert!(mean.to_degrees().abs() < 1e-12);
         assert!((sd - 0.174_979).abs() < 1e-6, "{sd}");
         let (_, sd) = circular_mean_sd(&[1.0, 1.0, 1.0]);
-        assert_eq!(sd, 0.0);
+        assert!(sd == 0.0 && sd.is_sign_positive());
         assert_eq!(wrap_deg(190.0), -170.0);
         assert_eq!(wrap_deg(-180.0), 180.0);
     }

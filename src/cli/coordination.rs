@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use swayid_core::app::coordination::{coordination_of, COORDINATION_CSV_HEADERS};
 use swayid_core::app::stimulus::parse_frequencies;
 use swayid_core::coordination::CoordinationOptions;
+use swayid_core::plot::{coordination_svg, Figure};
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
 use swayid_core::units::AngleUnit;
 
@@ -53,9 +54,18 @@ pub struct CoordinationArgs {
     /// circular SD, mode, transition frequency); csv: one row per step.
     #[arg(long, value_enum, default_value_t = Format::Json)]
     pub format: Format,
+    /// Also draw the relative phase against step frequency, with ± circular
+    /// SD error bars, as SVG, PNG or PDF by the extension.
+    #[arg(long, value_name = "FILE.svg|png|pdf")]
+    pub plot: Option<PathBuf>,
+    #[command(flatten)]
+    pub figure: super::figure::FigureArgs,
 }
 
 pub fn run(args: CoordinationArgs) -> anyhow::Result<ExitCode> {
+    if let Some(path) = &args.plot {
+        args.figure.check(path, "--plot")?;
+    }
     let bytes = std::fs::read(&args.recording)
         .with_context(|| format!("reading {}", args.recording.display()))?;
     let format = RecordingFormat::detect(&args.recording.to_string_lossy(), &bytes);
@@ -81,6 +91,15 @@ pub fn run(args: CoordinationArgs) -> anyhow::Result<ExitCode> {
         start_s: args.start,
     };
     let document = coordination_of(&recording, &options).map_err(flagged)?;
+    if let Some(path) = &args.plot {
+        let figure = args.figure.figure(Figure::TIMESERIES)?;
+        let title = format!(
+            "Relative phase of {}",
+            super::output::file_label(&args.recording)
+        );
+        let svg = coordination_svg(&document.steps, &title, figure)?;
+        args.figure.write(path, &svg, "--plot")?;
+    }
     match args.format {
         Format::Json => write_json(&document)?,
         Format::Csv => {

@@ -12,6 +12,7 @@
 //! bytes.
 
 mod bode;
+mod coordination;
 pub mod font;
 mod panel;
 mod render;
@@ -21,6 +22,7 @@ mod timeseries;
 pub use bode::{
     bode_svg, significant, with_sem, Bode, BodeSeries, FrequencyRange, Spread, SpreadKind,
 };
+pub use coordination::coordination_svg;
 pub use render::{render, Format};
 pub use timeseries::timeseries_svg;
 
