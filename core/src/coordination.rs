@@ -185,6 +185,16 @@ pub fn coordination(
         let first = (from_s * fs).round() as usize;
         let analysed = periods - options.skip_periods;
         let len = ((f64::from(analysed) / f) * fs).round() as usize;
+        // Rounding the window's ends may reach one sample past a step that
+        // ends on the last sample: refused, never sliced past the end.
+        if first + len > ankle.len() {
+            return Err(CoordinationError::Beyond {
+                index: steps.len(),
+                frequency_hz: f,
+                end_s: (first + len) as f64 / fs,
+                last_s,
+            });
+        }
         let window = first..first + len;
         // Period p of the window: samples [bounds[p], bounds[p + 1]).
         let bounds: Vec<usize> = (0..=analysed)
