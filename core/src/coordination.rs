@@ -92,7 +92,9 @@ pub struct CoordinationReport {
 /// Why a trial could not be analysed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CoordinationError {
-    #[error(transparent)]
+    /// The steps as played are not a valid stepped sine; the step list is
+    /// this analysis' `steps`, not a design's `frequencies_hz`.
+    #[error("{}", as_steps(.0))]
     Steps(#[from] prts::StimulusError),
     #[error(
         "hip: {hip} samples, but the ankle has {ankle}; allowed: two series of the same length"
@@ -120,7 +122,10 @@ pub enum CoordinationError {
 impl crate::error::InputError for CoordinationError {
     fn field(&self) -> std::borrow::Cow<'_, str> {
         match self {
-            CoordinationError::Steps(e) => e.field().into(),
+            CoordinationError::Steps(e) => match e.field() {
+                "frequencies_hz" => "steps".into(),
+                field => field.into(),
+            },
             CoordinationError::Lengths { .. } => "hip".into(),
             CoordinationError::SkipAll { .. } => "skip_periods".into(),
             CoordinationError::Start(_) => "start_s".into(),
@@ -128,6 +133,15 @@ impl crate::error::InputError for CoordinationError {
                 "steps".into()
             }
         }
+    }
+}
+
+/// A step-design message with the step list named `steps`.
+fn as_steps(error: &prts::StimulusError) -> String {
+    let message = error.to_string();
+    match message.strip_prefix("frequencies_hz") {
+        Some(rest) => format!("steps{rest}"),
+        None => message,
     }
 }
 
@@ -438,6 +452,16 @@ mod tests {
         assert!((exact.ankle.phase_deg + 75.0).abs() < 1e-9, "{exact:?}");
         assert!((exact.ankle.amplitude - 2.0).abs() < 1e-12);
         assert_eq!(report.transition_frequency_hz, Some(0.4));
+
+        let mut above = options.clone();
+        above.steps.frequencies_hz[3] = 30.0;
+        let error = coordination(&ankle, &hip, fs, &above).unwrap_err();
+        use crate::error::InputError;
+        assert_eq!(error.field(), "steps");
+        assert_eq!(
+            error.to_string(),
+            "steps: 30 Hz is not below the Nyquist frequency 25 Hz (half of sample_rate_hz); lower it or raise the sample rate"
+        );
 
         let short = coordination(&ankle[..1000], &hip[..1000], fs, &options).unwrap_err();
         assert!(
