@@ -512,6 +512,43 @@ fn the_command_line_tour_runs_as_written() {
                 assert_eq!(document["sample_rate_hz"].as_f64(), Some(100.0));
                 assert_eq!(document["stimulus"].as_array().map(Vec::len), Some(12_000));
             }
+            ("stimulus", Some("multisine")) => {
+                // Odd lines of a 20 s period up to 2 Hz: 0.05, 0.15, …, 1.95 Hz
+                // (20 lines), 1° peak to peak, optimised phases (crest factor
+                // at most 1.5 for a flat odd multisine).
+                let document: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+                let lines: Vec<f64> = document["excited_frequencies_hz"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|f| f.as_f64().unwrap())
+                    .collect();
+                assert_eq!(lines.len(), 20, "{lines:?}");
+                for (k, f) in lines.iter().enumerate() {
+                    assert!((f - 0.05 * (2 * k + 1) as f64).abs() < 1e-12, "{lines:?}");
+                }
+                let crest = document["crest_factor"].as_f64().unwrap();
+                assert!(crest <= 1.5, "crest factor {crest}");
+                let position: Vec<f64> = document["position"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect();
+                let max = position.iter().copied().fold(f64::MIN, f64::max);
+                let min = position.iter().copied().fold(f64::MAX, f64::min);
+                assert!((max - min - 1.0).abs() < 1e-9, "{min}..{max}");
+            }
+            ("stimulus", Some("stepped-sine")) => {
+                // 12 steps from 0.1 to 0.65 Hz, 10 periods each, plus ramps:
+                // at least 10 · Σ 1/f seconds of signal at 100 Hz.
+                let table: Vec<Vec<&str>> =
+                    stdout.lines().map(|l| l.split(',').collect()).collect();
+                assert_eq!(table[0], ["time", "velocity", "position"]);
+                let periods: f64 = (0..12).map(|k| 10.0 / (0.1 + 0.05 * k as f64)).sum();
+                let last: f64 = table.last().unwrap()[0].parse().unwrap();
+                assert!(last >= periods - 0.01, "{last} s < {periods} s");
+            }
             (other, _) => panic!("{command}: no check for `swayid {other}`; add one"),
         }
     }

@@ -28,6 +28,7 @@ use tracing::Level;
 
 pub mod auth;
 pub mod cache;
+pub mod coordination;
 pub mod error;
 pub mod extract;
 pub mod fits;
@@ -41,6 +42,7 @@ pub mod prts;
 pub mod recordings;
 pub mod server;
 pub mod simulations;
+pub mod stimuli;
 pub mod web;
 
 pub use error::ApiError;
@@ -212,6 +214,17 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::GET, "/openapi.yaml", openapi),
         endpoint(Method::GET, "/metrics", metrics::get_metrics),
         endpoint(Method::GET, "/v1/prts", prts::get_prts),
+        endpoint(Method::GET, "/v1/stimuli/multisine", stimuli::get_multisine),
+        endpoint(
+            Method::GET,
+            "/v1/stimuli/sum-of-sines",
+            stimuli::get_sum_of_sines,
+        ),
+        endpoint(
+            Method::GET,
+            "/v1/stimuli/stepped-sine",
+            stimuli::get_stepped_sine,
+        ),
         endpoint(Method::POST, "/v1/recordings", recordings::post_recording),
         endpoint(Method::GET, "/v1/recordings", recordings::list_recordings),
         endpoint(
@@ -239,6 +252,11 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::POST, "/v1/frfs/{id}/fits", frfs::post_frf_fit),
         endpoint(Method::GET, "/v1/frfs/{id}/fits", frfs::list_frf_fits),
         endpoint(Method::GET, "/v1/models", fits::list_models),
+        endpoint(
+            Method::POST,
+            "/v1/coordination",
+            coordination::post_coordination,
+        ),
         endpoint(
             Method::POST,
             "/v1/simulations",
