@@ -150,7 +150,10 @@ paths:
         The recording is parsed, validated and analysed (cycles, odd-harmonic
         check, FRF with default options) before anything is stored; a refused
         recording stores nothing. The stored document is the canonical JSON
-        recording, every number exactly as posted. With `Content-Type:
+        recording, every number exactly as posted: the `stimulus` and
+        `response` arrays are kept as float64 values (not as text) and read
+        back with the shortest text that gives the same bits, so the posted
+        text itself is not kept (`1.50` reads back as `1.5`). With `Content-Type:
         text/csv` the body is a CSV table (header row; `time` (s, optional),
         `stimulus`, `response`, or named by the `*_column` parameters; comma,
         semicolon or tab separated) and the recording's options are the query

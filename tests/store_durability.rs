@@ -157,7 +157,9 @@ async fn the_wal_stays_bounded_while_recordings_are_posted() {
     let db = dir.path().join("wal.db");
     let server = TestServer::start(&db).await;
     // A 1 kHz recording: 2 cycles of prts-80 (40 000 samples per series).
-    let body = serde_json::to_vec(&delayed_recording(1000.0, 2, 0.7, 1)).unwrap();
+    let recording = delayed_recording(1000.0, 2, 0.7, 1);
+    let samples = recording["response"].as_array().unwrap().len() as u64;
+    let body = serde_json::to_vec(&recording).unwrap();
     let wal = PathBuf::from(format!("{}-wal", db.display()));
     let mut largest_wal = 0u64;
     for k in 0..100 {
@@ -181,14 +183,19 @@ async fn the_wal_stays_bounded_while_recordings_are_posted() {
         largest_wal >> 20
     );
     // The bound: the limit plus one write (a stored recording is its
-    // document and summary, a little more than the posted body).
+    // document and summary, less than the posted body: its two signals are
+    // 8 bytes a sample).
     let bound = DEFAULT_WAL_LIMIT_BYTES + 2 * body.len() as u64;
     assert!(
         largest_wal <= bound,
         "WAL reached {largest_wal} bytes, bound {bound}"
     );
     assert!(posted > 2 * bound, "the test must post more than the bound");
-    // The data went into the database file.
-    assert!(database > posted / 2, "database is only {database} bytes");
+    // The data went into the database file: two float64 BLOBs a recording.
+    let signal_bytes = 100 * 2 * 8 * samples;
+    assert!(
+        database > signal_bytes / 2,
+        "database is only {database} bytes"
+    );
     server.stop().await;
 }

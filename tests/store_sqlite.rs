@@ -5,8 +5,8 @@
 use std::collections::HashSet;
 use std::sync::Arc;
 use swayid::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, RecordingQuery, SqliteStore, Store, StoreError,
-    SWAYID_VERSION,
+    FitTarget, NewFit, NewGroup, NewRecording, RecordingQuery, Signals, SqliteStore, Store,
+    StoreError, SWAYID_VERSION,
 };
 
 fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
@@ -14,7 +14,11 @@ fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
         label: Some(label.into()),
         condition: Some(condition.into()),
         summary: format!(r#"{{"samples":{n}}}"#),
-        document: format!(r#"{{"response":[0.1,{n}],"sample_rate_hz":100.0}}"#),
+        document: r#"{"sample_rate_hz":100.0}"#.into(),
+        signals: Signals {
+            stimulus: None,
+            response: vec![0.1, n as f64],
+        },
     }
 }
 
@@ -25,7 +29,7 @@ async fn recordings_and_fits_round_trip_and_survive_reopening() {
     assert!(!path.exists());
     let store = SqliteStore::open(&path).unwrap();
     assert!(path.exists(), "database file is created");
-    assert_eq!(store.schema_version().unwrap(), 2);
+    assert_eq!(store.schema_version().unwrap(), 3);
 
     let a = store
         .insert_recording(recording("s01", "eyes-closed", 1))
@@ -48,10 +52,9 @@ async fn recordings_and_fits_round_trip_and_survive_reopening() {
 
     let got = store.get_recording(b.id.clone()).await.unwrap();
     assert_eq!(got.meta, b);
-    assert_eq!(
-        got.document,
-        r#"{"response":[0.1,2],"sample_rate_hz":100.0}"#
-    );
+    assert_eq!(got.document, r#"{"sample_rate_hz":100.0}"#);
+    assert_eq!(got.signals.response, [0.1, 2.0]);
+    assert_eq!(got.signals.stimulus, None);
 
     let fit = store
         .insert_fit(NewFit {
@@ -178,7 +181,7 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 2
+            supported: 3
         })
     ));
 }
@@ -392,7 +395,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 2);
+    assert_eq!(store.schema_version().unwrap(), 3);
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -441,6 +444,55 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        2
+        3
+    );
+}
+
+/// A version-2 database (as released before signals were BLOBs) holding one
+/// recording as JSON text and one member-less fit.
+#[tokio::test]
+async fn a_version_2_database_has_its_signals_moved_to_blobs() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v2.db");
+    version_1_database(&path);
+    drop(SqliteStore::open(&path).unwrap());
+    // Back to version 2 by hand: the signal columns dropped again, and a
+    // recording document with its arrays as JSON text.
+    let conn = rusqlite::Connection::open(&path).unwrap();
+    conn.execute_batch(
+        "ALTER TABLE recordings DROP COLUMN stimulus;
+         ALTER TABLE recordings DROP COLUMN response;
+         INSERT INTO recordings (id, created_at, label, condition, summary, document)
+             VALUES ('r2', '2024-01-03T00:00:00.000Z', NULL, NULL, '{}',
+                     '{\"sample_rate_hz\":100.0,\"stimulus\":[0.1,-2.5e-310,3],\"response\":[1e300,-0.0],\"unit\":\"deg\"}');
+         PRAGMA user_version = 2;",
+    )
+    .unwrap();
+    drop(conn);
+    let store = SqliteStore::open(&path).unwrap();
+    assert_eq!(store.schema_version().unwrap(), 3);
+    let got = store.get_recording("r2".into()).await.unwrap();
+    assert_eq!(got.document, r#"{"sample_rate_hz":100.0,"unit":"deg"}"#);
+    // The decimal texts above, read as the nearest f64 by hand: 0.1 is
+    // 0x3FB999999999999A, 2.5e-310 is subnormal, -0.0 keeps its sign bit.
+    let stimulus = got.signals.stimulus.unwrap();
+    assert_eq!(stimulus[0].to_bits(), 0x3FB9_9999_9999_999A);
+    assert!(stimulus[1] < 0.0 && stimulus[1].is_subnormal());
+    assert_eq!(stimulus[2], 3.0);
+    assert_eq!(got.signals.response[0], 1e300);
+    assert_eq!(got.signals.response[1].to_bits(), 0x8000_0000_0000_0000);
+    // The BLOB is the values' little-endian bytes, 8 per sample.
+    let conn = rusqlite::Connection::open(&path).unwrap();
+    let blob: Vec<u8> = conn
+        .query_row("SELECT response FROM recordings WHERE id = 'r2'", [], |r| {
+            r.get(0)
+        })
+        .unwrap();
+    assert_eq!(blob.len(), 16);
+    assert_eq!(&blob[8..], &[0, 0, 0, 0, 0, 0, 0, 0x80]);
+    // The version-1 document that holds no arrays is left as it was.
+    assert_eq!(
+        store.get_recording("r1".into()).await.unwrap().document,
+        r#"{"x":0.1}"#
     );
 }

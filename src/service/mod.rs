@@ -156,8 +156,8 @@ impl AppState {
         let stored = self.store.get_recording(id).await?;
         let recording = self
             .heavy(move |_| {
-                recordings::stored_recording(&stored.meta.id, &stored.document)
-                    .map(|r| (stored.meta.id, Arc::new(r)))
+                let id = stored.meta.id.clone();
+                recordings::stored_recording(stored).map(|r| (id, Arc::new(r)))
             })
             .await?;
         self.recordings

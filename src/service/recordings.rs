@@ -5,7 +5,9 @@
 use super::error::ApiError;
 use super::extract::{content_type, parse_query, IdPath, QueryParams, RawBody, CSV, JSON};
 use super::AppState;
-use crate::store::{NewRecording, RecordingMeta, RecordingQuery, MAX_PAGE_LIMIT};
+use crate::store::{
+    NewRecording, RecordingMeta, RecordingQuery, Signals, StoredRecording, MAX_PAGE_LIMIT,
+};
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -240,19 +242,27 @@ fn prepare(
     Ok((new_recording(&recording)?, recording))
 }
 
-/// What the store keeps of a recording: the canonical document and its
-/// summary. The FRF is the complete check (cycles, odd harmonics, power), so a
-/// recording that cannot be analysed is refused before anything is stored.
+/// What the store keeps of a recording: its signal arrays, the canonical
+/// document without them, and its summary. The FRF is the complete check
+/// (cycles, odd harmonics, power), so a recording that cannot be analysed is
+/// refused before anything is stored. The posted text itself is not kept:
+/// [`stored_recording`] puts the same values back.
 pub(super) fn new_recording(recording: &Recording) -> Result<NewRecording, ApiError> {
     let frf = frequency_response(recording, &FrfOptions::default())?;
     let summary = RecordingSummary::new(recording, &frf);
+    let mut rest = recording.clone();
+    let signals = Signals {
+        stimulus: rest.stimulus.take(),
+        response: std::mem::take(&mut rest.response),
+    };
     Ok(NewRecording {
         label: recording.label.clone(),
         condition: recording.condition.clone(),
         summary: serde_json::to_string(&summary)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
-        document: serde_json::to_string(recording)
+        document: serde_json::to_string(&rest)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
+        signals,
     })
 }
 
@@ -350,17 +360,20 @@ pub async fn get_recording(
     let stored = state.store.get_recording(id).await?;
     state
         .heavy(move |_| {
-            let meta = &stored.meta;
+            let meta = stored.meta.clone();
             let summary = raw("recording", &meta.id, &meta.summary)?;
-            // The document is JSON this service wrote; splicing it in saves
-            // re-validating megabytes that `RawValue` would check again.
-            let mut body = to_json(&SummaryResource::new(meta, &summary))?;
+            let recording = stored_recording(stored)?;
+            // The recording is written with the shortest text that reads
+            // back to each stored f64, so the numbers posted come back with
+            // the same bits (the posted text itself is not kept).
+            let mut body = to_json(&SummaryResource::new(&meta, &summary))?;
             if body.pop() != Some(b'}') {
                 return Err(ApiError::internal("summary did not serialise as an object"));
             }
-            body.reserve(stored.document.len() + 16);
+            body.reserve(24 * (recording.response.len() + 1) * 2);
             body.extend_from_slice(br#","recording":"#);
-            body.extend_from_slice(stored.document.as_bytes());
+            serde_json::to_writer(&mut body, &recording)
+                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
             body.push(b'}');
             Ok(json_response(StatusCode::OK, body))
         })
@@ -379,10 +392,26 @@ pub async fn delete_recording(
     Ok(StatusCode::NO_CONTENT)
 }
 
-/// Reads a stored recording document back; it was written by this service,
-/// so a failure is the server's (500), not the caller's.
-pub fn stored_recording(id: &str, document: &str) -> Result<Recording, ApiError> {
-    Recording::from_json_str(document).map_err(|e| ApiError::corrupt("recording", id, e))
+/// A stored recording back as a [`Recording`]: its document (small: the
+/// signal arrays are not in it) parsed, the stored arrays moved in as they
+/// are, and the whole validated. It was written by this service, so a
+/// failure is the server's (500), not the caller's.
+pub fn stored_recording(stored: StoredRecording) -> Result<Recording, ApiError> {
+    let id = stored.meta.id;
+    let mut recording: Recording = serde_json::from_str(&stored.document)
+        .map_err(|e| ApiError::corrupt("recording", &id, e))?;
+    if let Some(stimulus) = stored.signals.stimulus {
+        recording.stimulus = Some(stimulus);
+    }
+    // Empty only for a document stored before signals were BLOBs whose
+    // response was not an array of numbers: it stayed in the document.
+    if !stored.signals.response.is_empty() {
+        recording.response = stored.signals.response;
+    }
+    recording
+        .validate()
+        .map_err(|e| ApiError::corrupt("recording", &id, e))?;
+    Ok(recording)
 }
 
 /// How to compute an FRF: `binning`, `points_per_decade`, `f_max_hz`.

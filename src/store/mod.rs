@@ -6,11 +6,16 @@
 //! The store is deliberately ignorant of the science: recordings, group
 //! definitions and fits are kept as the canonical JSON text the service produced (exact, since
 //! serde_json writes every f64 so that it reads back to the same bits) plus the
-//! few columns that lists filter and sort on.
+//! few columns that lists filter and sort on. A recording's two signal arrays,
+//! which are nearly all of its size, are kept once as little-endian float64
+//! BLOBs beside the rest of its document ([`Signals`]): storing and reading
+//! them back copies bytes instead of writing and parsing decimal text, and
+//! every value comes back with the same bits.
 
 use std::future::Future;
 use std::pin::Pin;
 
+pub mod migrations;
 pub mod sqlite;
 
 pub use sqlite::SqliteStore;
@@ -65,13 +70,63 @@ pub enum StoreError {
 }
 
 /// A recording about to be stored. `document` is the canonical recording
-/// JSON, `summary` a JSON object describing it (samples, cycles, duration).
+/// JSON without its signal arrays (`stimulus` left out, `response` empty),
+/// `signals` the arrays, `summary` a JSON object describing it (samples,
+/// cycles, duration).
 #[derive(Debug, Clone)]
 pub struct NewRecording {
     pub label: Option<String>,
     pub condition: Option<String>,
     pub summary: String,
     pub document: String,
+    pub signals: Signals,
+}
+
+/// A recording's signal arrays, stored as little-endian float64 BLOBs
+/// ([`f64_bytes`]), so they read back bit for bit without parsing text.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Signals {
+    /// The recorded support-surface angle, if one was recorded.
+    pub stimulus: Option<Vec<f64>>,
+    /// The body-sway angle.
+    pub response: Vec<f64>,
+}
+
+/// The BLOB form of a signal: each value's 8 bytes, little-endian.
+pub fn f64_bytes(values: &[f64]) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(values.len() * 8);
+    for value in values {
+        bytes.extend_from_slice(&value.to_le_bytes());
+    }
+    bytes
+}
+
+/// A signal from its BLOB form; `Corrupt` when the length is not a whole
+/// number of values.
+pub fn f64_values(
+    bytes: &[u8],
+    entity: &'static str,
+    id: &str,
+    column: &str,
+) -> Result<Vec<f64>, StoreError> {
+    if bytes.len() % 8 != 0 {
+        return Err(StoreError::Corrupt {
+            entity,
+            id: id.to_string(),
+            reason: format!(
+                "{column} holds {} bytes, not a whole number of 8-byte float64 values",
+                bytes.len()
+            ),
+        });
+    }
+    Ok(bytes
+        .chunks_exact(8)
+        .map(|chunk| {
+            let mut value = [0u8; 8];
+            value.copy_from_slice(chunk);
+            f64::from_le_bytes(value)
+        })
+        .collect())
 }
 
 /// The indexed part of a stored recording: what lists return.
@@ -90,8 +145,12 @@ pub struct RecordingMeta {
 #[derive(Debug, Clone, PartialEq)]
 pub struct StoredRecording {
     pub meta: RecordingMeta,
-    /// The canonical recording JSON, byte for byte as inserted.
+    /// The recording JSON without its signal arrays, as inserted (a
+    /// recording stored before signals were BLOBs: its JSON object with the
+    /// number arrays `stimulus` and `response` taken out, keys in sorted order).
     pub document: String,
+    /// The signal arrays, bit for bit as inserted.
+    pub signals: Signals,
 }
 
 /// Which recordings a list returns: exact-match filters, newest first.

@@ -20,83 +20,17 @@
 //! the writer checkpoints with `TRUNCATE`. The WAL file is then at most the
 //! limit plus the largest single write.
 
+use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
-    FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta, RecordingQuery, Store,
-    StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, MAX_PAGE_LIMIT,
-    SWAYID_VERSION,
+    f64_bytes, f64_values, FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta,
+    RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit, StoredGroup,
+    StoredRecording, MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
-
-/// Schema migrations, applied in order; `PRAGMA user_version` records how
-/// many have been applied. Append only: never edit a released migration.
-const MIGRATIONS: &[&str] = &[
-    // 1: recordings and their fits.
-    "CREATE TABLE recordings (
-        seq        INTEGER PRIMARY KEY AUTOINCREMENT,
-        id         TEXT NOT NULL UNIQUE,
-        created_at TEXT NOT NULL,
-        label      TEXT,
-        condition  TEXT,
-        summary    TEXT NOT NULL,
-        document   TEXT NOT NULL
-    );
-    CREATE INDEX recordings_label ON recordings(label, seq);
-    CREATE INDEX recordings_condition ON recordings(condition, seq);
-    CREATE TABLE fits (
-        seq            INTEGER PRIMARY KEY AUTOINCREMENT,
-        id             TEXT NOT NULL UNIQUE,
-        recording_id   TEXT NOT NULL REFERENCES recordings(id) ON DELETE CASCADE,
-        created_at     TEXT NOT NULL,
-        model          TEXT NOT NULL,
-        swayid_version TEXT NOT NULL,
-        request        TEXT NOT NULL,
-        report         TEXT NOT NULL
-    );
-    CREATE INDEX fits_recording ON fits(recording_id, seq);",
-    // 2: groups of recordings; a fit belongs to a recording or to a group.
-    // A member recording cannot be deleted while its group exists (the
-    // group's FRF is computed from it): group_members' foreign key has no
-    // ON DELETE action, so SQLite refuses the delete. SQLite cannot relax
-    // fits.recording_id's NOT NULL in place, so fits is rebuilt (rows, ids
-    // and order kept).
-    "CREATE TABLE groups (
-        seq        INTEGER PRIMARY KEY AUTOINCREMENT,
-        id         TEXT NOT NULL UNIQUE,
-        created_at TEXT NOT NULL,
-        label      TEXT NOT NULL,
-        request    TEXT NOT NULL
-    );
-    CREATE TABLE group_members (
-        group_id     TEXT NOT NULL REFERENCES groups(id) ON DELETE CASCADE,
-        position     INTEGER NOT NULL,
-        recording_id TEXT NOT NULL REFERENCES recordings(id),
-        PRIMARY KEY (group_id, position),
-        UNIQUE (group_id, recording_id)
-    );
-    CREATE INDEX group_members_recording ON group_members(recording_id);
-    CREATE TABLE fits_v2 (
-        seq            INTEGER PRIMARY KEY AUTOINCREMENT,
-        id             TEXT NOT NULL UNIQUE,
-        recording_id   TEXT REFERENCES recordings(id) ON DELETE CASCADE,
-        group_id       TEXT REFERENCES groups(id) ON DELETE CASCADE,
-        created_at     TEXT NOT NULL,
-        model          TEXT NOT NULL,
-        swayid_version TEXT NOT NULL,
-        request        TEXT NOT NULL,
-        report         TEXT NOT NULL,
-        CHECK ((recording_id IS NULL) <> (group_id IS NULL))
-    );
-    INSERT INTO fits_v2 (seq, id, recording_id, created_at, model, swayid_version, request, report)
-        SELECT seq, id, recording_id, created_at, model, swayid_version, request, report FROM fits;
-    DROP TABLE fits;
-    ALTER TABLE fits_v2 RENAME TO fits;
-    CREATE INDEX fits_recording ON fits(recording_id, seq);
-    CREATE INDEX fits_group ON fits(group_id, seq);",
-];
 
 /// Read connections kept open; reads beyond this many at once wait.
 const READERS: usize = 4;
@@ -376,18 +310,56 @@ fn migrate(conn: &mut Connection) -> Result<(), OpenFailure> {
     // same file cannot both apply a migration.
     let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
     let found: i64 = tx.query_row("PRAGMA user_version", [], |r| r.get(0))?;
-    let supported = MIGRATIONS.len() as i64;
+    let supported = migrations::latest_version();
     if found > supported {
         return Err(OpenFailure::Store(StoreError::SchemaTooNew {
             found,
             supported,
         }));
     }
-    for (index, sql) in MIGRATIONS.iter().enumerate().skip(found.max(0) as usize) {
-        tx.execute_batch(sql)?;
+    for (index, migration) in MIGRATIONS.iter().enumerate().skip(found.max(0) as usize) {
+        tracing::info!(
+            version = index + 1,
+            what = migration.what,
+            "migrating the database"
+        );
+        tx.execute_batch(migration.sqlite)?;
+        if migration.split_signals {
+            split_signals(&tx).map_err(OpenFailure::Store)?;
+        }
         tx.pragma_update(None, "user_version", index as i64 + 1)?;
     }
     tx.commit()?;
+    Ok(())
+}
+
+/// Moves the signal arrays of every recording stored as JSON text into the
+/// BLOB columns, one row at a time (a recording is megabytes).
+fn split_signals(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
+    let seqs = {
+        let mut statement = tx.prepare("SELECT seq FROM recordings ORDER BY seq")?;
+        let rows = statement.query_map([], |r| r.get::<_, i64>(0))?;
+        rows.collect::<Result<Vec<_>, _>>()?
+    };
+    for seq in seqs {
+        let document: String = tx.query_row(
+            "SELECT document FROM recordings WHERE seq = ?1",
+            [seq],
+            |r| r.get(0),
+        )?;
+        let Some((rest, signals)) = split_document(&document) else {
+            continue;
+        };
+        tx.execute(
+            "UPDATE recordings SET document = ?2, stimulus = ?3, response = ?4 WHERE seq = ?1",
+            params![
+                seq,
+                rest,
+                signals.stimulus.as_deref().map(f64_bytes),
+                f64_bytes(&signals.response)
+            ],
+        )?;
+    }
     Ok(())
 }
 
@@ -512,10 +484,19 @@ impl Store for SqliteStore {
             let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             let created_at: String = tx.query_row(
                 &format!(
-                    "INSERT INTO recordings (id, created_at, label, condition, summary, document)
-                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
+                    "INSERT INTO recordings
+                         (id, created_at, label, condition, summary, document, stimulus, response)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5, ?6, ?7) RETURNING created_at"
                 ),
-                params![id, new.label, new.condition, new.summary, new.document],
+                params![
+                    id,
+                    new.label,
+                    new.condition,
+                    new.summary,
+                    new.document,
+                    new.signals.stimulus.as_deref().map(f64_bytes),
+                    f64_bytes(&new.signals.response)
+                ],
                 |r| r.get(0),
             )?;
             tx.commit()?;
@@ -532,19 +513,35 @@ impl Store for SqliteStore {
     fn get_recording(&self, id: String) -> StoreFuture<'_, StoredRecording> {
         self.run(move |inner| {
             let conn = inner.reader();
-            conn.query_row(
-                "SELECT id, created_at, label, condition, summary, document
-                 FROM recordings WHERE id = ?1",
-                [&id],
-                |row| {
-                    Ok(StoredRecording {
-                        meta: recording_meta(row)?,
-                        document: row.get(5)?,
-                    })
-                },
-            )
-            .optional()?
-            .ok_or_else(|| recording_not_found(id))
+            let row = conn
+                .query_row(
+                    "SELECT id, created_at, label, condition, summary, document, stimulus, response
+                     FROM recordings WHERE id = ?1",
+                    [&id],
+                    |row| {
+                        Ok((
+                            recording_meta(row)?,
+                            row.get::<_, String>(5)?,
+                            row.get::<_, Option<Vec<u8>>>(6)?,
+                            row.get::<_, Vec<u8>>(7)?,
+                        ))
+                    },
+                )
+                .optional()?;
+            let Some((meta, document, stimulus, response)) = row else {
+                return Err(recording_not_found(id));
+            };
+            let signals = Signals {
+                stimulus: stimulus
+                    .map(|bytes| f64_values(&bytes, "recording", &id, "stimulus"))
+                    .transpose()?,
+                response: f64_values(&response, "recording", &id, "response")?,
+            };
+            Ok(StoredRecording {
+                meta,
+                document,
+                signals,
+            })
         })
     }
 
