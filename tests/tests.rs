@@ -27,3 +27,4 @@ mod service_recordings;
 mod service_reliability;
 mod store_durability;
 mod store_sqlite;
+mod store_suite;

@@ -1,5 +1,6 @@
-//! `swayid serve`: run the HTTP service on a SQLite database until SIGINT or
-//! SIGTERM, with the limits and timeouts its flags set.
+//! `swayid serve`: run the HTTP service on a SQLite database (or a shared
+//! PostgreSQL one, for several instances) until SIGINT or SIGTERM, with the
+//! limits and timeouts its flags set.
 
 use anyhow::Context;
 use clap::Args;
@@ -9,7 +10,8 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
 use swayid::service::{self, AppState, ServiceConfig};
-use swayid::store::SqliteStore;
+use swayid::store::postgres::{self, check_schema_name, is_postgres_url};
+use swayid::store::{PgStore, SqliteStore, Store};
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {
@@ -18,9 +20,18 @@ pub struct ServeArgs {
     #[arg(long, default_value = "127.0.0.1:8080")]
     pub addr: SocketAddr,
     /// SQLite database file; created with the current schema if missing,
-    /// migrated if older.
+    /// migrated if older. Or a PostgreSQL URL (`postgres://user@host:port/dbname`,
+    /// libpq's parameters after `?`), for several instances on one database.
     #[arg(long, default_value = "./swayid.db")]
     pub db: PathBuf,
+    /// PostgreSQL only: the schema to keep the tables in (created if
+    /// missing; 1 to 63 of a-z, 0-9 and _) [default: the server's
+    /// search_path, usually `public`].
+    #[arg(long = "db-schema", value_name = "NAME", value_parser = schema_name)]
+    pub db_schema: Option<String>,
+    /// PostgreSQL only: connections this instance keeps open at most.
+    #[arg(long = "db-pool-size", value_name = "N", default_value_t = postgres::DEFAULT_POOL_SIZE as u32, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub db_pool_size: u32,
     /// The SQLite write-ahead log is checkpointed and truncated once it is
     /// larger than this, in MiB; it stays below this plus one write.
     #[arg(long = "wal-limit-mib", value_name = "MIB", default_value_t = 32, value_parser = clap::value_parser!(u64).range(1..=65_536))]
@@ -65,6 +76,11 @@ pub struct ServeArgs {
     pub max_buffered_bodies: u32,
 }
 
+/// `--db-schema`: a name that needs no quoting in SQL.
+fn schema_name(text: &str) -> Result<String, String> {
+    check_schema_name(text).map(|()| text.to_string())
+}
+
 /// A duration flag in seconds: finite, above 0 and at most a day.
 fn seconds(text: &str) -> Result<Duration, String> {
     let value: f64 = text
@@ -80,6 +96,26 @@ fn seconds(text: &str) -> Result<Duration, String> {
     }
 }
 
+/// The database as it may be logged: a URL's password replaced by `***`.
+fn redacted(db: &str) -> String {
+    let Some((scheme, rest)) = db.split_once("://") else {
+        return db.to_string();
+    };
+    let (authority, path) = rest.split_at(rest.find('/').unwrap_or(rest.len()));
+    match authority.rsplit_once('@') {
+        Some((credentials, host)) => {
+            let user = credentials.split(':').next().unwrap_or("");
+            let hidden = if credentials.contains(':') {
+                ":***"
+            } else {
+                ""
+            };
+            format!("{scheme}://{user}{hidden}@{host}{path}")
+        }
+        None => db.to_string(),
+    }
+}
+
 pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -89,8 +125,31 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let store = SqliteStore::open_with_wal_limit(&args.db, args.wal_limit_mib * 1024 * 1024)
-        .with_context(|| format!("opening database {}", args.db.display()))?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("starting the async runtime")?;
+    let db = args.db.to_string_lossy().into_owned();
+    let store: Arc<dyn Store> = if is_postgres_url(&db) {
+        let store = runtime
+            .block_on(PgStore::connect(
+                &db,
+                args.db_schema.as_deref(),
+                args.db_pool_size as usize,
+            ))
+            .with_context(|| format!("connecting to PostgreSQL {}", redacted(&db)))?;
+        Arc::new(store)
+    } else {
+        if args.db_schema.is_some() {
+            anyhow::bail!(
+                "--db-schema is for a PostgreSQL --db (postgres://…); {} is a SQLite file",
+                args.db.display()
+            );
+        }
+        let store = SqliteStore::open_with_wal_limit(&args.db, args.wal_limit_mib * 1024 * 1024)
+            .with_context(|| format!("opening database {}", args.db.display()))?;
+        Arc::new(store)
+    };
     let body_limit_bytes = args
         .body_limit_mib
         .checked_mul(1024 * 1024)
@@ -109,17 +168,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<ExitCode> {
         max_queued_jobs: args.max_queued_jobs as usize,
         max_buffered_bodies: args.max_buffered_bodies as usize,
     };
-    let state = AppState::new(Arc::new(store), config);
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .enable_all()
-        .build()
-        .context("starting the async runtime")?;
+    let state = AppState::new(store, config);
     runtime.block_on(async move {
         let listener = tokio::net::TcpListener::bind(args.addr)
             .await
             .with_context(|| format!("binding {}", args.addr))?;
         let bound = listener.local_addr()?;
-        tracing::info!(addr = %bound, db = %args.db.display(), "swayid serving");
+        tracing::info!(addr = %bound, db = %redacted(&db), "swayid serving");
         println!("listening on {bound}");
         service::serve(listener, state, service::shutdown_signal())
             .await

@@ -16,8 +16,10 @@ use std::future::Future;
 use std::pin::Pin;
 
 pub mod migrations;
+pub mod postgres;
 pub mod sqlite;
 
+pub use postgres::PgStore;
 pub use sqlite::SqliteStore;
 
 /// The swayid version written next to every fit, so a stored result can be

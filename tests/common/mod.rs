@@ -6,5 +6,6 @@
 pub mod cli;
 pub mod fixtures;
 pub mod http;
+pub mod postgres;
 pub mod spec;
 pub mod svg;
