@@ -18,6 +18,7 @@ mod input_bounds;
 mod round_trip;
 mod sem_study;
 mod serve_binary;
+mod serve_instances;
 mod service_api;
 mod service_fits;
 mod service_groups;
