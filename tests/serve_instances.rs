@@ -259,3 +259,57 @@ async fn sigkill_of_one_instance_mid_stream_loses_and_duplicates_nothing() {
     );
     assert_eq!(labels.len(), total);
 }
+
+/// `swayid serve`'s exit status and stderr for `args`, which must make it
+/// exit before it listens.
+fn serve_refused(args: &[&str]) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_swayid"))
+        .arg("serve")
+        .args(["--addr", "127.0.0.1:0"])
+        .args(args)
+        .env("RUST_LOG", "off")
+        .output()
+        .unwrap();
+    assert!(
+        !String::from_utf8_lossy(&out.stdout).contains("listening on"),
+        "{args:?} started serving"
+    );
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn bad_database_settings_are_refused_naming_the_flag() {
+    // A schema name that would need quoting.
+    let (code, stderr) = serve_refused(&[
+        "--db",
+        "postgres://postgres@127.0.0.1:5432/test",
+        "--db-schema",
+        "Lab-1",
+    ]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--db-schema") && stderr.contains("allowed: 1 to 63 of a-z, 0-9 and _"),
+        "{stderr}"
+    );
+    // A schema for a SQLite file.
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("s.db");
+    let (code, stderr) = serve_refused(&["--db", db.to_str().unwrap(), "--db-schema", "lab"]);
+    assert_ne!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("--db-schema is for a PostgreSQL --db"),
+        "{stderr}"
+    );
+    assert!(!db.exists(), "the SQLite file was created");
+    // No server on port 1: the error says so, without the password.
+    let (code, stderr) = serve_refused(&["--db", "postgres://lab:s3cret-pw@127.0.0.1:1/swayid"]);
+    assert_ne!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains("connecting to PostgreSQL postgres://lab:***@127.0.0.1:1/swayid"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("s3cret-pw"), "{stderr}");
+}

@@ -5,8 +5,10 @@
 //! JSON: operations per second and latency percentiles of the operation and
 //! of each request. Part of the `swayid-bench` crate (not a default member).
 //!
-//! Usage: `bench_http BASE_URL RECORDING.json SECONDS CLIENTS…`
-//! (e.g. `bench_http http://127.0.0.1:8089 rec.json 8 1 4 16`).
+//! Usage: `bench_http BASE_URL[,BASE_URL…] RECORDING.json SECONDS CLIENTS…`
+//! (e.g. `bench_http http://127.0.0.1:8089 rec.json 8 1 4 16`). Several
+//! base URLs (instances of one service on one PostgreSQL database) share the
+//! clients round robin: client k talks to URL k mod n only.
 //!
 //! The clients run on one thread (a current-thread runtime), so that of the
 //! machine's cores as many as possible are left to the server.
@@ -79,12 +81,12 @@ fn percentiles(values: &mut [f64]) -> Value {
     json!({"p50_ms": at(0.5) * 1e3, "p99_ms": at(0.99) * 1e3, "max_ms": at(1.0) * 1e3})
 }
 
-async fn level(base: &str, body: &'static [u8], seconds: f64, clients: usize) -> Value {
+async fn level(bases: &[String], body: &'static [u8], seconds: f64, clients: usize) -> Value {
     let deadline = Instant::now() + Duration::from_secs_f64(seconds);
     let started = Instant::now();
     let mut tasks = Vec::new();
-    for _ in 0..clients {
-        let base = base.to_owned();
+    for k in 0..clients {
+        let base = bases[k % bases.len()].clone();
         tasks.push(tokio::spawn(async move {
             let client = reqwest::Client::new();
             let mut samples = Samples::default();
@@ -111,6 +113,7 @@ async fn level(base: &str, body: &'static [u8], seconds: f64, clients: usize) ->
     let elapsed = started.elapsed().as_secs_f64();
     json!({
         "clients": clients,
+        "instances": bases.len(),
         "seconds": elapsed,
         "operations": all.operation.len(),
         "errors": all.errors,
@@ -124,9 +127,12 @@ async fn level(base: &str, body: &'static [u8], seconds: f64, clients: usize) ->
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 4 {
-        bail!("usage: bench_http BASE_URL RECORDING.json SECONDS CLIENTS…");
+        bail!("usage: bench_http BASE_URL[,BASE_URL…] RECORDING.json SECONDS CLIENTS…");
     }
-    let base = args[0].trim_end_matches('/').to_owned();
+    let bases: Vec<String> = args[0]
+        .split(',')
+        .map(|base| base.trim_end_matches('/').to_owned())
+        .collect();
     // Leaked once so that every request sends the same bytes without a copy.
     let body: &'static [u8] = Vec::leak(std::fs::read(&args[1]).context("reading the recording")?);
     let seconds: f64 = args[2].parse().context("SECONDS")?;
@@ -140,7 +146,7 @@ fn main() -> anyhow::Result<()> {
     let results: Vec<Value> = runtime.block_on(async {
         let mut out = Vec::new();
         for clients in levels {
-            out.push(level(&base, body, seconds, clients).await);
+            out.push(level(&bases, body, seconds, clients).await);
         }
         out
     });
