@@ -417,7 +417,12 @@ impl Store for PgStore {
     fn recording_exists(&self, id: String) -> StoreFuture<'_, bool> {
         Box::pin(async move {
             let client = self.client().await?;
-            target_exists(&**client, &FitTarget::Recording(id), false).await
+            // On every hit of a service's recording cache: one prepared
+            // statement per connection.
+            let statement = client
+                .prepare_cached("SELECT 1 FROM recordings WHERE id = $1")
+                .await?;
+            Ok(client.query_opt(&statement, &[&id]).await?.is_some())
         })
     }
 
@@ -427,13 +432,16 @@ impl Store for PgStore {
             let id = new_id();
             // One statement is one transaction; its commit error is the
             // statement's.
+            let statement = client
+                .prepare_cached(&format!(
+                    "INSERT INTO recordings
+                         (id, created_at, label, condition, summary, document, stimulus, response)
+                     VALUES ($1, {NOW}, $2, $3, $4, $5, $6, $7) RETURNING created_at"
+                ))
+                .await?;
             let row = client
                 .query_one(
-                    &format!(
-                        "INSERT INTO recordings
-                             (id, created_at, label, condition, summary, document, stimulus, response)
-                         VALUES ($1, {NOW}, $2, $3, $4, $5, $6, $7) RETURNING created_at"
-                    ),
+                    &statement,
                     &[
                         &id,
                         &new.label,
@@ -458,16 +466,13 @@ impl Store for PgStore {
     fn get_recording(&self, id: String) -> StoreFuture<'_, StoredRecording> {
         Box::pin(async move {
             let client = self.client().await?;
-            let Some(row) = client
-                .query_opt(
-                    &format!(
-                        "SELECT {META_COLUMNS}, document, stimulus, response
-                         FROM recordings WHERE id = $1"
-                    ),
-                    &[&id],
-                )
-                .await?
-            else {
+            let statement = client
+                .prepare_cached(&format!(
+                    "SELECT {META_COLUMNS}, document, stimulus, response
+                     FROM recordings WHERE id = $1"
+                ))
+                .await?;
+            let Some(row) = client.query_opt(&statement, &[&id]).await? else {
                 return Err(recording_not_found(id));
             };
             let stimulus: Option<&[u8]> = row.get(6);
