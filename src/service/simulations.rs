@@ -62,7 +62,7 @@ pub async fn post_simulation(
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let include_recording = query.includes_recording()?;
-    let (store, new) = state
+    let (store, new, document) = state
         .heavy(move |cancel| {
             let mut object: serde_json::Map<String, Value> = parse_json(&bytes)?;
             let store = match object.remove("store") {
@@ -76,13 +76,17 @@ pub async fn post_simulation(
             };
             let request: SimulationRequest = from_value(Value::Object(object))?;
             let simulated = request.run(cancel)?;
-            // The summary and the stored document, as a posted recording's.
-            Ok((store, new_recording(&simulated.recording)?))
+            // The summary and what is stored, as for a posted recording;
+            // the whole recording (the stored document leaves its signals
+            // out) only when the answer carries it.
+            let document = include_recording
+                .then(|| serde_json::to_string(&simulated.recording))
+                .transpose()
+                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
+            Ok((store, new_recording(&simulated.recording)?, document))
         })
         .await?;
-    let document = include_recording
-        .then(|| raw_json(new.document.clone()))
-        .transpose()?;
+    let document = document.map(raw_json).transpose()?;
     if store {
         let meta = state.store.insert_recording(new).await?;
         let summary = raw_json(meta.summary.clone())?;
