@@ -36,6 +36,15 @@ info:
     `request_id` (the detail is in the server's log). Nothing is acknowledged
     that was not durably stored. `x-request-id` is echoed, cut to 128
     characters of `A–Z a–z 0–9 - _ . :`.
+
+    Access (`swayid serve` flags): with `--auth tokens` every `/v1`
+    request and `/metrics` need a bearer token (see the `bearerToken`
+    security scheme): 401 without a valid one, 403 when its scope is too
+    small; `/healthz`, `/readyz` and `/openapi.yaml` stay open. What a
+    token stores carries `created_by_token`, the token's id. Every request
+    but the probes must name an allowed host in its Host header
+    (`--allowed-host`), else 421: the defence against DNS rebinding. CORS
+    is off unless `--cors-origin` names origins.
   license:
     name: MIT OR Apache-2.0
     identifier: MIT OR Apache-2.0
@@ -43,11 +52,18 @@ servers:
   - url: http://127.0.0.1:8080
     description: "`swayid serve` with its default --addr"
 
+# Tokens are needed only with `swayid serve --auth tokens`; `{}` is the
+# default server without them.
+security:
+  - bearerToken: []
+  - {}
+
 paths:
   /healthz:
     get:
       summary: Liveness check
       operationId: healthz
+      security: []
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
@@ -63,6 +79,7 @@ paths:
       summary: Readiness check
       description: "200 while the heavy-work queue takes jobs and the store takes writes; 503 naming what is not ready. `/healthz` is the liveness check."
       operationId: readyz
+      security: []
       responses:
         "200":
           description: Ready.
@@ -79,7 +96,9 @@ paths:
     get:
       summary: This document
       operationId: openapi
+      security: []
       responses:
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -88,6 +107,33 @@ paths:
           content:
             application/yaml:
               schema: { type: object, description: "This document (YAML; an object once parsed)." }
+
+  /metrics:
+    get:
+      summary: The service's metrics (Prometheus text format)
+      description: |
+        Requests by route template (never the raw URI) and status
+        (`swayid_http_requests_total`), request latency histograms
+        (`swayid_http_request_duration_seconds`), the heavy-work queue
+        (`swayid_heavy_jobs_running`, `swayid_heavy_jobs_waiting`,
+        `swayid_heavy_jobs_refused_total`), FRF and fit durations
+        (`swayid_frf_duration_seconds{of}`, `swayid_fit_duration_seconds{target}`),
+        store errors by operation and kind (`swayid_store_errors_total`) and
+        the database's size in bytes (`swayid_database_size_bytes`). With
+        `--auth tokens` it needs a read token, unless scraped on
+        `--metrics-addr` (a loopback address of its own, without tokens).
+      operationId: metrics
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "200":
+          description: The metrics now.
+          content:
+            text/plain:
+              schema: { type: string, description: "Prometheus text exposition format 0.0.4 (`text/plain; version=0.0.4`)." }
 
   /v1/prts:
     get:
@@ -128,6 +174,8 @@ paths:
         - { name: lead_out_s, in: query, schema: { type: number, minimum: 0, default: 0 },
             description: "Zeros after the last period, in s." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -163,6 +211,7 @@ paths:
       parameters:
         - { name: sample_rate_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: sample rate, in Hz (default: derived from a uniform time column; with a time column the two must agree within 0.1 %)." }
         - { name: unit, in: query, schema: { $ref: "#/components/schemas/AngleUnit" }, description: "Input option: angle unit of the stimulus and response columns (default: the units row's, else deg)." }
+        - { name: stimulus_kind, in: query, schema: { type: string, enum: [angle, torque], default: angle }, description: "Input option: the stimulus column holds an angle (in unit) or a joint torque in N·m (never converted; magnitudes up to 10⁵ N·m; fitted with model impedance, FRF in rad/(N·m))." }
         - { name: time_column, in: query, schema: { type: string, default: time }, description: "Input option: the time column, by header name or 1-based position (an all-digit value)." }
         - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "Input option: the support-surface angle column, by name or 1-based position. A name that is not there is 422 listing the columns found." }
         - { name: response_column, in: query, schema: { type: string, default: response }, description: "Input option: the body-sway angle column, by name or 1-based position." }
@@ -222,6 +271,9 @@ paths:
           application/x-c3d:
             schema: { type: string, format: binary, description: "A C3D file: stimulus_column/response_column name analog channels (ANALOG:LABELS; (raw − OFFSET) × SCALE × GEN_SCALE applied); platform_markers gives the stimulus from two markers; hip_height_m/shoulder_height_m with hip_column/shoulder_column (POINT:LABELS) the sway from markers (AP position minus its mean over the trial). The rate is the analog rate when both signals are analog, else the frame rate (analog channels averaged over each frame). Invalid points are gaps. Stored as the decoded signals." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -249,6 +301,8 @@ paths:
         - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 1000, default: 50 }, description: "Page size." }
         - { name: offset, in: query, schema: { type: integer, minimum: 0, default: 0 }, description: "Matching recordings to skip." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -269,6 +323,8 @@ paths:
       summary: One recording, exactly as stored
       operationId: getRecording
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -286,6 +342,9 @@ paths:
       description: "Refused with 409 (nothing deleted) while a group has the recording as a member: a group's averaged FRF is computed from its members. Delete the groups named in the problem's detail first."
       operationId: deleteRecording
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -309,6 +368,8 @@ paths:
         - { name: f_max_hz, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Highest frequency analysed, in Hz (default: all excited harmonics below Nyquist)." }
         - { name: detrend, in: query, schema: { type: string, enum: [none, mean, linear], default: mean }, description: "What is taken out of the response before its spectra: none; mean (no harmonic sees a constant: the FRF equals none's, the cycle average loses its offset); linear: one line over the whole analysed span, its slope from the means of the analysed cycles (the periodic part cancels), for a drifting sway (see the drift warning)." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -338,6 +399,9 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/FitRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -363,6 +427,8 @@ paths:
       summary: The fits of a recording, oldest first
       operationId: listFits
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -398,6 +464,9 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/GroupRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -425,6 +494,8 @@ paths:
       description: "JSON by default; with `Accept: text/csv` the averaged FRF's long table with the members' spread."
       operationId: getGroup
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -443,6 +514,9 @@ paths:
       summary: Delete a group and its fits (its recordings stay)
       operationId: deleteGroup
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -465,6 +539,9 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/GroupFitRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -490,6 +567,8 @@ paths:
       summary: The fits of a group, oldest first
       operationId: listGroupFits
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -511,6 +590,8 @@ paths:
       description: "JSON by default; with `Accept: text/csv` the fit's parameter table (any other Accept gets JSON)."
       operationId: getFit
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -538,6 +619,8 @@ paths:
         - { name: h_m, in: query, schema: { type: number, minimum: 0.2, maximum: 1.5 }, description: "CoM height above the ankle, in m." }
         - { name: J_kgm2, in: query, schema: { type: number, minimum: 1, maximum: 500 }, description: "Moment of inertia about the ankle, in kg·m²." }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -565,6 +648,9 @@ paths:
             schema: { $ref: "#/components/schemas/SimulationRequest" }
             example: { subject: { mass_kg: 75, height_m: 1.8 }, cycles: 2, sample_rate_hz: 20, store: true, label: s01 }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -617,6 +703,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -648,6 +736,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -679,6 +769,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -707,6 +799,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -735,6 +829,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -763,6 +859,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -791,6 +889,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -819,6 +919,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -847,6 +949,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -873,6 +977,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -899,6 +1005,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -925,6 +1033,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -958,6 +1068,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -991,6 +1103,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -1024,6 +1138,8 @@ paths:
         - { $ref: "#/components/parameters/FigureFontSize" }
         - { $ref: "#/components/parameters/FigureDpi" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "421": { $ref: "#/components/responses/Misdirected" }
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }
         "500": { $ref: "#/components/responses/InternalError" }
@@ -1039,6 +1155,20 @@ paths:
         "422": { $ref: "#/components/responses/Unprocessable" }
 
 components:
+  securitySchemes:
+    bearerToken:
+      type: http
+      scheme: bearer
+      description: |
+        With `swayid serve --auth tokens`: `Authorization: Bearer swayid_<id>_<secret>`,
+        a token made by `swayid token create --scope read|write|admin` (only a
+        salted hash is stored; `swayid token list|revoke` manage them; there is
+        no HTTP endpoint for tokens). Scopes nest (admin ⊃ write ⊃ read): read
+        for GET, write for POST, admin for DELETE. Missing, unknown or revoked:
+        401 with `WWW-Authenticate: Bearer`; too small a scope: 403. Without
+        `--auth tokens` (the default, allowed on loopback addresses only) no
+        token is needed and none is checked.
+
   parameters:
     FrfDetrend:
       name: detrend
@@ -1090,6 +1220,25 @@ components:
       description: Fit id (from POST /v1/recordings/{id}/fits or /v1/groups/{id}/fits).
 
   responses:
+    Unauthorized:
+      description: "With `--auth tokens`: the request carried no `Authorization: Bearer` token, or one that is malformed, unknown or revoked."
+      headers:
+        WWW-Authenticate: { description: "`Bearer realm=\"swayid\"`, with `error=\"invalid_token\"` for a token that does not authorise (RFC 6750).", schema: { type: string } }
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    Forbidden:
+      description: "With `--auth tokens`: the token is valid but its scope is too small (read for GET, write for POST, admin for DELETE); the detail names the scope needed. With or without tokens: a POST or DELETE from a page of another origin (`Origin` neither this server's nor a `--cors-origin`; `field` is `Origin`)."
+      headers:
+        WWW-Authenticate: { description: "`Bearer realm=\"swayid\", error=\"insufficient_scope\", scope=\"…\"`.", schema: { type: string } }
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
+    Misdirected:
+      description: "The Host header names a host this server does not answer for (`swayid serve --allowed-host`; default localhost and the bound address): the defence against pages on other sites reaching the service by DNS rebinding. `field` is `Host`."
+      content:
+        application/problem+json:
+          schema: { $ref: "#/components/schemas/Problem" }
     BadRequest:
       description: A request body that cannot be parsed at all (JSON or CSV syntax, cut off, trailing data), or a query string or path that is not valid (types, missing or unknown parameters, an id that is not valid).
       content:
@@ -1184,8 +1333,11 @@ components:
             - urn:swayid:problem:store-unavailable
             - urn:swayid:problem:job-timeout
             - urn:swayid:problem:insufficient-storage
+            - urn:swayid:problem:unauthorized
+            - urn:swayid:problem:forbidden
+            - urn:swayid:problem:misdirected-request
         title: { type: string, description: HTTP reason phrase of the status. }
-        status: { type: integer, enum: [400, 404, 405, 408, 409, 413, 414, 415, 422, 431, 500, 503, 504, 507] }
+        status: { type: integer, enum: [400, 401, 403, 404, 405, 408, 409, 413, 414, 415, 421, 422, 431, 500, 503, 504, 507] }
         request_id: { type: string, description: "On 500: the request's id, as in the `x-request-id` response header and the server's log." }
         detail: { type: string, description: "What was wrong and what is allowed." }
         field:
@@ -1271,9 +1423,10 @@ components:
       required: [sample_rate_hz, response]
       properties:
         sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, description: "Sample rate, in Hz (0.001 to 10⁶)." }
-        stimulus: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Support-surface angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad)." }
+        stimulus: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Support-surface angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad). With stimulus_kind torque: the joint torque, in N·m (magnitudes up to 10⁵ N·m)." }
         response: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, minItems: 1, description: "Body-sway angle, in unit; magnitudes up to 10⁶ deg (17453.29 rad in rad)." }
         unit: { $ref: "#/components/schemas/AngleUnit" }
+        stimulus_kind: { type: string, enum: [angle, torque], default: angle, description: "angle: the stimulus is a tilt in unit; torque: a joint torque in N·m (magnitudes up to 10⁵ N·m; stimulus_amplitude_pp in N·m too), never converted by unit, and the FRF is angle over torque in rad/(N·m), fitted with model impedance. Left out of documents when angle." }
         cycle_samples: { type: integer, minimum: 4, description: "Samples per stimulus cycle." }
         skip_cycles: { type: integer, minimum: 0, default: 1, description: "Leading cycles discarded as transient." }
         start_sample: { type: integer, minimum: 0, default: 0, description: "First sample of the first cycle." }
@@ -1292,7 +1445,7 @@ components:
           description: "Simulated recordings: what they were simulated with (not used by the analysis)."
           required: [model, parameters, subject, noise_torque_rms_nm, noise_sensor_rms, seed]
           properties:
-            model: { type: string, description: "Model family (ic, ic-passive)." }
+            model: { type: string, description: "Model family (ic, ic-passive, ic-pid, ic-activation; ic-dual and impedance have no time-domain loop and are a 422 naming model)." }
             parameters: { type: object, additionalProperties: { type: number }, description: "Every model parameter by id, in its SI unit (Kp N·m/rad, tau_d s, …)." }
             subject: { $ref: "#/components/schemas/Subject" }
             noise_torque_rms_nm: { type: number, description: "RMS of the pink torque noise, in N·m." }
@@ -1332,6 +1485,7 @@ components:
         created_at: { type: string, format: date-time, description: "UTC, millisecond precision." }
         label: { type: [string, "null"] }
         condition: { type: [string, "null"] }
+        created_by_token: { type: string, description: "Id of the access token that stored it (never its secret); present when the server ran with --auth tokens." }
         summary:
           type: object
           required: [samples, sample_rate_hz, duration_s, unit, cycle_samples, cycles_found, cycles_skipped, cycles_analysed, ignored_trailing_samples]
@@ -1399,7 +1553,9 @@ components:
         remnant_power: { type: number, description: "Mean squared deviation of the cycles from their average, in power_unit." }
         binning: { type: string, enum: [none, peterka, log] }
         points_per_decade: { type: number }
-        power_unit: { type: string, description: "The recording's angle unit squared: deg^2 or rad^2." }
+        power_unit: { type: string, description: "The recording's angle unit squared: deg^2 or rad^2 (rad^2 over a torque stimulus, whose own PSD is in (N·m)^2/Hz)." }
+        stimulus_kind: { type: string, enum: [torque], description: "Present only over a torque stimulus (N·m)." }
+        unit: { type: string, enum: ["rad/(N·m)"], description: "Unit of H, present only over a torque stimulus; over an angle H is unitless." }
         sample_rate_hz: { type: number, description: "In Hz." }
         cycle_samples: { type: integer }
         fundamental_hz: { type: number, description: "In Hz." }
@@ -1445,7 +1601,7 @@ components:
 
     FitRequest:
       type: object
-      description: "Everything optional. Parameter maps are keyed by identifier (Wp, Kp, Kd, tau_d, tau_f, Kf; ic-passive adds Kpas, Bpas) with values in the parameter's unit (Kp N·m/rad, Kd N·m·s/rad, tau_d s, tau_f s, Kf rad/(N·m), Wp unitless, Kpas N·m/rad, Bpas N·m·s/rad)."
+      description: "Everything optional. Parameter maps are keyed by identifier (Wp, Kp, Kd, tau_d, tau_f, Kf; ic-passive adds Kpas, Bpas; ic-pid Ki; ic-activation tau_a; impedance has I, B, K, tau_d) with values in the parameter's unit (Kp N·m/rad, Kd N·m·s/rad, tau_d s, tau_f s, Kf rad/(N·m), Wp unitless, Kpas N·m/rad, Bpas N·m·s/rad, Ki N·m/(rad·s), tau_a s, I kg·m², B N·m·s/rad, K N·m/rad). A model predicting two FRFs (ic-dual) is a 422 naming model; a model for the other stimulus kind than the recording's is a 422 naming model."
       additionalProperties: false
       properties:
         model: { type: string, default: ic, description: "Model family (see GET /v1/models)." }
@@ -1507,6 +1663,7 @@ components:
         frequencies: { type: array, items: { $ref: "#/components/schemas/GroupPoint" } }
         even_harmonic_power_pct: { type: number, description: "Mean of the members' even-harmonic response power shares, in %." }
         request: { $ref: "#/components/schemas/GroupRequest" }
+        created_by_token: { type: string, description: "Id of the access token that stored it (never its secret); present when the server ran with --auth tokens." }
 
     FitParameter:
       type: object
@@ -1579,6 +1736,7 @@ components:
             group_id: { type: string, format: uuid, description: "The group whose averaged FRF was fitted (fits of groups)." }
             created_at: { type: string, format: date-time }
             swayid_version: { type: string, description: "Version of swayid that computed the fit." }
+            created_by_token: { type: string, description: "Id of the access token that stored it (never its secret); present when the server ran with --auth tokens." }
             request: { $ref: "#/components/schemas/FitRequest" }
 
     FitList:
@@ -1611,17 +1769,32 @@ components:
           type: array
           items:
             type: object
-            required: [name, description, fixed, parameters, subject]
+            required: [name, description, citation, transfer_function, outputs, simulation, fixed, parameters, subject]
             properties:
-              name: { type: string }
+              name: { type: string, description: "ic, ic-passive, ic-pid, ic-activation, ic-dual, impedance." }
               description: { type: string }
+              citation: { type: string, description: "Where the family's transfer function comes from." }
+              transfer_function: { type: string, description: "H written out, with its unit." }
+              outputs:
+                type: array
+                description: "The measured FRFs the family predicts, in order (two for ic-dual: surface and visual; one otherwise)."
+                items:
+                  type: object
+                  required: [id, description, stimulus_kind, unit]
+                  properties:
+                    id: { type: string, enum: [surface, visual, torque] }
+                    description: { type: string }
+                    stimulus_kind: { type: string, enum: [angle, torque], description: "What drives this FRF: an angle (rad) or a joint torque (N·m)." }
+                    unit: { type: string, enum: ["1", "rad/(N·m)"], description: "Unit of H." }
+              simulation: { type: boolean, description: "Whether POST /v1/simulations and swayid simulate run this family." }
+              simulation_note: { type: string, description: "Why the simulator does not run it (present when simulation is false)." }
               fixed:
                 type: array
                 items:
                   type: object
                   required: [id, unit, description]
                   properties:
-                    id: { type: string, enum: [m, h, J] }
+                    id: { type: string, enum: [m, h, J], description: "Empty list for impedance, which uses no subject quantity." }
                     unit: { type: string }
                     description: { type: string }
               parameters: { type: array, items: { $ref: "#/components/schemas/ModelParameter" } }

@@ -16,7 +16,7 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 3
+            supported: 4
         })
     ));
 }
@@ -75,7 +75,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 3);
+    assert_eq!(store.schema_version().unwrap(), 4);
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -96,6 +96,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
             label: "c".into(),
             recording_ids: vec!["r1".into()],
             request: "{}".into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -105,6 +106,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
             model: "ic".into(),
             request: "{}".into(),
             report: "{}".into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -124,19 +126,19 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        3
+        4
     );
 }
 
-/// A version-2 database (as released before signals were BLOBs) holding one
-/// recording as JSON text and one member-less fit.
+/// A version-3 database (as released before signals were BLOBs) holding a
+/// recording as JSON text.
 #[tokio::test]
-async fn a_version_2_database_has_its_signals_moved_to_blobs() {
+async fn a_version_3_database_has_its_signals_moved_to_blobs() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("v2.db");
+    let path = dir.path().join("v3.db");
     version_1_database(&path);
     drop(SqliteStore::open(&path).unwrap());
-    // Back to version 2 by hand: the signal columns dropped again, and a
+    // Back to version 3 by hand: the signal columns dropped again, and a
     // recording document with its arrays as JSON text.
     let conn = rusqlite::Connection::open(&path).unwrap();
     conn.execute_batch(
@@ -145,12 +147,12 @@ async fn a_version_2_database_has_its_signals_moved_to_blobs() {
          INSERT INTO recordings (id, created_at, label, condition, summary, document)
              VALUES ('r2', '2024-01-03T00:00:00.000Z', NULL, NULL, '{}',
                      '{\"sample_rate_hz\":100.0,\"stimulus\":[0.1,-2.5e-310,3],\"response\":[1e300,-0.0],\"unit\":\"deg\"}');
-         PRAGMA user_version = 2;",
+         PRAGMA user_version = 3;",
     )
     .unwrap();
     drop(conn);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 3);
+    assert_eq!(store.schema_version().unwrap(), 4);
     let got = store.get_recording("r2".into()).await.unwrap();
     assert_eq!(got.document, r#"{"sample_rate_hz":100.0,"unit":"deg"}"#);
     // The decimal texts above, read as the nearest f64 by hand: 0.1 is

@@ -12,8 +12,8 @@ use std::collections::HashSet;
 use std::sync::Arc;
 use swayid::store::migrations::latest_version;
 use swayid::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, PgStore, RecordingQuery, Signals, SqliteStore,
-    Store, StoreError, SWAYID_VERSION,
+    FitTarget, NewFit, NewGroup, NewRecording, NewToken, PgStore, RecordingQuery, Signals,
+    SqliteStore, Store, StoreError, SWAYID_VERSION,
 };
 
 /// One backend's database, which can be opened any number of times (each
@@ -98,6 +98,8 @@ on_every_backend!(
     a_group_and_a_delete_racing_from_two_handles_never_both_win,
     handles_opening_a_fresh_database_at_once_migrate_it_once,
     a_database_from_a_newer_swayid_is_refused,
+    tokens_round_trip_and_revocation_keeps_its_first_time,
+    what_a_token_stored_names_it_and_the_size_grows_with_the_signals,
 );
 
 pub fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
@@ -110,6 +112,7 @@ pub fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
             stimulus: None,
             response: vec![0.1, n as f64],
         },
+        created_by_token: None,
     }
 }
 
@@ -119,6 +122,7 @@ fn fit_of(target: FitTarget, report: &str) -> NewFit {
         model: "ic".into(),
         request: r#"{"model":"ic"}"#.into(),
         report: report.into(),
+        created_by_token: None,
     }
 }
 
@@ -279,6 +283,7 @@ async fn signals_come_back_bit_for_bit(backend: Backend) {
                 summary: "{}".into(),
                 document: "{}".into(),
                 signals: signals.clone(),
+                created_by_token: None,
             })
             .await
             .unwrap();
@@ -434,6 +439,7 @@ async fn groups_keep_their_members_and_fits_and_hold_recordings(backend: Backend
             label: "c".into(),
             recording_ids: ids.clone(),
             request: r#"{"label":"c"}"#.into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -471,6 +477,7 @@ async fn groups_keep_their_members_and_fits_and_hold_recordings(backend: Backend
             label: "x".into(),
             recording_ids: vec![a.id.clone(), lone.id.clone()],
             request: "{}".into(),
+            created_by_token: None,
         })
         .await
     {
@@ -519,6 +526,7 @@ async fn a_group_and_a_delete_racing_from_two_handles_never_both_win(backend: Ba
                         label: "race".into(),
                         recording_ids: vec![id],
                         request: "{}".into(),
+                        created_by_token: None,
                     })
                     .await
             })
@@ -584,6 +592,7 @@ async fn handles_opening_a_fresh_database_at_once_migrate_it_once(backend: Backe
             label: "g".into(),
             recording_ids: vec![meta.id.clone()],
             request: "{}".into(),
+            created_by_token: None,
         })
         .await
         .unwrap();
@@ -608,4 +617,125 @@ async fn a_database_from_a_newer_swayid_is_refused(backend: Backend) {
         Err(other) => panic!("{other:?}"),
         Ok(_) => panic!("a newer schema was opened"),
     }
+}
+
+fn token(id: &str, scope: &str) -> NewToken {
+    NewToken {
+        id: id.into(),
+        label: Some(format!("{scope} token")),
+        scope: scope.into(),
+        salt: "00ff".into(),
+        hash: "abcd".into(),
+    }
+}
+
+async fn tokens_round_trip_and_revocation_keeps_its_first_time(backend: Backend) {
+    let (store, other) = (backend.open().await, backend.open().await);
+    let a = store.insert_token(token("a1", "read")).await.unwrap();
+    let b = store.insert_token(token("b2", "admin")).await.unwrap();
+    assert_eq!((a.scope.as_str(), a.revoked_at.as_deref()), ("read", None));
+    assert_eq!(other.get_token("b2".into()).await.unwrap(), b);
+    assert_eq!(
+        other.list_tokens().await.unwrap(),
+        vec![a.clone(), b.clone()]
+    );
+    let revoked = store.revoke_token("a1".into()).await.unwrap();
+    let at = revoked.revoked_at.clone().unwrap();
+    assert!(at.ends_with('Z') && at.len() == 24, "{at}");
+    tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+    // Revoked again through the other handle: the first time stays.
+    let again = other.revoke_token("a1".into()).await.unwrap();
+    assert_eq!(again.revoked_at.as_deref(), Some(at.as_str()));
+    assert_eq!(store.get_token("a1".into()).await.unwrap(), again);
+    for result in [
+        store.get_token("zz".into()).await,
+        store.revoke_token("zz".into()).await,
+    ] {
+        assert!(
+            matches!(result, Err(StoreError::NotFound { entity: "token", ref id }) if id == "zz"),
+            "{result:?}"
+        );
+    }
+    // Not a scope: refused by the table, nothing stored.
+    assert!(matches!(
+        store.insert_token(token("c3", "owner")).await,
+        Err(StoreError::Database(_))
+    ));
+    assert_eq!(store.list_tokens().await.unwrap().len(), 2);
+}
+
+async fn what_a_token_stored_names_it_and_the_size_grows_with_the_signals(backend: Backend) {
+    let store = backend.open().await;
+    let before = store.size_bytes().await.unwrap();
+    // 2 × 500 000 float64 values of a 64-bit LCG (no compression gains on
+    // them): 8 000 000 bytes of signals.
+    let mut state = 0x2545_F491_4F6C_DD1D_u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        f64::from_bits((state >> 12) | 0x3FF0_0000_0000_0000)
+    };
+    let stimulus: Vec<f64> = (0..500_000).map(|_| next()).collect();
+    let response: Vec<f64> = (0..500_000).map(|_| next()).collect();
+    let recording = store
+        .insert_recording(NewRecording {
+            label: None,
+            condition: None,
+            summary: "{}".into(),
+            document: "{}".into(),
+            signals: Signals {
+                stimulus: Some(stimulus),
+                response,
+            },
+            created_by_token: Some("0123456789abcdef".into()),
+        })
+        .await
+        .unwrap();
+    let after = store.size_bytes().await.unwrap();
+    // At least the signals; SQLite's count also has the WAL, which holds a
+    // second copy until it is checkpointed.
+    assert!(
+        after >= before + 8_000_000 && after < before + 2 * 8_500_000,
+        "{before} -> {after} bytes"
+    );
+    let got = store.get_recording(recording.id.clone()).await.unwrap();
+    assert_eq!(
+        got.meta.created_by_token.as_deref(),
+        Some("0123456789abcdef")
+    );
+    let group = store
+        .insert_group(NewGroup {
+            label: "g".into(),
+            recording_ids: vec![recording.id.clone()],
+            request: "{}".into(),
+            created_by_token: Some("fedcba9876543210".into()),
+        })
+        .await
+        .unwrap();
+    assert_eq!(
+        store
+            .get_group(group.id.clone())
+            .await
+            .unwrap()
+            .created_by_token
+            .as_deref(),
+        Some("fedcba9876543210")
+    );
+    let fit = store
+        .insert_fit(NewFit {
+            created_by_token: Some("00000000ffffffff".into()),
+            ..fit_of(FitTarget::Group(group.id), "{}")
+        })
+        .await
+        .unwrap();
+    assert_eq!(
+        store
+            .get_fit(fit.id)
+            .await
+            .unwrap()
+            .created_by_token
+            .as_deref(),
+        Some("00000000ffffffff")
+    );
 }

@@ -4,6 +4,7 @@
 //! upload's is: a simulated trial at 1 kHz is megabytes of samples a client
 //! rarely wants back; `?include=recording` adds them.
 
+use super::auth::Caller;
 use super::error::ApiError;
 use super::extract::{content_type, from_value, parse_json, QueryParams, RawBody, JSON};
 use super::recordings::{
@@ -56,13 +57,14 @@ fn raw_json(text: String) -> Result<Box<RawValue>, ApiError> {
 
 pub async fn post_simulation(
     State(state): State<AppState>,
+    Caller(caller): Caller,
     headers: HeaderMap,
     QueryParams(query): QueryParams<SimulationQuery>,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let include_recording = query.includes_recording()?;
-    let (store, new, document) = state
+    let (store, mut new, document) = state
         .heavy(move |cancel| {
             let mut object: serde_json::Map<String, Value> = parse_json(&bytes)?;
             let store = match object.remove("store") {
@@ -88,6 +90,7 @@ pub async fn post_simulation(
         .await?;
     let document = document.map(raw_json).transpose()?;
     if store {
+        new.created_by_token = caller;
         let meta = state.store.insert_recording(new).await?;
         let summary = raw_json(meta.summary.clone())?;
         let summary = SummaryResource::new(&meta, &summary);

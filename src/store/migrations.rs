@@ -134,6 +134,39 @@ pub const MIGRATIONS: &[Migration] = &[
         CREATE INDEX fits_group ON fits(group_id, seq);",
         split_signals: false,
     },
+    // Access tokens (only a salted hash of each secret), and which token
+    // stored each recording, group and fit, for audit. No foreign key to
+    // tokens: tokens are revoked, never deleted.
+    Migration {
+        what: "access tokens; which token stored each recording, group and fit",
+        sqlite: "CREATE TABLE tokens (
+            seq        INTEGER PRIMARY KEY AUTOINCREMENT,
+            id         TEXT NOT NULL UNIQUE,
+            created_at TEXT NOT NULL,
+            label      TEXT,
+            scope      TEXT NOT NULL CHECK (scope IN ('read', 'write', 'admin')),
+            salt       TEXT NOT NULL,
+            hash       TEXT NOT NULL,
+            revoked_at TEXT
+        );
+        ALTER TABLE recordings ADD COLUMN created_by_token TEXT;
+        ALTER TABLE groups ADD COLUMN created_by_token TEXT;
+        ALTER TABLE fits ADD COLUMN created_by_token TEXT;",
+        postgres: "CREATE TABLE tokens (
+            seq        BIGINT GENERATED ALWAYS AS IDENTITY PRIMARY KEY,
+            id         TEXT NOT NULL UNIQUE,
+            created_at TEXT NOT NULL,
+            label      TEXT,
+            scope      TEXT NOT NULL CHECK (scope IN ('read', 'write', 'admin')),
+            salt       TEXT NOT NULL,
+            hash       TEXT NOT NULL,
+            revoked_at TEXT
+        );
+        ALTER TABLE recordings ADD COLUMN created_by_token TEXT;
+        ALTER TABLE groups ADD COLUMN created_by_token TEXT;
+        ALTER TABLE fits ADD COLUMN created_by_token TEXT;",
+        split_signals: false,
+    },
     // A recording's signals as float64 BLOBs beside its document; existing
     // rows are split by `split_document`.
     Migration {

@@ -24,9 +24,9 @@
 
 use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
-    f64_bytes, f64_values, FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta,
-    RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit, StoredGroup,
-    StoredRecording, MAX_PAGE_LIMIT, SWAYID_VERSION,
+    f64_bytes, f64_values, FitTarget, NewFit, NewGroup, NewRecording, NewToken, Page,
+    RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit, StoredGroup,
+    StoredRecording, StoredToken, MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use deadpool_postgres::{Manager, ManagerConfig, Pool, PoolError, RecyclingMethod, Runtime};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -52,6 +52,26 @@ const NOW: &str = r#"to_char(now() AT TIME ZONE 'UTC', 'YYYY-MM-DD"T"HH24:MI:SS.
 /// Whether `--db` names a PostgreSQL database rather than a SQLite file.
 pub fn is_postgres_url(db: &str) -> bool {
     db.starts_with("postgres://") || db.starts_with("postgresql://")
+}
+
+/// The database as it may be logged: a URL's password replaced by `***`.
+pub fn redacted(db: &str) -> String {
+    let Some((scheme, rest)) = db.split_once("://") else {
+        return db.to_string();
+    };
+    let (authority, path) = rest.split_at(rest.find('/').unwrap_or(rest.len()));
+    match authority.rsplit_once('@') {
+        Some((credentials, host)) => {
+            let user = credentials.split(':').next().unwrap_or("");
+            let hidden = if credentials.contains(':') {
+                ":***"
+            } else {
+                ""
+            };
+            format!("{scheme}://{user}{hidden}@{host}{path}")
+        }
+        None => db.to_string(),
+    }
 }
 
 /// Checks a schema name: lower-case ASCII letters, digits and `_`, starting
@@ -288,7 +308,7 @@ fn new_id() -> String {
     uuid::Uuid::new_v4().to_string()
 }
 
-const META_COLUMNS: &str = "id, created_at, label, condition, summary";
+const META_COLUMNS: &str = "id, created_at, label, condition, summary, created_by_token";
 
 fn recording_meta(row: &Row) -> RecordingMeta {
     RecordingMeta {
@@ -297,11 +317,33 @@ fn recording_meta(row: &Row) -> RecordingMeta {
         label: row.get(2),
         condition: row.get(3),
         summary: row.get(4),
+        created_by_token: row.get(5),
+    }
+}
+
+const TOKEN_COLUMNS: &str = "id, created_at, label, scope, salt, hash, revoked_at";
+
+fn stored_token(row: &Row) -> StoredToken {
+    StoredToken {
+        id: row.get(0),
+        created_at: row.get(1),
+        label: row.get(2),
+        scope: row.get(3),
+        salt: row.get(4),
+        hash: row.get(5),
+        revoked_at: row.get(6),
+    }
+}
+
+fn token_not_found(id: String) -> StoreError {
+    StoreError::NotFound {
+        entity: "token",
+        id,
     }
 }
 
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token";
 
 fn stored_fit(row: &Row) -> Result<StoredFit, StoreError> {
     let id: String = row.get(0);
@@ -327,6 +369,7 @@ fn stored_fit(row: &Row) -> Result<StoredFit, StoreError> {
         swayid_version: row.get(5),
         request: row.get(6),
         report: row.get(7),
+        created_by_token: row.get(8),
     })
 }
 
@@ -435,8 +478,9 @@ impl Store for PgStore {
             let statement = client
                 .prepare_cached(&format!(
                     "INSERT INTO recordings
-                         (id, created_at, label, condition, summary, document, stimulus, response)
-                     VALUES ($1, {NOW}, $2, $3, $4, $5, $6, $7) RETURNING created_at"
+                         (id, created_at, label, condition, summary, document, stimulus, response,
+                          created_by_token)
+                     VALUES ($1, {NOW}, $2, $3, $4, $5, $6, $7, $8) RETURNING created_at"
                 ))
                 .await?;
             let row = client
@@ -450,6 +494,7 @@ impl Store for PgStore {
                         &new.document,
                         &new.signals.stimulus.as_deref().map(f64_bytes),
                         &f64_bytes(&new.signals.response),
+                        &new.created_by_token,
                     ],
                 )
                 .await?;
@@ -459,6 +504,7 @@ impl Store for PgStore {
                 label: new.label,
                 condition: new.condition,
                 summary: new.summary,
+                created_by_token: new.created_by_token,
             })
         }))
     }
@@ -475,16 +521,16 @@ impl Store for PgStore {
             let Some(row) = client.query_opt(&statement, &[&id]).await? else {
                 return Err(recording_not_found(id));
             };
-            let stimulus: Option<&[u8]> = row.get(6);
+            let stimulus: Option<&[u8]> = row.get(7);
             let signals = Signals {
                 stimulus: stimulus
                     .map(|bytes| f64_values(bytes, "recording", &id, "stimulus"))
                     .transpose()?,
-                response: f64_values(row.get(7), "recording", &id, "response")?,
+                response: f64_values(row.get(8), "recording", &id, "response")?,
             };
             Ok(StoredRecording {
                 meta: recording_meta(&row),
-                document: row.get(5),
+                document: row.get(6),
                 signals,
             })
         })
@@ -592,10 +638,10 @@ impl Store for PgStore {
             let created_at: String = tx
                 .query_one(
                     &format!(
-                        "INSERT INTO groups (id, created_at, label, request)
-                         VALUES ($1, {NOW}, $2, $3) RETURNING created_at"
+                        "INSERT INTO groups (id, created_at, label, request, created_by_token)
+                         VALUES ($1, {NOW}, $2, $3, $4) RETURNING created_at"
                     ),
-                    &[&id, &new.label, &new.request],
+                    &[&id, &new.label, &new.request, &new.created_by_token],
                 )
                 .await?
                 .get(0);
@@ -617,6 +663,7 @@ impl Store for PgStore {
                 label: new.label,
                 recording_ids: new.recording_ids,
                 request: new.request,
+                created_by_token: new.created_by_token,
             })
         }))
     }
@@ -632,7 +679,7 @@ impl Store for PgStore {
                 .await?;
             let Some(row) = tx
                 .query_opt(
-                    "SELECT created_at, label, request FROM groups WHERE id = $1",
+                    "SELECT created_at, label, request, created_by_token FROM groups WHERE id = $1",
                     &[&id],
                 )
                 .await?
@@ -655,6 +702,7 @@ impl Store for PgStore {
                 label: row.get(1),
                 recording_ids,
                 request: row.get(2),
+                created_by_token: row.get(3),
             })
         })
     }
@@ -688,10 +736,10 @@ impl Store for PgStore {
             let inserted = tx
                 .query_one(
                     &format!(
-                        "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report)
-                         VALUES ($1, $2, $3, {NOW}, $4, $5, $6, $7) RETURNING created_at"
+                        "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token)
+                         VALUES ($1, $2, $3, {NOW}, $4, $5, $6, $7, $8) RETURNING created_at"
                     ),
-                    &[&id, &recording_id, &group_id, &new.model, &SWAYID_VERSION, &new.request, &new.report],
+                    &[&id, &recording_id, &group_id, &new.model, &SWAYID_VERSION, &new.request, &new.report, &new.created_by_token],
                 )
                 .await;
             let created_at: String = match inserted {
@@ -708,6 +756,7 @@ impl Store for PgStore {
                 swayid_version: SWAYID_VERSION.to_string(),
                 request: new.request,
                 report: new.report,
+                created_by_token: new.created_by_token,
             })
         }))
     }
@@ -755,6 +804,99 @@ impl Store for PgStore {
                 .collect::<Result<Vec<_>, _>>()?;
             tx.commit().await?;
             Ok(fits)
+        })
+    }
+
+    fn insert_token(&self, new: NewToken) -> StoreFuture<'_, StoredToken> {
+        Box::pin(self.write(async move {
+            let client = self.client().await?;
+            let row = client
+                .query_one(
+                    &format!(
+                        "INSERT INTO tokens (id, created_at, label, scope, salt, hash)
+                         VALUES ($1, {NOW}, $2, $3, $4, $5) RETURNING created_at"
+                    ),
+                    &[&new.id, &new.label, &new.scope, &new.salt, &new.hash],
+                )
+                .await?;
+            Ok(StoredToken {
+                id: new.id,
+                created_at: row.get(0),
+                label: new.label,
+                scope: new.scope,
+                salt: new.salt,
+                hash: new.hash,
+                revoked_at: None,
+            })
+        }))
+    }
+
+    fn get_token(&self, id: String) -> StoreFuture<'_, StoredToken> {
+        Box::pin(async move {
+            let client = self.client().await?;
+            match client
+                .query_opt(
+                    &format!("SELECT {TOKEN_COLUMNS} FROM tokens WHERE id = $1"),
+                    &[&id],
+                )
+                .await?
+            {
+                Some(row) => Ok(stored_token(&row)),
+                None => Err(token_not_found(id)),
+            }
+        })
+    }
+
+    fn list_tokens(&self) -> StoreFuture<'_, Vec<StoredToken>> {
+        Box::pin(async move {
+            let client = self.client().await?;
+            Ok(client
+                .query(
+                    &format!("SELECT {TOKEN_COLUMNS} FROM tokens ORDER BY seq"),
+                    &[],
+                )
+                .await?
+                .iter()
+                .map(stored_token)
+                .collect())
+        })
+    }
+
+    fn revoke_token(&self, id: String) -> StoreFuture<'_, StoredToken> {
+        Box::pin(self.write(async move {
+            let client = self.client().await?;
+            // One statement: two instances revoking at once keep the first time.
+            match client
+                .query_opt(
+                    &format!(
+                        "UPDATE tokens SET revoked_at = coalesce(revoked_at, {NOW})
+                         WHERE id = $1 RETURNING {TOKEN_COLUMNS}"
+                    ),
+                    &[&id],
+                )
+                .await?
+            {
+                Some(row) => Ok(stored_token(&row)),
+                None => Err(token_not_found(id)),
+            }
+        }))
+    }
+
+    fn size_bytes(&self) -> StoreFuture<'_, u64> {
+        Box::pin(async move {
+            let client = self.client().await?;
+            // Every table of swayid's schema with its indexes and TOAST
+            // (where the signals of large recordings are).
+            let row = client
+                .query_one(
+                    "SELECT coalesce(sum(pg_total_relation_size(c.oid)), 0)::BIGINT
+                     FROM pg_class c JOIN pg_namespace n ON n.oid = c.relnamespace
+                     WHERE n.nspname = current_schema() AND c.relkind = 'r'",
+                    &[],
+                )
+                .await?;
+            let bytes: i64 = row.get(0);
+            Ok(bytes.max(0) as u64)
         })
     }
 }

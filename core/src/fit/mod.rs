@@ -13,7 +13,9 @@
 //! initial and fixed values), band selection ([`select_band`]), the
 //! multi-start search ([`multistart`]), the uncertainty at the optimum
 //! ([`uncertainty`]: both SEMs, their notes, the correlation), the VAF
-//! ([`vaf`]) and the report's assembly ([`report`] holds its types).
+//! ([`vaf`]) and the report's assembly ([`report`] holds its types). A
+//! family that predicts several FRFs at once (`ic-dual`) is fitted to all of
+//! them together by [`fit_outputs`] ([`outputs`]).
 
 use crate::anthropometrics::Body;
 use crate::cancel::{Cancel, Cancelled};
@@ -22,6 +24,7 @@ use num_complex::Complex64;
 use std::collections::BTreeMap;
 
 mod multistart;
+pub mod outputs;
 pub mod report;
 pub mod residual;
 pub mod sem;
@@ -32,6 +35,7 @@ mod uncertainty;
 pub mod vaf;
 
 use multistart::Optimum;
+pub use outputs::{fit_outputs, OutputFit, OutputsFitReport};
 pub use report::{Correlation, FitReport, FrfPoint, ParameterEstimate, ParameterTable};
 use residual::LogError;
 use setup::ParameterSetup;
@@ -359,6 +363,18 @@ fn fit_points<'a>(
     options: &FitOptions,
     cancel: &Cancel,
 ) -> Result<Fitted<'a>, FitError> {
+    let outputs = model.outputs();
+    if outputs.len() > 1 {
+        return Err(invalid(
+            "model",
+            format!(
+                "{} predicts {} FRFs at once ({}) and one was given: it needs one FRF per stimulus, fitted together (fit_outputs in the core API)",
+                model.name(),
+                outputs.len(),
+                outputs.iter().map(|o| o.id).collect::<Vec<_>>().join(", ")
+            ),
+        ));
+    }
     let body = body
         .validated()
         .map_err(|e| invalid("subject", e.to_string()))?;
