@@ -16,7 +16,7 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 4
+            supported: 5
         })
     ));
 }
@@ -75,7 +75,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 4);
+    assert_eq!(store.schema_version().unwrap(), 5);
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -126,19 +126,19 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        4
+        5
     );
 }
 
-/// A version-3 database (as released before signals were BLOBs) holding a
+/// A version-4 database (as released before signals were BLOBs) holding a
 /// recording as JSON text.
 #[tokio::test]
-async fn a_version_3_database_has_its_signals_moved_to_blobs() {
+async fn a_version_4_database_has_its_signals_moved_to_blobs() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("v3.db");
+    let path = dir.path().join("v4.db");
     version_1_database(&path);
     drop(SqliteStore::open(&path).unwrap());
-    // Back to version 3 by hand: the signal columns dropped again, and a
+    // Back to version 4 by hand: the signal columns dropped again, and a
     // recording document with its arrays as JSON text.
     let conn = rusqlite::Connection::open(&path).unwrap();
     conn.execute_batch(
@@ -147,12 +147,12 @@ async fn a_version_3_database_has_its_signals_moved_to_blobs() {
          INSERT INTO recordings (id, created_at, label, condition, summary, document)
              VALUES ('r2', '2024-01-03T00:00:00.000Z', NULL, NULL, '{}',
                      '{\"sample_rate_hz\":100.0,\"stimulus\":[0.1,-2.5e-310,3],\"response\":[1e300,-0.0],\"unit\":\"deg\"}');
-         PRAGMA user_version = 3;",
+         PRAGMA user_version = 4;",
     )
     .unwrap();
     drop(conn);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 4);
+    assert_eq!(store.schema_version().unwrap(), 5);
     let got = store.get_recording("r2".into()).await.unwrap();
     assert_eq!(got.document, r#"{"sample_rate_hz":100.0,"unit":"deg"}"#);
     // The decimal texts above, read as the nearest f64 by hand: 0.1 is
@@ -177,4 +177,69 @@ async fn a_version_3_database_has_its_signals_moved_to_blobs() {
         store.get_recording("r1".into()).await.unwrap().document,
         r#"{"x":0.1}"#
     );
+}
+
+#[tokio::test]
+async fn frf_points_keep_their_document_and_fits_and_take_them_along() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.db");
+    let store = SqliteStore::open(&path).unwrap();
+    let document = r#"{"points":[{"f_hz":0.05,"re":0.1,"im":-0.30000000000000004}]}"#;
+    let frf = store
+        .insert_frf(swayid::store::NewFrf {
+            label: Some("normative".into()),
+            summary: r#"{"points":1}"#.into(),
+            document: document.into(),
+        })
+        .await
+        .unwrap();
+    let fit = store
+        .insert_fit(NewFit {
+            target: FitTarget::Frf(frf.id.clone()),
+            model: "ic".into(),
+            request: "{}".into(),
+            report: r#"{"cost":1}"#.into(),
+            created_by_token: None,
+        })
+        .await
+        .unwrap();
+    drop(store);
+    // Reopened: the document byte for byte, the fit with its target.
+    let store = SqliteStore::open(&path).unwrap();
+    let stored = store.get_frf(frf.id.clone()).await.unwrap();
+    assert_eq!(stored.document, document);
+    assert_eq!(stored.meta, frf);
+    assert_eq!(
+        store.get_fit(fit.id.clone()).await.unwrap().target,
+        FitTarget::Frf(frf.id.clone())
+    );
+    let listed = store
+        .list_fits(FitTarget::Frf(frf.id.clone()))
+        .await
+        .unwrap();
+    assert_eq!(listed.len(), 1);
+    store.delete_frf(frf.id.clone()).await.unwrap();
+    assert!(matches!(
+        store.get_fit(fit.id.clone()).await,
+        Err(StoreError::NotFound { entity: "fit", .. })
+    ));
+    for result in [
+        store.delete_frf(frf.id.clone()).await,
+        store.get_frf(frf.id.clone()).await.map(|_| ()),
+        store
+            .insert_fit(NewFit {
+                target: FitTarget::Frf(frf.id.clone()),
+                model: "ic".into(),
+                request: "{}".into(),
+                report: "{}".into(),
+                created_by_token: None,
+            })
+            .await
+            .map(|_| ()),
+    ] {
+        assert!(matches!(
+            result,
+            Err(StoreError::NotFound { entity: "frf", .. })
+        ));
+    }
 }

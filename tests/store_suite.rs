@@ -100,6 +100,7 @@ on_every_backend!(
     a_database_from_a_newer_swayid_is_refused,
     tokens_round_trip_and_revocation_keeps_its_first_time,
     what_a_token_stored_names_it_and_the_size_grows_with_the_signals,
+    frf_points_keep_their_document_and_fits_and_take_them_along,
 );
 
 pub fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
@@ -738,4 +739,54 @@ async fn what_a_token_stored_names_it_and_the_size_grows_with_the_signals(backen
             .as_deref(),
         Some("00000000ffffffff")
     );
+}
+
+async fn frf_points_keep_their_document_and_fits_and_take_them_along(backend: Backend) {
+    let store = backend.open().await;
+    let document = r#"{"points":[{"f_hz":0.05,"re":0.1,"im":-0.30000000000000004}]}"#;
+    let frf = store
+        .insert_frf(swayid::store::NewFrf {
+            label: Some("normative".into()),
+            summary: r#"{"points":1}"#.into(),
+            document: document.into(),
+        })
+        .await
+        .unwrap();
+    let fit = store
+        .insert_fit(fit_of(FitTarget::Frf(frf.id.clone()), r#"{"cost":1}"#))
+        .await
+        .unwrap();
+    drop(store);
+    // Reopened: the document byte for byte, the fit with its target.
+    let store = backend.open().await;
+    let stored = store.get_frf(frf.id.clone()).await.unwrap();
+    assert_eq!(stored.document, document);
+    assert_eq!(stored.meta, frf);
+    assert_eq!(
+        store.get_fit(fit.id.clone()).await.unwrap().target,
+        FitTarget::Frf(frf.id.clone())
+    );
+    let listed = store
+        .list_fits(FitTarget::Frf(frf.id.clone()))
+        .await
+        .unwrap();
+    assert_eq!(listed, vec![fit.clone()]);
+    store.delete_frf(frf.id.clone()).await.unwrap();
+    assert!(matches!(
+        store.get_fit(fit.id.clone()).await,
+        Err(StoreError::NotFound { entity: "fit", .. })
+    ));
+    for result in [
+        store.delete_frf(frf.id.clone()).await,
+        store.get_frf(frf.id.clone()).await.map(|_| ()),
+        store
+            .insert_fit(fit_of(FitTarget::Frf(frf.id.clone()), "{}"))
+            .await
+            .map(|_| ()),
+    ] {
+        assert!(matches!(
+            result,
+            Err(StoreError::NotFound { entity: "frf", .. })
+        ));
+    }
 }

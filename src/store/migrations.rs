@@ -167,6 +167,58 @@ pub const MIGRATIONS: &[Migration] = &[
         ALTER TABLE fits ADD COLUMN created_by_token TEXT;",
         split_signals: false,
     },
+    // FRF points given directly, stored like recordings; a fit may belong
+    // to one instead. SQLite rebuilds fits for its CHECK (rows, ids and
+    // order kept); PostgreSQL replaces the constraint.
+    Migration {
+        what: "FRF points given directly; a fit of FRF points",
+        sqlite: "CREATE TABLE frfs (
+            seq        INTEGER PRIMARY KEY AUTOINCREMENT,
+            id         TEXT NOT NULL UNIQUE,
+            created_at TEXT NOT NULL,
+            label      TEXT,
+            summary    TEXT NOT NULL,
+            document   TEXT NOT NULL
+        );
+        CREATE TABLE fits_v4 (
+            seq              INTEGER PRIMARY KEY AUTOINCREMENT,
+            id               TEXT NOT NULL UNIQUE,
+            recording_id     TEXT REFERENCES recordings(id) ON DELETE CASCADE,
+            group_id         TEXT REFERENCES groups(id) ON DELETE CASCADE,
+            frf_id           TEXT REFERENCES frfs(id) ON DELETE CASCADE,
+            created_at       TEXT NOT NULL,
+            model            TEXT NOT NULL,
+            swayid_version   TEXT NOT NULL,
+            request          TEXT NOT NULL,
+            report           TEXT NOT NULL,
+            created_by_token TEXT,
+            CHECK ((recording_id IS NOT NULL) + (group_id IS NOT NULL) + (frf_id IS NOT NULL) = 1)
+        );
+        INSERT INTO fits_v4 (seq, id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token)
+            SELECT seq, id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token FROM fits;
+        DROP TABLE fits;
+        ALTER TABLE fits_v4 RENAME TO fits;
+        CREATE INDEX fits_recording ON fits(recording_id, seq);
+        CREATE INDEX fits_group ON fits(group_id, seq);
+        CREATE INDEX fits_frf ON fits(frf_id, seq);",
+        postgres: "CREATE TABLE frfs (
+            seq        BIGINT GENERATED ALWAYS AS IDENTITY PRIMARY KEY,
+            id         TEXT NOT NULL UNIQUE,
+            created_at TEXT NOT NULL,
+            label      TEXT,
+            summary    TEXT NOT NULL,
+            document   TEXT NOT NULL
+        );
+        ALTER TABLE fits
+            ADD COLUMN frf_id TEXT REFERENCES frfs(id) ON DELETE CASCADE,
+            DROP CONSTRAINT fits_one_target,
+            ADD CONSTRAINT fits_one_target CHECK (
+                (recording_id IS NOT NULL)::INT + (group_id IS NOT NULL)::INT
+                    + (frf_id IS NOT NULL)::INT = 1
+            );
+        CREATE INDEX fits_frf ON fits(frf_id, seq);",
+        split_signals: false,
+    },
     // A recording's signals as float64 BLOBs beside its document; existing
     // rows are split by `split_document`.
     Migration {

@@ -24,9 +24,9 @@
 
 use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
-    f64_bytes, f64_values, FitTarget, NewFit, NewGroup, NewRecording, NewToken, Page,
-    RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit, StoredGroup,
-    StoredRecording, StoredToken, MAX_PAGE_LIMIT, SWAYID_VERSION,
+    f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewRecording, NewToken,
+    Page, RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit,
+    StoredFrf, StoredGroup, StoredRecording, StoredToken, MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use deadpool_postgres::{Manager, ManagerConfig, Pool, PoolError, RecyclingMethod, Runtime};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -343,21 +343,23 @@ fn token_not_found(id: String) -> StoreError {
 }
 
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token, frf_id";
 
 fn stored_fit(row: &Row) -> Result<StoredFit, StoreError> {
     let id: String = row.get(0);
     let recording_id: Option<String> = row.get(1);
     let group_id: Option<String> = row.get(2);
-    // The table's CHECK makes exactly one of the two non-null.
-    let target = match (recording_id, group_id) {
-        (Some(id), _) => FitTarget::Recording(id),
-        (None, Some(id)) => FitTarget::Group(id),
-        (None, None) => {
+    let frf_id: Option<String> = row.get(9);
+    // The table's CHECK makes exactly one of the three non-null.
+    let target = match (recording_id, group_id, frf_id) {
+        (Some(id), _, _) => FitTarget::Recording(id),
+        (None, Some(id), _) => FitTarget::Group(id),
+        (None, None, Some(id)) => FitTarget::Frf(id),
+        (None, None, None) => {
             return Err(StoreError::Corrupt {
                 entity: "fit",
                 id,
-                reason: "it has neither a recording nor a group".into(),
+                reason: "it has no recording, group or FRF points".into(),
             })
         }
     };
@@ -387,10 +389,24 @@ fn group_not_found(id: String) -> StoreError {
     }
 }
 
+fn frf_not_found(id: String) -> StoreError {
+    StoreError::NotFound { entity: "frf", id }
+}
+
 fn target_not_found(target: FitTarget) -> StoreError {
     match target {
         FitTarget::Recording(id) => recording_not_found(id),
         FitTarget::Group(id) => group_not_found(id),
+        FitTarget::Frf(id) => frf_not_found(id),
+    }
+}
+
+/// The target's (recording_id, group_id, frf_id) columns.
+fn target_columns(target: &FitTarget) -> (Option<&str>, Option<&str>, Option<&str>) {
+    match target {
+        FitTarget::Recording(id) => (Some(id), None, None),
+        FitTarget::Group(id) => (None, Some(id), None),
+        FitTarget::Frf(id) => (None, None, Some(id)),
     }
 }
 
@@ -405,6 +421,7 @@ async fn target_exists(
     let (table, id) = match target {
         FitTarget::Recording(id) => ("recordings", id),
         FitTarget::Group(id) => ("groups", id),
+        FitTarget::Frf(id) => ("frfs", id),
     };
     let lock = if lock { " FOR KEY SHARE" } else { "" };
     Ok(client
@@ -721,6 +738,66 @@ impl Store for PgStore {
         }))
     }
 
+    fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {
+        Box::pin(self.write(async move {
+            let client = self.client().await?;
+            let id = new_id();
+            let row = client
+                .query_one(
+                    &format!(
+                        "INSERT INTO frfs (id, created_at, label, summary, document)
+                         VALUES ($1, {NOW}, $2, $3, $4) RETURNING created_at"
+                    ),
+                    &[&id, &new.label, &new.summary, &new.document],
+                )
+                .await?;
+            Ok(FrfMeta {
+                id,
+                created_at: row.get(0),
+                label: new.label,
+                summary: new.summary,
+            })
+        }))
+    }
+
+    fn get_frf(&self, id: String) -> StoreFuture<'_, StoredFrf> {
+        Box::pin(async move {
+            let client = self.client().await?;
+            let Some(row) = client
+                .query_opt(
+                    "SELECT id, created_at, label, summary, document FROM frfs WHERE id = $1",
+                    &[&id],
+                )
+                .await?
+            else {
+                return Err(frf_not_found(id));
+            };
+            Ok(StoredFrf {
+                meta: FrfMeta {
+                    id: row.get(0),
+                    created_at: row.get(1),
+                    label: row.get(2),
+                    summary: row.get(3),
+                },
+                document: row.get(4),
+            })
+        })
+    }
+
+    fn delete_frf(&self, id: String) -> StoreFuture<'_, ()> {
+        Box::pin(self.write(async move {
+            let client = self.client().await?;
+            // Fits go with it: ON DELETE CASCADE.
+            let deleted = client
+                .execute("DELETE FROM frfs WHERE id = $1", &[&id])
+                .await?;
+            if deleted == 0 {
+                return Err(frf_not_found(id));
+            }
+            Ok(())
+        }))
+    }
+
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit> {
         Box::pin(self.write(async move {
             let mut client = self.client().await?;
@@ -729,17 +806,14 @@ impl Store for PgStore {
             if !target_exists(&*tx, &new.target, true).await? {
                 return Err(target_not_found(new.target));
             }
-            let (recording_id, group_id) = match &new.target {
-                FitTarget::Recording(id) => (Some(id.as_str()), None),
-                FitTarget::Group(id) => (None, Some(id.as_str())),
-            };
+            let (recording_id, group_id, frf_id) = target_columns(&new.target);
             let inserted = tx
                 .query_one(
                     &format!(
-                        "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token)
-                         VALUES ($1, $2, $3, {NOW}, $4, $5, $6, $7, $8) RETURNING created_at"
+                        "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token)
+                         VALUES ($1, $2, $3, $4, {NOW}, $5, $6, $7, $8, $9) RETURNING created_at"
                     ),
-                    &[&id, &recording_id, &group_id, &new.model, &SWAYID_VERSION, &new.request, &new.report, &new.created_by_token],
+                    &[&id, &recording_id, &group_id, &frf_id, &new.model, &SWAYID_VERSION, &new.request, &new.report, &new.created_by_token],
                 )
                 .await;
             let created_at: String = match inserted {
@@ -792,6 +866,7 @@ impl Store for PgStore {
             let (column, id) = match &target {
                 FitTarget::Recording(id) => ("recording_id", id),
                 FitTarget::Group(id) => ("group_id", id),
+                FitTarget::Frf(id) => ("frf_id", id),
             };
             let fits = tx
                 .query(

@@ -22,9 +22,9 @@
 
 use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
-    f64_bytes, f64_values, FitTarget, NewFit, NewGroup, NewRecording, NewToken, Page,
-    RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit, StoredGroup,
-    StoredRecording, StoredToken, MAX_PAGE_LIMIT, SWAYID_VERSION,
+    f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewRecording, NewToken,
+    Page, RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit,
+    StoredFrf, StoredGroup, StoredRecording, StoredToken, MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
@@ -400,16 +400,18 @@ fn token_not_found(id: String) -> StoreError {
 }
 
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, frf_id, created_by_token";
 
 fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
     let recording_id: Option<String> = row.get(1)?;
     let group_id: Option<String> = row.get(2)?;
-    // The table's CHECK makes exactly one of the two non-null.
-    let target = match (recording_id, group_id) {
-        (Some(id), _) => FitTarget::Recording(id),
-        (None, Some(id)) => FitTarget::Group(id),
-        (None, None) => {
+    let frf_id: Option<String> = row.get(8)?;
+    // The table's CHECK makes exactly one of the three non-null.
+    let target = match (recording_id, group_id, frf_id) {
+        (Some(id), _, _) => FitTarget::Recording(id),
+        (None, Some(id), _) => FitTarget::Group(id),
+        (None, None, Some(id)) => FitTarget::Frf(id),
+        (None, None, None) => {
             return Err(rusqlite::Error::InvalidColumnType(
                 1,
                 "recording_id".into(),
@@ -425,15 +427,16 @@ fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
         swayid_version: row.get(5)?,
         request: row.get(6)?,
         report: row.get(7)?,
-        created_by_token: row.get(8)?,
+        created_by_token: row.get(9)?,
     })
 }
 
-/// The target's (recording_id, group_id) columns.
-fn target_columns(target: &FitTarget) -> (Option<&str>, Option<&str>) {
+/// The target's (recording_id, group_id, frf_id) columns.
+fn target_columns(target: &FitTarget) -> (Option<&str>, Option<&str>, Option<&str>) {
     match target {
-        FitTarget::Recording(id) => (Some(id), None),
-        FitTarget::Group(id) => (None, Some(id)),
+        FitTarget::Recording(id) => (Some(id), None, None),
+        FitTarget::Group(id) => (None, Some(id), None),
+        FitTarget::Frf(id) => (None, None, Some(id)),
     }
 }
 
@@ -444,6 +447,10 @@ fn target_exists(conn: &Connection, target: &FitTarget) -> Result<bool, StoreErr
             .query_row("SELECT 1 FROM groups WHERE id = ?1", [id], |_| Ok(()))
             .optional()?
             .is_some()),
+        FitTarget::Frf(id) => Ok(conn
+            .query_row("SELECT 1 FROM frfs WHERE id = ?1", [id], |_| Ok(()))
+            .optional()?
+            .is_some()),
     }
 }
 
@@ -451,7 +458,12 @@ fn target_not_found(target: FitTarget) -> StoreError {
     match target {
         FitTarget::Recording(id) => recording_not_found(id),
         FitTarget::Group(id) => group_not_found(id),
+        FitTarget::Frf(id) => frf_not_found(id),
     }
+}
+
+fn frf_not_found(id: String) -> StoreError {
+    StoreError::NotFound { entity: "frf", id }
 }
 
 fn group_not_found(id: String) -> StoreError {
@@ -717,6 +729,64 @@ impl Store for SqliteStore {
         })
     }
 
+    fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {
+        self.write(move |conn| {
+            let id = new_id();
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            let created_at: String = tx.query_row(
+                &format!(
+                    "INSERT INTO frfs (id, created_at, label, summary, document)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4) RETURNING created_at"
+                ),
+                params![id, new.label, new.summary, new.document],
+                |r| r.get(0),
+            )?;
+            tx.commit()?;
+            Ok(FrfMeta {
+                id,
+                created_at,
+                label: new.label,
+                summary: new.summary,
+            })
+        })
+    }
+
+    fn get_frf(&self, id: String) -> StoreFuture<'_, StoredFrf> {
+        self.run(move |inner| {
+            let conn = inner.reader();
+            conn.query_row(
+                "SELECT id, created_at, label, summary, document FROM frfs WHERE id = ?1",
+                [&id],
+                |row| {
+                    Ok(StoredFrf {
+                        meta: FrfMeta {
+                            id: row.get(0)?,
+                            created_at: row.get(1)?,
+                            label: row.get(2)?,
+                            summary: row.get(3)?,
+                        },
+                        document: row.get(4)?,
+                    })
+                },
+            )
+            .optional()?
+            .ok_or_else(|| frf_not_found(id))
+        })
+    }
+
+    fn delete_frf(&self, id: String) -> StoreFuture<'_, ()> {
+        self.write(move |conn| {
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            // Fits go with it: ON DELETE CASCADE.
+            let deleted = tx.execute("DELETE FROM frfs WHERE id = ?1", [&id])?;
+            if deleted == 0 {
+                return Err(frf_not_found(id));
+            }
+            tx.commit()?;
+            Ok(())
+        })
+    }
+
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit> {
         self.write(move |conn| {
             let id = new_id();
@@ -724,13 +794,13 @@ impl Store for SqliteStore {
             if !target_exists(&tx, &new.target)? {
                 return Err(target_not_found(new.target));
             }
-            let (recording_id, group_id) = target_columns(&new.target);
+            let (recording_id, group_id, frf_id) = target_columns(&new.target);
             let created_at: String = tx.query_row(
                 &format!(
-                    "INSERT INTO fits (id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token)
-                     VALUES (?1, ?2, ?3, {NOW}, ?4, ?5, ?6, ?7, ?8) RETURNING created_at"
+                    "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token)
+                     VALUES (?1, ?2, ?3, ?4, {NOW}, ?5, ?6, ?7, ?8, ?9) RETURNING created_at"
                 ),
-                params![id, recording_id, group_id, new.model, SWAYID_VERSION, new.request, new.report, new.created_by_token],
+                params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, new.report, new.created_by_token],
                 |r| r.get(0),
             )?;
             tx.commit()?;
@@ -770,6 +840,7 @@ impl Store for SqliteStore {
             let (column, id) = match &target {
                 FitTarget::Recording(id) => ("recording_id", id),
                 FitTarget::Group(id) => ("group_id", id),
+                FitTarget::Frf(id) => ("frf_id", id),
             };
             let fits = {
                 let mut statement = tx.prepare(&format!(

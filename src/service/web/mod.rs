@@ -104,6 +104,17 @@ impl Answer {
 /// Largest API answer a page reads, in bytes.
 const MAX_ANSWER_BYTES: usize = 64 * 1024 * 1024;
 
+/// A request to the service's own router, on behalf of the logged-in user,
+/// if any (the API sees their token, and the Host check and metrics know it
+/// for a page's own call).
+fn api_request(method: Method, uri: &str) -> axum::http::request::Builder {
+    let principal = PAGE.try_with(|page| page.principal.clone()).ok();
+    Request::builder()
+        .method(method)
+        .uri(uri)
+        .extension(Internal(principal))
+}
+
 /// Sends one request through the service's own router.
 async fn call(
     state: &AppState,
@@ -112,12 +123,7 @@ async fn call(
     media: Option<&str>,
     body: Vec<u8>,
 ) -> Answer {
-    // On behalf of the logged-in user, if any: the API sees their token.
-    let principal = PAGE.try_with(|page| page.principal.clone()).ok();
-    let mut request = Request::builder()
-        .method(method)
-        .uri(uri)
-        .extension(Internal(principal));
+    let mut request = api_request(method, uri);
     if let Some(media) = media {
         request = request.header(header::CONTENT_TYPE, media);
     }
@@ -566,9 +572,7 @@ async fn fit_group(
 /// of `swayid_core::export`, as the command line writes them) as the file
 /// `name`; a problem is shown as a page.
 async fn csv_download(state: &AppState, uri: &str, what: &str, name: &str) -> Response {
-    let request = Request::builder()
-        .method(Method::GET)
-        .uri(uri)
+    let request = api_request(Method::GET, uri)
         .header(header::ACCEPT, "text/csv")
         .body(Body::empty());
     let Ok(request) = request else {
