@@ -1,173 +1,8 @@
-//! The SQLite store through the `Store` trait: round trips, filters,
-//! pagination, cascades, typed errors, migrations, reopening, and concurrent
-//! writers losing or duplicating nothing.
+//! What only the SQLite store has: its file in WAL mode, its schema version
+//! in `PRAGMA user_version`, and the migration of databases written by
+//! earlier releases. What every backend does is in `store_suite`.
 
-use std::collections::HashSet;
-use std::sync::Arc;
-use swayid::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, RecordingQuery, SqliteStore, Store, StoreError,
-    SWAYID_VERSION,
-};
-
-fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
-    NewRecording {
-        label: Some(label.into()),
-        condition: Some(condition.into()),
-        summary: format!(r#"{{"samples":{n}}}"#),
-        document: format!(r#"{{"response":[0.1,{n}],"sample_rate_hz":100.0}}"#),
-        created_by_token: None,
-    }
-}
-
-#[tokio::test]
-async fn recordings_and_fits_round_trip_and_survive_reopening() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("nested.db");
-    assert!(!path.exists());
-    let store = SqliteStore::open(&path).unwrap();
-    assert!(path.exists(), "database file is created");
-    assert_eq!(store.schema_version().unwrap(), 4);
-
-    let a = store
-        .insert_recording(recording("s01", "eyes-closed", 1))
-        .await
-        .unwrap();
-    let b = store
-        .insert_recording(recording("s01", "eyes-open", 2))
-        .await
-        .unwrap();
-    let c = store
-        .insert_recording(recording("s02", "eyes-closed", 3))
-        .await
-        .unwrap();
-    assert_ne!(a.id, b.id);
-    assert!(
-        a.created_at.ends_with('Z') && a.created_at.len() == 24,
-        "{}",
-        a.created_at
-    );
-
-    let got = store.get_recording(b.id.clone()).await.unwrap();
-    assert_eq!(got.meta, b);
-    assert_eq!(
-        got.document,
-        r#"{"response":[0.1,2],"sample_rate_hz":100.0}"#
-    );
-
-    let fit = store
-        .insert_fit(NewFit {
-            target: FitTarget::Recording(a.id.clone()),
-            model: "ic".into(),
-            request: r#"{"model":"ic"}"#.into(),
-            report: r#"{"cost":0.5}"#.into(),
-            created_by_token: None,
-        })
-        .await
-        .unwrap();
-    assert_eq!(fit.swayid_version, SWAYID_VERSION);
-    drop(store);
-
-    let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.get_recording(b.id.clone()).await.unwrap(), got);
-    assert_eq!(store.get_fit(fit.id.clone()).await.unwrap(), fit);
-    assert_eq!(
-        store
-            .list_fits(FitTarget::Recording(a.id.clone()))
-            .await
-            .unwrap(),
-        vec![fit.clone()]
-    );
-    assert_eq!(
-        store
-            .list_fits(FitTarget::Recording(b.id.clone()))
-            .await
-            .unwrap(),
-        vec![]
-    );
-
-    // Newest first; filters are exact matches and combine.
-    let all = store
-        .list_recordings(RecordingQuery::default())
-        .await
-        .unwrap();
-    assert_eq!(all.total, 3);
-    let ids: Vec<&str> = all.items.iter().map(|m| m.id.as_str()).collect();
-    assert_eq!(ids, [c.id.as_str(), b.id.as_str(), a.id.as_str()]);
-    let s01 = store
-        .list_recordings(RecordingQuery {
-            label: Some("s01".into()),
-            ..Default::default()
-        })
-        .await
-        .unwrap();
-    assert_eq!((s01.total, s01.items.len()), (2, 2));
-    let closed_s02 = store
-        .list_recordings(RecordingQuery {
-            label: Some("s02".into()),
-            condition: Some("eyes-closed".into()),
-            ..Default::default()
-        })
-        .await
-        .unwrap();
-    assert_eq!(closed_s02.items, vec![c.clone()]);
-    let page = store
-        .list_recordings(RecordingQuery {
-            limit: 1,
-            offset: 1,
-            ..Default::default()
-        })
-        .await
-        .unwrap();
-    assert_eq!((page.total, page.items), (3, vec![b.clone()]));
-
-    // Deleting a recording deletes its fits.
-    store.delete_recording(a.id.clone()).await.unwrap();
-    assert!(matches!(
-        store.get_fit(fit.id.clone()).await,
-        Err(StoreError::NotFound { entity: "fit", .. })
-    ));
-    assert!(matches!(
-        store.delete_recording(a.id.clone()).await,
-        Err(StoreError::NotFound {
-            entity: "recording",
-            ..
-        })
-    ));
-}
-
-#[tokio::test]
-async fn missing_ids_are_typed_not_found_errors() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = SqliteStore::open(dir.path().join("s.db")).unwrap();
-    let missing = "no-such-id".to_string();
-    assert!(matches!(
-        store.get_recording(missing.clone()).await,
-        Err(StoreError::NotFound { entity: "recording", id }) if id == missing
-    ));
-    assert!(matches!(
-        store.list_fits(FitTarget::Recording(missing.clone())).await,
-        Err(StoreError::NotFound {
-            entity: "recording",
-            ..
-        })
-    ));
-    // A fit of a missing recording is refused and nothing is stored.
-    assert!(matches!(
-        store
-            .insert_fit(NewFit {
-                target: FitTarget::Recording(missing.clone()),
-                model: "ic".into(),
-                request: "{}".into(),
-                report: "{}".into(),
-                created_by_token: None,
-            })
-            .await,
-        Err(StoreError::NotFound {
-            entity: "recording",
-            ..
-        })
-    ));
-}
+use swayid::store::{FitTarget, NewFit, NewGroup, SqliteStore, Store, StoreError};
 
 #[test]
 fn a_database_from_a_newer_swayid_is_refused() {
@@ -181,7 +16,7 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 4
+            supported: 5
         })
     ));
 }
@@ -196,164 +31,6 @@ fn the_database_is_in_wal_mode() {
         .query_row("PRAGMA journal_mode", [], |r| r.get(0))
         .unwrap();
     assert_eq!(mode, "wal");
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn concurrent_writers_lose_and_duplicate_nothing() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = Arc::new(SqliteStore::open(dir.path().join("s.db")).unwrap());
-    const WRITERS: usize = 32;
-    const EACH: usize = 20;
-    let tasks: Vec<_> = (0..WRITERS)
-        .map(|w| {
-            let store = Arc::clone(&store);
-            tokio::spawn(async move {
-                let mut ids = Vec::new();
-                for k in 0..EACH {
-                    let meta = store
-                        .insert_recording(recording(&format!("w{w}"), "c", k))
-                        .await
-                        .unwrap();
-                    // Reads interleave with the writes.
-                    let got = store.get_recording(meta.id.clone()).await.unwrap();
-                    assert_eq!(got.meta, meta);
-                    ids.push(meta.id);
-                }
-                ids
-            })
-        })
-        .collect();
-    let mut acknowledged = HashSet::new();
-    for task in tasks {
-        for id in task.await.unwrap() {
-            assert!(acknowledged.insert(id), "duplicate id");
-        }
-    }
-    assert_eq!(acknowledged.len(), WRITERS * EACH);
-    let mut listed = HashSet::new();
-    let mut offset = 0;
-    loop {
-        let page = store
-            .list_recordings(RecordingQuery {
-                limit: 100,
-                offset,
-                ..Default::default()
-            })
-            .await
-            .unwrap();
-        assert_eq!(page.total as usize, WRITERS * EACH);
-        if page.items.is_empty() {
-            break;
-        }
-        offset += page.items.len() as u64;
-        for meta in page.items {
-            assert!(listed.insert(meta.id), "listed twice");
-        }
-    }
-    assert_eq!(listed, acknowledged);
-    for w in 0..WRITERS {
-        let mine = store
-            .list_recordings(RecordingQuery {
-                label: Some(format!("w{w}")),
-                ..Default::default()
-            })
-            .await
-            .unwrap();
-        assert_eq!(mine.total as usize, EACH);
-    }
-}
-
-#[tokio::test]
-async fn groups_keep_their_members_and_fits_and_hold_recordings() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("s.db");
-    let store = SqliteStore::open(&path).unwrap();
-    let a = store
-        .insert_recording(recording("s01", "c", 1))
-        .await
-        .unwrap();
-    let b = store
-        .insert_recording(recording("s02", "c", 2))
-        .await
-        .unwrap();
-    let lone = store
-        .insert_recording(recording("s03", "c", 3))
-        .await
-        .unwrap();
-    // Members in the order given, not sorted.
-    let ids = vec![b.id.clone(), a.id.clone()];
-    let group = store
-        .insert_group(NewGroup {
-            label: "c".into(),
-            recording_ids: ids.clone(),
-            request: r#"{"label":"c"}"#.into(),
-            created_by_token: None,
-        })
-        .await
-        .unwrap();
-    assert_eq!(group.recording_ids, ids);
-    let fit = store
-        .insert_fit(NewFit {
-            target: FitTarget::Group(group.id.clone()),
-            model: "ic".into(),
-            request: "{}".into(),
-            report: r#"{"cost":1}"#.into(),
-            created_by_token: None,
-        })
-        .await
-        .unwrap();
-    drop(store);
-    let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.get_group(group.id.clone()).await.unwrap(), group);
-    assert_eq!(store.get_fit(fit.id.clone()).await.unwrap(), fit);
-    assert_eq!(
-        store
-            .list_fits(FitTarget::Group(group.id.clone()))
-            .await
-            .unwrap(),
-        vec![fit.clone()]
-    );
-    // A member cannot be deleted while the group exists; nothing is deleted.
-    match store.delete_recording(a.id.clone()).await {
-        Err(StoreError::InUse {
-            by,
-            by_entity: "group",
-            ..
-        }) => assert_eq!(by, vec![group.id.clone()]),
-        other => panic!("{other:?}"),
-    }
-    assert!(store.get_recording(a.id.clone()).await.is_ok());
-    store.delete_recording(lone.id.clone()).await.unwrap();
-    // A group of a missing recording is refused, naming it, storing nothing.
-    match store
-        .insert_group(NewGroup {
-            label: "x".into(),
-            recording_ids: vec![a.id.clone(), lone.id.clone()],
-            request: "{}".into(),
-            created_by_token: None,
-        })
-        .await
-    {
-        Err(StoreError::NotFound {
-            entity: "recording",
-            id,
-        }) => assert_eq!(id, lone.id),
-        other => panic!("{other:?}"),
-    }
-    // Deleting the group deletes its fits and frees the recordings.
-    store.delete_group(group.id.clone()).await.unwrap();
-    assert!(matches!(
-        store.get_fit(fit.id.clone()).await,
-        Err(StoreError::NotFound { entity: "fit", .. })
-    ));
-    assert!(matches!(
-        store.get_group(group.id.clone()).await,
-        Err(StoreError::NotFound {
-            entity: "group",
-            ..
-        })
-    ));
-    store.delete_recording(a.id.clone()).await.unwrap();
 }
 
 /// Schema version 1 as released (migration 1), with one recording and fit.
@@ -398,7 +75,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 4);
+    assert_eq!(store.schema_version().unwrap(), 5);
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -449,7 +126,56 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        4
+        5
+    );
+}
+
+/// A version-4 database (as released before signals were BLOBs) holding a
+/// recording as JSON text.
+#[tokio::test]
+async fn a_version_4_database_has_its_signals_moved_to_blobs() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v4.db");
+    version_1_database(&path);
+    drop(SqliteStore::open(&path).unwrap());
+    // Back to version 4 by hand: the signal columns dropped again, and a
+    // recording document with its arrays as JSON text.
+    let conn = rusqlite::Connection::open(&path).unwrap();
+    conn.execute_batch(
+        "ALTER TABLE recordings DROP COLUMN stimulus;
+         ALTER TABLE recordings DROP COLUMN response;
+         INSERT INTO recordings (id, created_at, label, condition, summary, document)
+             VALUES ('r2', '2024-01-03T00:00:00.000Z', NULL, NULL, '{}',
+                     '{\"sample_rate_hz\":100.0,\"stimulus\":[0.1,-2.5e-310,3],\"response\":[1e300,-0.0],\"unit\":\"deg\"}');
+         PRAGMA user_version = 4;",
+    )
+    .unwrap();
+    drop(conn);
+    let store = SqliteStore::open(&path).unwrap();
+    assert_eq!(store.schema_version().unwrap(), 5);
+    let got = store.get_recording("r2".into()).await.unwrap();
+    assert_eq!(got.document, r#"{"sample_rate_hz":100.0,"unit":"deg"}"#);
+    // The decimal texts above, read as the nearest f64 by hand: 0.1 is
+    // 0x3FB999999999999A, 2.5e-310 is subnormal, -0.0 keeps its sign bit.
+    let stimulus = got.signals.stimulus.unwrap();
+    assert_eq!(stimulus[0].to_bits(), 0x3FB9_9999_9999_999A);
+    assert!(stimulus[1] < 0.0 && stimulus[1].is_subnormal());
+    assert_eq!(stimulus[2], 3.0);
+    assert_eq!(got.signals.response[0], 1e300);
+    assert_eq!(got.signals.response[1].to_bits(), 0x8000_0000_0000_0000);
+    // The BLOB is the values' little-endian bytes, 8 per sample.
+    let conn = rusqlite::Connection::open(&path).unwrap();
+    let blob: Vec<u8> = conn
+        .query_row("SELECT response FROM recordings WHERE id = 'r2'", [], |r| {
+            r.get(0)
+        })
+        .unwrap();
+    assert_eq!(blob.len(), 16);
+    assert_eq!(&blob[8..], &[0, 0, 0, 0, 0, 0, 0, 0x80]);
+    // The version-1 document that holds no arrays is left as it was.
+    assert_eq!(
+        store.get_recording("r1".into()).await.unwrap().document,
+        r#"{"x":0.1}"#
     );
 }
 

@@ -4,7 +4,7 @@
 //! the store reports against SQLite's own page count.
 
 use swayid::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, NewToken, SqliteStore, Store, StoreError,
+    FitTarget, NewFit, NewGroup, NewRecording, NewToken, Signals, SqliteStore, Store, StoreError,
 };
 
 fn token(id: &str, scope: &str) -> NewToken {
@@ -64,6 +64,7 @@ async fn what_a_token_stored_names_it_and_the_size_is_sqlites() {
             condition: None,
             summary: "{}".into(),
             document: "{}".into(),
+            signals: Signals::default(),
             created_by_token: Some("0123456789abcdef".into()),
         })
         .await

@@ -8,7 +8,8 @@ use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use swayid::auth::{self, Scope, MAX_TOKEN_LABEL_CHARS};
-use swayid::store::{NewToken, SqliteStore, Store, StoreError};
+use swayid::store::postgres::{check_schema_name, is_postgres_url, redacted, DEFAULT_POOL_SIZE};
+use swayid::store::{NewToken, PgStore, SqliteStore, Store, StoreError};
 
 #[derive(Debug, Args)]
 pub struct TokenArgs {
@@ -28,9 +29,18 @@ pub enum TokenCommand {
 
 #[derive(Debug, Args)]
 pub struct DbArgs {
-    /// The database `swayid serve --db` uses (created if missing).
+    /// The database `swayid serve --db` uses (created if missing): a SQLite
+    /// file or a PostgreSQL URL.
     #[arg(long, default_value = "./swayid.db")]
     pub db: PathBuf,
+    /// PostgreSQL only: the schema `swayid serve --db-schema` uses.
+    #[arg(long = "db-schema", value_name = "NAME", value_parser = schema_name)]
+    pub db_schema: Option<String>,
+}
+
+/// `--db-schema`: a name that needs no quoting in SQL.
+fn schema_name(text: &str) -> Result<String, String> {
+    check_schema_name(text).map(|()| text.to_string())
 }
 
 #[derive(Debug, Args)]
@@ -63,17 +73,49 @@ fn parse_scope(text: &str) -> Result<Scope, String> {
     })
 }
 
-fn open(db: &DbArgs) -> anyhow::Result<SqliteStore> {
-    SqliteStore::open(&db.db).with_context(|| format!("opening database {}", db.db.display()))
+/// The store of one command and the runtime its calls run on (one for the
+/// whole command: a PostgreSQL pool's connections live on it).
+struct Db {
+    runtime: tokio::runtime::Runtime,
+    store: Box<dyn Store>,
 }
 
-/// Runs one store call to completion (the store is async; the CLI is not).
-fn block_on<T>(future: swayid::store::StoreFuture<'_, T>) -> Result<T, StoreError> {
-    tokio::runtime::Builder::new_current_thread()
+impl Db {
+    /// Runs one store call to completion (the store is async; the CLI is not).
+    fn block_on<T>(&self, future: swayid::store::StoreFuture<'_, T>) -> Result<T, StoreError> {
+        self.runtime.block_on(future)
+    }
+}
+
+fn open(db: &DbArgs) -> anyhow::Result<Db> {
+    let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
-        .map_err(|e| StoreError::Worker(e.to_string()))?
-        .block_on(future)
+        .context("starting the async runtime")?;
+    let url = db.db.to_string_lossy().into_owned();
+    let store: Box<dyn Store> = if is_postgres_url(&url) {
+        Box::new(
+            runtime
+                .block_on(PgStore::connect(
+                    &url,
+                    db.db_schema.as_deref(),
+                    DEFAULT_POOL_SIZE,
+                ))
+                .context("connecting to PostgreSQL")?,
+        )
+    } else {
+        if db.db_schema.is_some() {
+            anyhow::bail!(
+                "--db-schema is for a PostgreSQL --db (postgres://…); {} is a SQLite file",
+                db.db.display()
+            );
+        }
+        Box::new(
+            SqliteStore::open(&db.db)
+                .with_context(|| format!("opening database {}", db.db.display()))?,
+        )
+    };
+    Ok(Db { runtime, store })
 }
 
 pub fn run(args: TokenArgs) -> anyhow::Result<ExitCode> {
@@ -91,29 +133,32 @@ fn create(args: CreateArgs) -> anyhow::Result<ExitCode> {
             anyhow::bail!("--label: {chars} characters; allowed: at most {MAX_TOKEN_LABEL_CHARS}");
         }
     }
-    let store = open(&args.db)?;
+    let db = open(&args.db)?;
     let new = auth::new_token()?;
-    let stored = block_on(store.insert_token(NewToken {
-        id: new.id,
-        label: args.label,
-        scope: args.scope.name().to_string(),
-        salt: new.salt,
-        hash: new.hash,
-    }))
-    .context("storing the token")?;
+    let stored = db
+        .block_on(db.store.insert_token(NewToken {
+            id: new.id,
+            label: args.label,
+            scope: args.scope.name().to_string(),
+            salt: new.salt,
+            hash: new.hash,
+        }))
+        .context("storing the token")?;
     eprintln!(
         "token {} (scope {}) stored in {}; it is shown once, below:",
         stored.id,
         stored.scope,
-        args.db.db.display()
+        redacted(&args.db.db.to_string_lossy())
     );
     println!("{}", new.token);
     Ok(ExitCode::SUCCESS)
 }
 
 fn list(args: DbArgs) -> anyhow::Result<ExitCode> {
-    let store = open(&args)?;
-    let tokens = block_on(store.list_tokens()).context("listing tokens")?;
+    let db = open(&args)?;
+    let tokens = db
+        .block_on(db.store.list_tokens())
+        .context("listing tokens")?;
     let mut out = csv::Writer::from_writer(std::io::stdout().lock());
     out.write_record(["id", "scope", "label", "created_at", "revoked_at"])?;
     for token in tokens {
@@ -130,14 +175,14 @@ fn list(args: DbArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn revoke(args: RevokeArgs) -> anyhow::Result<ExitCode> {
-    let store = open(&args.db)?;
+    let db = open(&args.db)?;
     let id = args
         .id
         .strip_prefix(auth::TOKEN_PREFIX)
         .and_then(|rest| rest.split('_').next())
         .unwrap_or(&args.id)
         .to_string();
-    match block_on(store.revoke_token(id)) {
+    match db.block_on(db.store.revoke_token(id)) {
         Ok(token) => {
             eprintln!(
                 "token {} revoked at {}",
@@ -148,8 +193,8 @@ fn revoke(args: RevokeArgs) -> anyhow::Result<ExitCode> {
         }
         Err(StoreError::NotFound { id, .. }) => anyhow::bail!(
             "ID: no token {id:?} in {}; `swayid token list --db {}` shows the ids",
-            args.db.db.display(),
-            args.db.db.display()
+            redacted(&args.db.db.to_string_lossy()),
+            redacted(&args.db.db.to_string_lossy())
         ),
         Err(e) => Err(e).context("revoking the token"),
     }
