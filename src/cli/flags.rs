@@ -33,6 +33,7 @@ const FIELD_FLAGS: &[(&str, &str)] = &[
     ("variable", "--variable"),
     ("platform_markers", "--platform-markers"),
     ("ap_axis", "--ap-axis"),
+    ("columns", "--columns"),
     ("start_sample", "--start-sample"),
     ("stimulus_lag_samples", "--stimulus-lag"),
     ("stimulus_amplitude_pp", "--stimulus-amplitude-pp"),

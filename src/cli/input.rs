@@ -24,9 +24,10 @@ pub struct RecordingArgs {
     /// --hip-height/--shoulder-height; other names or positions with the
     /// --*-column flags; comma, semicolon or tab separated), the canonical
     /// JSON recording (by the .json extension or a leading `{`), a MATLAB
-    /// level-5 MAT file (.mat; --variable) or a C3D file (.c3d; analog
-    /// channels by label, --platform-markers, hip/shoulder markers). Flags
-    /// below override the file's fields.
+    /// level-5 MAT file (.mat; --variable), a C3D file (.c3d; analog
+    /// channels by label, --platform-markers, hip/shoulder markers), or a
+    /// NumPy .npy array or raw little-endian float64 rows (.f64), both with
+    /// --columns. Flags below override the file's fields.
     pub recording: PathBuf,
     #[command(flatten)]
     pub fields: RecordingFieldArgs,
@@ -153,6 +154,11 @@ pub struct RecordingFieldArgs {
     /// (the vertical is z, or y when the AP axis is z) [x].
     #[arg(long = "ap-axis", value_name = "x|y|z")]
     pub ap_axis: Option<Axis>,
+    /// NumPy .npy and raw float64 (.f64) files: the name of each column, in
+    /// order, comma-separated (e.g. stimulus,response); the --*-column
+    /// flags then choose among them.
+    #[arg(long, value_name = "NAMES")]
+    pub columns: Option<String>,
 }
 
 fn parse_sway_angle(text: &str) -> Result<SwayAngle, String> {
@@ -200,6 +206,7 @@ impl RecordingFieldArgs {
             variable: self.variable.clone(),
             platform_markers: self.platform_markers.clone(),
             ap_axis: self.ap_axis,
+            columns: self.columns.clone(),
             ..InputOptions::default()
         }
     }

@@ -113,6 +113,13 @@ pub enum RecordingError {
     NotUtf8 { at: usize },
     #[error("{variable}: {message}")]
     Mat { variable: String, message: String },
+    /// A raw or NumPy array body that is not the array it claims to be
+    /// (`file`), or columns that do not name it (`columns`, `format`).
+    #[error("{field}: {message}")]
+    Array {
+        field: &'static str,
+        message: String,
+    },
     #[error("variable: {variable:?} is not a variable of the MAT file; variables found: {available:?} (choose one with variable)")]
     MatVariable {
         variable: String,
@@ -250,6 +257,7 @@ impl InputError for RecordingError {
             MarkerHeightsUnpaired { missing } => (*missing).into(),
             OrderWithoutDuration => "order".into(),
             Mat { variable, .. } => variable.as_str().into(),
+            Array { field, .. } => (*field).into(),
             NotUtf8 { .. } => "file".into(),
             C3d { what, .. } => what.as_str().into(),
             AlignUnclear { .. } | Align { .. } => "align".into(),
@@ -297,6 +305,7 @@ impl InputError for RecordingError {
             | Mat { .. }
             | NotUtf8 { .. } => ErrorKind::Malformed,
             C3d { what, .. } if what == "file" => ErrorKind::Malformed,
+            Array { field, .. } if *field == "file" => ErrorKind::Malformed,
             _ => ErrorKind::Invalid,
         }
     }

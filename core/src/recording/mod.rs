@@ -19,6 +19,7 @@
 //! Stimulus window k starts `stimulus_lag_samples` after response window k.
 
 pub mod align;
+pub mod array;
 pub mod c3d;
 mod csv;
 mod error;

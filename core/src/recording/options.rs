@@ -101,6 +101,13 @@ pub struct InputOptions {
     /// C3D files: the anterior–posterior axis of the marker coordinates
     /// (`x`, default, `y` or `z`).
     pub ap_axis: Option<crate::recording::c3d::Axis>,
+    /// Raw and NumPy arrays: the name of each column, in order,
+    /// comma-separated (e.g. `stimulus,response`); the `*_column` options
+    /// then choose among them.
+    pub columns: Option<String>,
+    /// Raw arrays: the binary layout; `f64le` (little-endian float64, rows
+    /// interleaved) is the only one.
+    pub format: Option<crate::recording::array::ArrayFormat>,
 }
 
 /// Unit of a time column.
@@ -328,7 +335,9 @@ impl InputOptions {
             align,
             variable,
             platform_markers,
-            ap_axis
+            ap_axis,
+            columns,
+            format
         )
     }
 
@@ -476,14 +485,19 @@ pub enum RecordingFormat {
     Mat,
     /// C3D motion-capture file ([`crate::recording::c3d`]).
     C3d,
+    /// NumPy `.npy` array ([`crate::recording::array`]).
+    Npy,
+    /// Raw little-endian float64 rows ([`crate::recording::array`]).
+    F64le,
 }
 
 /// The text every level-5 MAT file's header starts with.
 const MAT_MAGIC: &[u8] = b"MATLAB 5.0 MAT-file";
 
 impl RecordingFormat {
-    /// MAT by a `.mat` name or its header, C3D by a `.c3d` name, JSON by a
-    /// `.json` name or a leading `{`, else CSV.
+    /// MAT by a `.mat` name or its header, C3D by a `.c3d` name, NumPy by
+    /// a `.npy` name or its magic string, raw float64 rows by a `.f64` name,
+    /// JSON by a `.json` name or a leading `{`, else CSV.
     pub fn detect(file_name: &str, bytes: &[u8]) -> RecordingFormat {
         let extension = std::path::Path::new(file_name)
             .extension()
@@ -492,6 +506,12 @@ impl RecordingFormat {
             RecordingFormat::Mat
         } else if extension.as_deref() == Some("c3d") {
             RecordingFormat::C3d
+        } else if extension.as_deref() == Some("npy")
+            || bytes.starts_with(crate::recording::array::NPY_MAGIC)
+        {
+            RecordingFormat::Npy
+        } else if extension.as_deref() == Some("f64") {
+            RecordingFormat::F64le
         } else if extension.as_deref() == Some("json") || bytes.trim_ascii_start().starts_with(b"{")
         {
             RecordingFormat::Json
@@ -529,6 +549,8 @@ impl Recording {
             RecordingFormat::Csv => Recording::from_csv_str(text()?, options)?,
             RecordingFormat::Mat => Recording::from_mat_bytes(bytes, options)?,
             RecordingFormat::C3d => Recording::from_c3d_bytes(bytes, options)?,
+            RecordingFormat::Npy => Recording::from_npy_bytes(bytes, options)?,
+            RecordingFormat::F64le => Recording::from_f64le_bytes(bytes, options)?,
         };
         options.apply(&mut recording)?;
         Ok(recording)

@@ -234,6 +234,8 @@ async fn upload(State(state): State<AppState>, mut multipart: Multipart) -> Resp
         let media = match format {
             RecordingFormat::Mat => "application/x-matlab-data",
             RecordingFormat::C3d => "application/x-c3d",
+            RecordingFormat::Npy => "application/x-npy",
+            RecordingFormat::F64le => "application/octet-stream",
             RecordingFormat::Csv | RecordingFormat::Json => "text/csv",
         };
         call(
