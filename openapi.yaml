@@ -153,8 +153,10 @@ paths:
         recording, every number exactly as posted. With `Content-Type:
         text/csv` the body is a CSV table (header row; `time` (s, optional),
         `stimulus`, `response`, or named by the `*_column` parameters; comma,
-        semicolon or tab separated) and the recording's options are the query
-        parameters below (not accepted with JSON bodies, which carry them in
+        semicolon or tab separated), and likewise for MAT, C3D, NumPy `.npy`
+        (`application/x-npy`) and raw float64 rows
+        (`application/octet-stream` with `format=f64le`), the recording's
+        options are the query parameters below (not accepted with JSON bodies, which carry them in
         the document: a JSON post with query parameters is 400 on `query`).
       operationId: postRecording
       parameters:
@@ -181,6 +183,8 @@ paths:
         - { name: variable, in: query, schema: { type: string }, description: "Input option, MAT files: the variable holding the recording (422 listing the variables when it is not there, or when the file has several and none is named)." }
         - { name: platform_markers, in: query, schema: { type: string, pattern: "^[^,]+,[^,]+$" }, description: "Input option, C3D files: the stimulus as the platform angle from two platform marker labels A,B: atan(Δvertical / ΔAP), in unit." }
         - { name: ap_axis, in: query, schema: { type: string, enum: [x, y, z], default: x }, description: "Input option, C3D files: the anterior–posterior axis of the marker coordinates (the vertical is z, or y when the AP axis is z)." }
+        - { name: columns, in: query, schema: { type: string, pattern: "^[^,]+(,[^,]+)*$" }, description: "Input option, raw and NumPy arrays (required there): the name of each column in order, comma-separated, at most 64 (e.g. stimulus,response or time,stimulus,response); the *_column parameters then choose among them by name or position. A count that differs from a .npy array's columns is 422 on `columns`." }
+        - { name: format, in: query, schema: { type: string, enum: [f64le] }, description: "Input option, application/octet-stream bodies (required there; not with .npy): the binary layout, f64le = little-endian IEEE 754 float64, the values of one row (one per column) after another. A body that is not a whole number of rows is 400 on `file`." }
         - { name: align, in: query, schema: { type: string, enum: [none, auto], default: none }, description: "Input option: auto finds the first full PRTS cycle of the recorded stimulus by cross-correlating it with the ideal sequence (needs a preset and a recorded stimulus; not with start_sample or cycle_starts) and sets start_sample (never the stimulus lag); reported in `input.alignment`; 422 on `align` when the peak is not clear." }
         - { name: cycle_samples, in: query, schema: { type: integer, minimum: 4 }, description: "Input option: samples per stimulus cycle." }
         - { name: skip_cycles, in: query, schema: { type: integer, minimum: 0, default: 1 }, description: "Input option: leading cycles discarded as transient." }
@@ -218,6 +222,10 @@ paths:
             schema: { type: string, format: binary, description: "A MATLAB level-5 MAT file (v7, compressed or not; not v7.3/HDF5): the variable named by `variable` (or the only one) is a numeric matrix (samples × columns, chosen by 1-based position), a struct with a numeric `data` matrix, `columnlabels` (cell of strings or char matrix; padding ignored; columns chosen by label) and optional `info` with the subject's `mass` (kg) and `height` (m); or, with no `variable`, equally long numeric vectors, one column per variable name. Stored as the decoded signals." }
           application/x-c3d:
             schema: { type: string, format: binary, description: "A C3D file: stimulus_column/response_column name analog channels (ANALOG:LABELS; (raw − OFFSET) × SCALE × GEN_SCALE applied); platform_markers gives the stimulus from two markers; hip_height_m/shoulder_height_m with hip_column/shoulder_column (POINT:LABELS) the sway from markers (AP position minus its mean over the trial). The rate is the analog rate when both signals are analog, else the frame rate (analog channels averaged over each frame). Invalid points are gaps. Stored as the decoded signals." }
+          application/x-npy:
+            schema: { type: string, format: binary, description: "A NumPy .npy file (format 1.0, 2.0 or 3.0, as np.save writes it) holding one 2-D array of shape (samples, columns): float64 or float32 (float32 widened exactly), either byte order, C or Fortran order; header at most 10 000 bytes, its shape matching the bytes that follow exactly (400 on `file` otherwise). The columns are named by `columns`; time, markers, gaps and every other input option as for CSV. Stored as the decoded signals." }
+          application/octet-stream:
+            schema: { type: string, format: binary, description: "Raw samples with format=f64le: little-endian float64, rows interleaved (row 0's value of every column, then row 1's, …), the columns named by `columns`; the body's length must be a whole number of rows. Sample rate from sample_rate_hz or a time column; every other input option as for CSV. Stored as the decoded signals." }
       responses:
         "414": { $ref: "#/components/responses/UriTooLong" }
         "431": { $ref: "#/components/responses/HeadersTooLarge" }

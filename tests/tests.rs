@@ -19,6 +19,7 @@ mod round_trip;
 mod sem_study;
 mod serve_binary;
 mod service_api;
+mod service_binary_uploads;
 mod service_fits;
 mod service_groups;
 mod service_limits;

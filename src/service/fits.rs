@@ -15,7 +15,7 @@ use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
 use swayid_core::anthropometrics::Subject;
-use swayid_core::app::analysis::{fit_recording, RecordingFit};
+use swayid_core::app::analysis::fit_recording_with;
 use swayid_core::error::{nested, serde_field};
 use swayid_core::fit::{FitOptions, FitReport};
 use swayid_core::model::{describe_all, model_by_name, Model, REFERENCE_BODY};
@@ -140,9 +140,10 @@ pub async fn post_fit(
         .heavy(move |cancel| {
             let request = FitRequest::parse(&bytes)?;
             let model = model_by_name(&request.model)?;
-            let RecordingFit { fit: report, .. } = fit_recording(
-                &recording,
-                &request.frf.options()?,
+            let frf_options = request.frf.options()?;
+            let (_, report) = fit_recording_with(
+                recording.valid.recording(),
+                || recording.frf(&frf_options),
                 model,
                 request.subject.as_ref(),
                 &request.options,

@@ -11,6 +11,7 @@
 //! delete a recording while a group uses it (409). The group's fits are
 //! stored with their reports, like a recording's fits.
 
+use super::cache::CachedRecording;
 use super::error::ApiError;
 use super::extract::{content_type, parse_json, IdPath, RawBody, JSON};
 use super::fits::{created_fit, fit_list, new_fit, with_stored_fields, FitRequest};
@@ -69,7 +70,7 @@ impl GroupRequest {
 async fn requested_members(
     state: &AppState,
     ids: &[String],
-) -> Result<Vec<Arc<Recording>>, ApiError> {
+) -> Result<Vec<Arc<CachedRecording>>, ApiError> {
     let mut members = Vec::with_capacity(ids.len());
     for (k, id) in ids.iter().enumerate() {
         if let Some(first) = ids[..k].iter().position(|other| other == id) {
@@ -97,7 +98,7 @@ async fn requested_members(
 async fn stored_members(
     state: &AppState,
     group: &StoredGroup,
-) -> Result<Vec<Arc<Recording>>, ApiError> {
+) -> Result<Vec<Arc<CachedRecording>>, ApiError> {
     let mut members = Vec::with_capacity(group.recording_ids.len());
     for id in &group.recording_ids {
         members.push(state.recording(id.clone()).await.map_err(|e| {
@@ -115,17 +116,20 @@ async fn stored_members(
 }
 
 /// (id, recording) pairs as the science core takes them.
-fn named<'a>(ids: &'a [String], members: &'a [Arc<Recording>]) -> Vec<(&'a str, &'a Recording)> {
+fn named<'a>(
+    ids: &'a [String],
+    members: &'a [Arc<CachedRecording>],
+) -> Vec<(&'a str, &'a Recording)> {
     ids.iter()
         .map(String::as_str)
-        .zip(members.iter().map(|r| r.as_ref()))
+        .zip(members.iter().map(|r| r.valid.recording()))
         .collect()
 }
 
 /// A stored group, its definition and its members' averaged FRF.
 pub(super) struct LoadedGroup {
     pub(super) stored: StoredGroup,
-    pub(super) members: Vec<Arc<Recording>>,
+    pub(super) members: Vec<Arc<CachedRecording>>,
     pub(super) frf: GroupFrf,
 }
 

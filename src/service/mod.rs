@@ -18,7 +18,6 @@ use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
 use swayid_core::cancel::Cancel;
-use swayid_core::recording::Recording;
 use tokio::sync::Semaphore;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -138,10 +137,10 @@ impl AppState {
         self.jobs.run(work).await
     }
 
-    /// A stored recording, parsed: from the cache if the store still has
-    /// it (another request or another server on the same database may have
-    /// deleted it), else from the store.
-    pub async fn recording(&self, id: String) -> Result<Arc<Recording>, ApiError> {
+    /// A stored recording, validated, with its default FRF: from the cache
+    /// if the store still has it (another request or another server on the
+    /// same database may have deleted it), else from the store.
+    pub async fn recording(&self, id: String) -> Result<Arc<cache::CachedRecording>, ApiError> {
         if let Some(recording) = self.recordings.get(&id) {
             if self.store.recording_exists(id.clone()).await? {
                 return Ok(recording);
@@ -156,8 +155,11 @@ impl AppState {
         let stored = self.store.get_recording(id).await?;
         let recording = self
             .heavy(move |_| {
-                recordings::stored_recording(&stored.meta.id, &stored.document)
-                    .map(|r| (stored.meta.id, Arc::new(r)))
+                let valid = recordings::stored_recording(&stored.meta.id, &stored.document)?;
+                Ok((
+                    stored.meta.id,
+                    Arc::new(cache::CachedRecording::new(valid, None)),
+                ))
             })
             .await?;
         self.recordings

@@ -25,7 +25,7 @@ use swayid_core::plot::{
     bode_svg, render, timeseries_svg, Bode, BodeSeries, Figure, Format, FrequencyRange, PlotError,
     SpreadKind,
 };
-use swayid_core::spectral::{frequency_response, CycleAverage, FrfPoint};
+use swayid_core::spectral::{CycleAverage, FrfPoint};
 
 /// Most ids one overlay figure takes, over `fits`, `groups` and `recordings`.
 pub const MAX_OVERLAY: usize = 12;
@@ -202,9 +202,9 @@ async fn recording_series(
     let recording = state.recording(id.clone()).await?;
     state
         .heavy(move |_| {
-            let frf = frequency_response(&recording, &options)?;
-            let name = recording.label.clone().unwrap_or(id);
-            Ok((frf.frequencies, name))
+            let frf = recording.frf(&options)?;
+            let name = recording.valid.recording().label.clone().unwrap_or(id);
+            Ok((frf.frequencies.clone(), name))
         })
         .await
 }
@@ -285,12 +285,13 @@ async fn fitted_data(state: &AppState, fit: &StoredFit) -> Result<FittedData, Ap
             state
                 .heavy(move |_| {
                     let options = FitRequest::parse(request.as_bytes())?.frf.options()?;
-                    let frf = frequency_response(&recording, &options)?;
+                    let frf = recording.frf(&options)?;
+                    let label = recording.valid.recording().label.as_deref();
                     Ok(FittedData {
-                        points: frf.frequencies,
+                        points: frf.frequencies.clone(),
                         group: None,
-                        cycle_average: frf.cycle_average,
-                        name: format!("recording {}", recording.label.as_deref().unwrap_or(&id)),
+                        cycle_average: frf.cycle_average.clone(),
+                        name: format!("recording {}", label.unwrap_or(&id)),
                     })
                 })
                 .await

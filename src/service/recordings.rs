@@ -1,19 +1,22 @@
-//! Recording endpoints: `POST /v1/recordings` (JSON or CSV), list, get,
+//! Recording endpoints: `POST /v1/recordings` (JSON, CSV, MAT, C3D, NumPy
+//! `.npy` or raw float64 rows), list, get,
 //! delete, and `GET /v1/recordings/{id}/frf`. Parsing, validation and the FRF
 //! are the science core's; this module only moves documents in and out.
 
+use super::cache::CachedRecording;
 use super::error::ApiError;
 use super::extract::{content_type, parse_query, IdPath, QueryParams, RawBody, CSV, JSON};
 use super::AppState;
 use crate::store::{NewRecording, RecordingMeta, RecordingQuery, MAX_PAGE_LIMIT};
+use axum::body::Bytes;
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
-use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
-use swayid_core::spectral::{frequency_response, Binning, Detrend, Frf, FrfOptions};
+use swayid_core::recording::{InputOptions, Recording, RecordingFormat, ValidRecording};
+use swayid_core::spectral::{frequency_response_valid, Binning, Detrend, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
 fn utf8(bytes: &[u8]) -> Result<&str, ApiError> {
@@ -210,50 +213,75 @@ pub const MAT: &str = "application/x-matlab-data";
 /// A C3D motion-capture file as a request body.
 pub const C3D: &str = "application/x-c3d";
 
-/// Reads, validates and analyses a posted recording; what the store keeps.
+/// Raw array rows as a request body (`format=f64le`, `columns=…`).
+pub const OCTET_STREAM: &str = "application/octet-stream";
+
+/// A NumPy `.npy` array as a request body (`columns=…`).
+pub const NPY: &str = "application/x-npy";
+
+/// Reads, validates and analyses a posted recording; what the store keeps,
+/// and the recording validated with its default FRF, for the cache. The
+/// body is dropped as soon as it is read, so that it and the stored form
+/// are not held at once.
 fn prepare(
     media_type: &str,
     query: Option<&str>,
-    bytes: &[u8],
-) -> Result<(NewRecording, Recording), ApiError> {
+    bytes: Bytes,
+) -> Result<(NewRecording, CachedRecording), ApiError> {
     let file_format = match media_type {
         CSV => Some(RecordingFormat::Csv),
         MAT => Some(RecordingFormat::Mat),
         C3D => Some(RecordingFormat::C3d),
+        NPY => Some(RecordingFormat::Npy),
+        OCTET_STREAM => Some(RecordingFormat::F64le),
         _ => None,
     };
     let recording = if let Some(format) = file_format {
         let (options, extras) = upload_query(query.unwrap_or(""))?;
-        let mut recording = Recording::from_bytes(bytes, format, &options)?;
+        // Raw bytes say nothing of their layout: it is stated, so that
+        // another layout can be added without guessing.
+        if format == RecordingFormat::F64le && options.format.is_none() {
+            return Err(ApiError::malformed(
+                "format: an application/octet-stream body needs format=f64le (little-endian float64, rows interleaved) and columns=… naming its columns",
+            )
+            .with_field("format"));
+        }
+        let mut recording = Recording::from_bytes(&bytes, format, &options)?;
         extras.apply(&mut recording)?;
         recording
     } else {
-        let text = utf8(bytes)?;
+        let text = utf8(&bytes)?;
         if query.is_some_and(|q| !q.is_empty()) {
             return Err(ApiError::malformed(
-                "query parameters are for text/csv bodies; a JSON recording carries its options in the document",
+                "query parameters are for file bodies (CSV, MAT, C3D, .npy, raw arrays); a JSON recording carries its options in the document",
             )
             .with_field("query"));
         }
-        Recording::from_json_str(text)?
+        Recording::parse_json_str(text)?
     };
-    Ok((new_recording(&recording)?, recording))
+    drop(bytes);
+    let valid = ValidRecording::new(recording)?;
+    let (new, frf) = new_recording(&valid)?;
+    Ok((new, CachedRecording::new(valid, Some(frf))))
 }
 
 /// What the store keeps of a recording: the canonical document and its
-/// summary. The FRF is the complete check (cycles, odd harmonics, power), so a
-/// recording that cannot be analysed is refused before anything is stored.
-pub(super) fn new_recording(recording: &Recording) -> Result<NewRecording, ApiError> {
-    let frf = frequency_response(recording, &FrfOptions::default())?;
+/// summary, and the FRF with default options the summary comes from. The
+/// FRF is the complete check (cycles, odd harmonics, power), so a recording
+/// that cannot be analysed is refused before anything is stored.
+pub(super) fn new_recording(valid: &ValidRecording) -> Result<(NewRecording, Frf), ApiError> {
+    let recording = valid.recording();
+    let frf = frequency_response_valid(valid, &FrfOptions::default())?;
     let summary = RecordingSummary::new(recording, &frf);
-    Ok(NewRecording {
+    let new = NewRecording {
         label: recording.label.clone(),
         condition: recording.condition.clone(),
         summary: serde_json::to_string(&summary)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
         document: serde_json::to_string(recording)
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
-    })
+    };
+    Ok((new, frf))
 }
 
 pub async fn post_recording(
@@ -262,9 +290,9 @@ pub async fn post_recording(
     RawQuery(query): RawQuery,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
-    let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D])?;
+    let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D, NPY, OCTET_STREAM])?;
     let (new, recording) = state
-        .heavy(move |_| prepare(media_type, query.as_deref(), &bytes))
+        .heavy(move |_| prepare(media_type, query.as_deref(), bytes))
         .await?;
     let meta = state.store.insert_recording(new).await?;
     state
@@ -379,10 +407,12 @@ pub async fn delete_recording(
     Ok(StatusCode::NO_CONTENT)
 }
 
-/// Reads a stored recording document back; it was written by this service,
-/// so a failure is the server's (500), not the caller's.
-pub fn stored_recording(id: &str, document: &str) -> Result<Recording, ApiError> {
-    Recording::from_json_str(document).map_err(|e| ApiError::corrupt("recording", id, e))
+/// Reads a stored recording document back, validated; it was written by
+/// this service, so a failure is the server's (500), not the caller's.
+pub fn stored_recording(id: &str, document: &str) -> Result<ValidRecording, ApiError> {
+    Recording::parse_json_str(document)
+        .and_then(ValidRecording::new)
+        .map_err(|e| ApiError::corrupt("recording", id, e))
 }
 
 /// How to compute an FRF: `binning`, `points_per_decade`, `f_max_hz`.
@@ -436,8 +466,8 @@ pub async fn get_frf(
     let recording = state.recording(id).await?;
     state
         .heavy(move |_| {
-            let frf = frequency_response(&recording, &options)?;
-            Ok(json_response(StatusCode::OK, to_json(&frf)?))
+            let frf = recording.frf(&options)?;
+            Ok(json_response(StatusCode::OK, to_json(&*frf)?))
         })
         .await
 }

@@ -13,6 +13,7 @@ use axum::response::Response;
 use serde_json::value::RawValue;
 use serde_json::Value;
 use swayid_core::app::simulation::SimulationRequest;
+use swayid_core::recording::ValidRecording;
 
 pub async fn post_simulation(
     State(state): State<AppState>,
@@ -34,13 +35,14 @@ pub async fn post_simulation(
             };
             let request: SimulationRequest = from_value(Value::Object(object))?;
             let simulated = request.run(cancel)?;
+            let document = serde_json::to_string(&simulated.recording)
+                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
             let new = if store {
-                Some(new_recording(&simulated.recording)?)
+                let valid = ValidRecording::new(simulated.recording)?;
+                Some(new_recording(&valid)?.0)
             } else {
                 None
             };
-            let document = serde_json::to_string(&simulated.recording)
-                .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
             Ok((store, new, document))
         })
         .await?;

@@ -13,7 +13,7 @@ use crate::model::Model;
 use crate::quality;
 use crate::recording::{Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
-use std::borrow::Cow;
+use std::borrow::{Borrow, Cow};
 
 /// The FRF of a recording and the model fitted to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,14 +82,37 @@ pub fn fit_recording(
     options: &FitOptions,
     cancel: &Cancel,
 ) -> Result<RecordingFit, AnalysisError> {
+    let (frf, fit) = fit_recording_with(
+        recording,
+        || frequency_response(recording, frf_options),
+        model,
+        subject,
+        options,
+        cancel,
+    )?;
+    Ok(RecordingFit { frf, fit })
+}
+
+/// [`fit_recording`] with the FRF from `frf`: for a caller that holds the
+/// recording validated ([`crate::spectral::frequency_response_valid`]) or
+/// its FRF already. The subject is checked before `frf` is called, as in
+/// [`fit_recording`]; the FRF comes back with the fit.
+pub fn fit_recording_with<F: Borrow<Frf>>(
+    recording: &Recording,
+    frf: impl FnOnce() -> Result<F, SpectralError>,
+    model: &dyn Model,
+    subject: Option<&Subject>,
+    options: &FitOptions,
+    cancel: &Cancel,
+) -> Result<(F, FitReport), AnalysisError> {
     let subject = subject
         .or(recording.subject.as_ref())
         .ok_or(AnalysisError::NoSubject)?;
     // The subject is checked before the spectra are computed.
     subject.body()?;
-    let frf = frequency_response(recording, frf_options)?;
-    let fit = fit_frf(&frf, model, subject, options, cancel)?;
-    Ok(RecordingFit { frf, fit })
+    let frf = frf()?;
+    let fit = fit_frf(frf.borrow(), model, subject, options, cancel)?;
+    Ok((frf, fit))
 }
 
 /// `model` fitted to an FRF already computed from a recording, for the

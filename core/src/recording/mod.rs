@@ -28,9 +28,11 @@ pub mod mat;
 pub mod options;
 pub mod resample;
 pub mod table;
+mod valid;
 
 pub use error::{ErrorKind, RecordingError};
 pub use options::{InputOptions, RecordingFormat};
+pub use valid::ValidRecording;
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
 use crate::limits;

@@ -25,7 +25,7 @@ pub mod fft_plans;
 pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
 pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 
-use crate::recording::{Cycles, Recording};
+use crate::recording::{Cycles, Recording, ValidRecording};
 use num_complex::Complex64;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
@@ -148,6 +148,24 @@ pub struct Frf {
     pub input: Option<crate::recording::InputReport>,
     #[serde(skip)]
     pub cycle_average: CycleAverage,
+}
+
+impl Frf {
+    /// Bytes this FRF holds on the heap (points, their harmonics, the cycle
+    /// averages and lists), for a cache bounded in bytes.
+    pub fn heap_bytes(&self) -> usize {
+        let points: usize = self
+            .frequencies
+            .iter()
+            .map(|p| size_of::<FrfPoint>() + p.harmonics.len() * size_of::<usize>())
+            .sum();
+        let series = self.cycle_average.stimulus_rad.len() + self.cycle_average.response_rad.len();
+        let starts = self.cycles.response_starts.len() + self.cycles.stimulus_starts.len();
+        points
+            + series * size_of::<f64>()
+            + starts * size_of::<usize>()
+            + self.warnings.len() * size_of::<crate::quality::Warning>()
+    }
 }
 
 /// One FRF point (one harmonic, or a group of them averaged).
@@ -306,14 +324,55 @@ pub fn frequency_response(
     recording: &Recording,
     options: &FrfOptions,
 ) -> Result<Frf, SpectralError> {
+    check_options(options)?;
+    let cycles = recording.cycles()?;
+    let stimulus = recording.stimulus_series()?;
+    let ideal = ideal_excited(recording, cycles.cycle_samples);
+    analyse(recording, cycles, &stimulus, ideal.as_deref(), options)
+}
+
+/// [`frequency_response`] of a recording validated once: its cycles and
+/// stimulus as resolved then, and the ideal PRTS's harmonics computed on
+/// the first call and kept with it.
+pub fn frequency_response_valid(
+    valid: &ValidRecording,
+    options: &FrfOptions,
+) -> Result<Frf, SpectralError> {
+    check_options(options)?;
+    let recording = valid.recording();
+    let cycles = valid.cycles();
+    let ideal = valid
+        .ideal_excited
+        .get_or_init(|| ideal_excited(recording, cycles.cycle_samples));
+    analyse(
+        recording,
+        cycles.clone(),
+        valid.stimulus(),
+        ideal.as_deref(),
+        options,
+    )
+}
+
+/// The FRF options' own checks, made before the recording's.
+fn check_options(options: &FrfOptions) -> Result<(), SpectralError> {
     options.binning.validate()?;
     if let Some(f_max) = options.f_max_hz {
         if !(f_max.is_finite() && f_max > 0.0) {
             return Err(SpectralError::FMaxNotPositive { value: f_max });
         }
     }
-    let cycles = recording.cycles()?;
-    let stimulus = recording.stimulus_series()?;
+    Ok(())
+}
+
+/// The analysis of a validated recording with its resolved `cycles` and
+/// `stimulus`; `ideal` as [`ideal_excited`] gives it.
+fn analyse(
+    recording: &Recording,
+    cycles: Cycles,
+    stimulus: &[f64],
+    ideal: Option<&[bool]>,
+    options: &FrfOptions,
+) -> Result<Frf, SpectralError> {
     let fs = recording.sample_rate_hz;
     let n = cycles.cycle_samples;
     let (response, slope_per_sample) = detrended_response(recording, &cycles, options.detrend);
@@ -321,7 +380,7 @@ pub fn frequency_response(
         stimulus: vec![0.0; n],
         response: vec![0.0; n],
     };
-    let spectra = Spectra::of_windows_summing(&stimulus, &response, &cycles, fs, Some(&mut sums));
+    let spectra = Spectra::of_windows_summing(stimulus, &response, &cycles, fs, Some(&mut sums));
     let f0 = spectra.fundamental_hz;
 
     // Harmonics strictly below Nyquist and up to f_max.
@@ -346,8 +405,7 @@ pub fn frequency_response(
         return Err(SpectralError::StimulusWithoutPower);
     }
     let k_check = odd_check_top(k_top, f0, options.f_max_hz);
-    let ideal = ideal_excited(recording, n);
-    let stimulus_even_pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, &ideal)
+    let stimulus_even_pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, ideal)
         .ok_or(SpectralError::StimulusWithoutPower)?;
     if stimulus_even_pct > MAX_STIMULUS_EVEN_POWER_PCT {
         return Err(SpectralError::NotOddHarmonic {
@@ -457,14 +515,14 @@ fn ideal_excited(recording: &Recording, n: usize) -> Option<Vec<bool>> {
 /// odd ones where the ideal PRTS has power (every odd one when `ideal` is
 /// unknown). Noise on odd lines the PRTS leaves empty is no evidence either
 /// way and is left out. `None` when there is no power at all.
-fn stimulus_even_share_pct(psd: &[f64], k_check: usize, ideal: &Option<Vec<bool>>) -> Option<f64> {
+fn stimulus_even_share_pct(psd: &[f64], k_check: usize, ideal: Option<&[bool]>) -> Option<f64> {
     let mut even = 0.0;
     let mut total = 0.0;
     for (k, &p) in psd.iter().enumerate().take(k_check + 1).skip(1) {
         if k % 2 == 0 {
             even += p;
             total += p;
-        } else if ideal.as_ref().is_none_or(|mask| mask[k]) {
+        } else if ideal.is_none_or(|mask| mask[k]) {
             total += p;
         }
     }
