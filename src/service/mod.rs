@@ -155,11 +155,9 @@ impl AppState {
         let stored = self.store.get_recording(id).await?;
         let recording = self
             .heavy(move |_| {
-                let valid = recordings::stored_recording(&stored.meta.id, &stored.document)?;
-                Ok((
-                    stored.meta.id,
-                    Arc::new(cache::CachedRecording::new(valid, None)),
-                ))
+                let id = stored.meta.id.clone();
+                let valid = recordings::stored_valid_recording(stored)?;
+                Ok((id, Arc::new(cache::CachedRecording::new(valid, None))))
             })
             .await?;
         self.recordings
