@@ -3,7 +3,7 @@
 # toolchain (no sanitizer: `-s none`), then fail if any target crashed.
 # Crashes land in fuzz/artifacts/<target>/; copy them to
 # fuzz/regressions/<target>/ so core/tests/fuzz_replay.rs replays them.
-# FUZZ_SECONDS per target (default 30; 5 targets stay under 3 minutes).
+# FUZZ_SECONDS per target (default 30; 7 targets stay under 4 minutes).
 # A fixed seed makes the run reproducible: the same mutations in the same
 # order as when it was last run by hand.
 set -euo pipefail
@@ -17,7 +17,7 @@ fi
 # The committed seeds stay as they are: the fuzzer grows a scratch copy.
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-for target in csv_recording json_recording study_config mat_recording c3d_recording; do
+for target in csv_recording json_recording study_config mat_recording c3d_recording npy_recording f64le_recording; do
     mkdir -p "$work/$target"
     cp fuzz/corpus/"$target"/* "$work/$target/"
     echo "fuzz: $target for ${seconds}s"

@@ -92,6 +92,69 @@ pub fn c3d_options() -> [InputOptions; 2] {
     ]
 }
 
+/// Reads raw little-endian float64 rows with each of [`array_options`]
+/// (columns, a time column, markers) and analyses what reads.
+pub fn f64le_recording(data: &[u8]) {
+    for options in array_options(None) {
+        if let Ok(recording) = Recording::from_bytes(data, RecordingFormat::F64le, &options) {
+            analyse(&recording);
+        }
+    }
+}
+
+/// Reads a NumPy `.npy` file with each of [`array_options`] for as many
+/// columns as its header claims (up to four), and analyses what reads.
+pub fn npy_recording(data: &[u8]) {
+    for columns in 1..=4 {
+        for options in array_options(Some(columns)) {
+            if let Ok(recording) = Recording::from_bytes(data, RecordingFormat::Npy, &options) {
+                analyse(&recording);
+            }
+        }
+    }
+}
+
+/// How arrays are read: stimulus and response with a given rate and a
+/// cycle length; time, stimulus and response (the rate from time); the
+/// response from hip and shoulder markers. `columns` keeps those with that
+/// many columns.
+pub fn array_options(columns: Option<usize>) -> Vec<InputOptions> {
+    let all = [
+        InputOptions {
+            columns: Some("stimulus,response".into()),
+            sample_rate_hz: Some(100.0),
+            cycle_samples: Some(4),
+            skip_cycles: Some(0),
+            ..InputOptions::default()
+        },
+        InputOptions {
+            columns: Some("time,stimulus,response".into()),
+            cycle_samples: Some(5),
+            skip_cycles: Some(0),
+            gaps: Some(swayid_core::recording::options::GapPolicy::Interpolate),
+            ..InputOptions::default()
+        },
+        InputOptions {
+            columns: Some("stimulus,hip,shoulder,extra".into()),
+            sample_rate_hz: Some(50.0),
+            hip_height_m: Some(0.9),
+            shoulder_height_m: Some(1.4),
+            marker_body_height_m: Some(1.8),
+            cycle_samples: Some(4),
+            ..InputOptions::default()
+        },
+    ];
+    all.into_iter()
+        .filter(|o| {
+            columns.is_none_or(|k| {
+                o.columns
+                    .as_deref()
+                    .is_some_and(|c| c.split(',').count() == k)
+            })
+        })
+        .collect()
+}
+
 /// Parses a canonical JSON recording and analyses it.
 pub fn json_recording(data: &[u8]) {
     let text = String::from_utf8_lossy(data);

@@ -95,3 +95,13 @@ fn seeds_parse() {
         }
     }
 }
+
+#[test]
+fn npy_recording_corpus_and_crashes() {
+    assert!(replay("npy_recording", harness::npy_recording) >= 4);
+}
+
+#[test]
+fn f64le_recording_corpus_and_crashes() {
+    assert!(replay("f64le_recording", harness::f64le_recording) >= 3);
+}
