@@ -498,26 +498,25 @@ fn model_vaf(
             response: cycle.response_rad.len(),
         });
     }
-    let estimated = vaf::periodic_response(&cycle.stimulus_rad, cycle.sample_rate_hz, |f| {
-        model.frequency_response(f, p, body)
-    })
-    .map_err(|e| invalid("cycle", e.to_string()))?;
-    let pct = vaf::variance_accounted_for(&cycle.response_rad, &estimated)
+    let fs = cycle.sample_rate_hz;
+    let n = cycle.stimulus_rad.len();
+    let (pct, measured) =
+        vaf::periodic_vafs(&cycle.stimulus_rad, &cycle.response_rad, fs, |count| {
+            model.harmonic_responses(fs, n, count, p, body)
+        })
         .map_err(|e| invalid("cycle", e.to_string()))?;
-    Ok(
-        match vaf::variance_accounted_for_measured(&cycle.response_rad, &estimated) {
-            Ok(measured) => Vaf {
-                pct: Some(pct),
-                measured_pct: Some(measured),
-                note: None,
-            },
-            Err(e) => Vaf {
-                pct: Some(pct),
-                measured_pct: None,
-                note: Some(e.to_string()),
-            },
+    Ok(match measured {
+        Ok(measured) => Vaf {
+            pct: Some(pct),
+            measured_pct: Some(measured),
+            note: None,
         },
-    )
+        Err(e) => Vaf {
+            pct: Some(pct),
+            measured_pct: None,
+            note: Some(e.to_string()),
+        },
+    })
 }
 
 impl Fitted<'_> {

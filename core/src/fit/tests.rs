@@ -946,3 +946,92 @@ fn solver_failures_name_the_fit() {
         "cycle: stimulus has 2000 samples and response 1999; they must be equal"
     );
 }
+
+/// The IC model on the VAF's harmonic grid (one division, the delay by
+/// rotation) against eq. 3 point by point, over 10 000 harmonics of a 20 s
+/// period at 1 kHz and parameters from across the bounds.
+#[test]
+fn ic_on_the_harmonic_grid_equals_eq_3_point_by_point() {
+    use crate::model::Model;
+    let body = crate::model::REFERENCE_BODY;
+    let defaults: Vec<f64> = Ic
+        .parameters()
+        .iter()
+        .map(|s| s.initial_for(&body))
+        .collect();
+    let mut long_delay = defaults.clone();
+    long_delay[3] = 0.4;
+    long_delay[5] = 0.0;
+    for p in [defaults, long_delay] {
+        let (fs, n) = (1000.0, 20_000);
+        let grid = Ic.harmonic_responses(fs, n, n / 2, &p, &body);
+        assert_eq!(grid.len(), 10_000);
+        let mut worst: f64 = 0.0;
+        for (k, h) in grid.iter().enumerate() {
+            let exact = Ic.frequency_response((k + 1) as f64 * fs / n as f64, &p, &body);
+            // Both are eq. 3 rounded differently; where |H| is small the
+            // point-by-point form's 1 − FF·Q + BD·Q loses a few digits, so
+            // the two agree to ~1e-13 (seen: up to 4.1e-13), not to 1 ulp.
+            let relative = (h - exact).norm() / exact.norm();
+            assert!(relative <= 1e-12, "harmonic {}: {h} vs {exact}", k + 1);
+            worst = worst.max(relative);
+        }
+        eprintln!("largest relative difference {worst:e}");
+    }
+}
+
+/// The VAFs of a fit to a simulated 1 kHz recording against today's
+/// evaluation, done here independently of the fit's: the time-domain
+/// periodic response (inverse FFT of H·X with H point by point) and eq. 6
+/// over the samples. They may differ by rounding only (≤ 1e-12 relative).
+#[test]
+fn vaf_at_1_khz_equals_the_time_domain_evaluation() {
+    use crate::anthropometrics::{BodySize, Subject};
+    use crate::app::simulation::SimulationRequest;
+    use crate::model::Model;
+    let mut request = SimulationRequest::new(Subject::Size(BodySize {
+        mass_kg: 75.0,
+        height_m: 1.8,
+    }));
+    request.sample_rate_hz = 1000.0;
+    request.cycles = 2;
+    request.noise_torque_rms_nm = 2.0;
+    request.seed = 7;
+    let recording = request.run(&Cancel::never()).unwrap().recording;
+    let frf = crate::spectral::frequency_response(&recording, &Default::default()).unwrap();
+    let body = recording.subject.as_ref().unwrap().body().unwrap();
+    let report = fit_with_vaf(
+        &Ic,
+        &body,
+        &FrfData::from_frf(&frf),
+        &frf.cycle_average,
+        &FitOptions::default(),
+        &Cancel::never(),
+    )
+    .unwrap();
+    let p: Vec<f64> = report.parameters.0.iter().map(|e| e.value).collect();
+    let cycle = &frf.cycle_average;
+    assert_eq!(cycle.stimulus_rad.len(), 20_000);
+    let estimated = vaf::periodic_response(&cycle.stimulus_rad, 1000.0, |f| {
+        Ic.frequency_response(f, &p, &body)
+    })
+    .unwrap();
+    let eq6 = vaf::variance_accounted_for(&cycle.response_rad, &estimated).unwrap();
+    let measured = vaf::variance_accounted_for_measured(&cycle.response_rad, &estimated).unwrap();
+    let (vaf_pct, vaf_measured_pct) = (report.vaf_pct.unwrap(), report.vaf_measured_pct.unwrap());
+    eprintln!(
+        "VAF {vaf_pct} vs {eq6} ({:e} relative), measured {vaf_measured_pct} vs {measured} ({:e})",
+        (vaf_pct - eq6).abs() / eq6,
+        (vaf_measured_pct - measured).abs() / measured
+    );
+    assert!(
+        (vaf_pct - eq6).abs() <= 1e-12 * eq6.abs(),
+        "{vaf_pct} vs {eq6}"
+    );
+    assert!(
+        (vaf_measured_pct - measured).abs() <= 1e-12 * measured.abs(),
+        "{vaf_measured_pct} vs {measured}"
+    );
+    // A fit worth the name, so that the comparison is not of two zeros.
+    assert!(eq6 > 50.0, "{eq6}");
+}

@@ -87,6 +87,104 @@ pub fn periodic_response(
     Ok(output)
 }
 
+/// Both VAFs of the model's periodic steady-state response to one period
+/// `stimulus` against the `measured` period: eq. 6 and, when the measured
+/// sway has variance, the measured-variance VAF. `harmonics(count)` gives H
+/// at k·fs/n for k = 1 … count (count = ⌊n/2⌋).
+///
+/// The same quantities as [`periodic_response`] followed by
+/// [`variance_accounted_for`] and [`variance_accounted_for_measured`],
+/// evaluated without going back to the time domain: by Parseval, a sum of
+/// squares of a mean-free periodic sequence is (1/n) Σ over the DFT bins
+/// k ≠ 0 of |Z_k|², the bins 1 … ⌈n/2⌉−1 counted twice (their conjugate
+/// twins) and the Nyquist bin once. So with X and M the DFTs of the
+/// stimulus and the measured sway and B_k = H_k X_k (real part only at
+/// Nyquist, as in [`periodic_response`]), Σ(BS_exp − BS_est)² and Σ BS_est²
+/// are weighted sums of |M_k − B_k|² and |B_k|², and the 1/n cancels in
+/// the ratio. This replaces the inverse FFT and three passes over the
+/// period by one forward FFT of the measured sway; H is still needed on
+/// every harmonic, since the measured stimulus has power on all of them
+/// (its noise), so no harmonic can be left out exactly.
+pub fn periodic_vafs(
+    stimulus: &[f64],
+    measured: &[f64],
+    sample_rate_hz: f64,
+    harmonics: impl FnOnce(usize) -> Vec<Complex64>,
+) -> Result<(f64, Result<f64, VafError>), VafError> {
+    let n = stimulus.len();
+    if n < 2 {
+        return Err(VafError::Invalid {
+            field: "stimulus",
+            reason: format!("{n} samples; at least 2 are needed"),
+        });
+    }
+    if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+        return Err(VafError::Invalid {
+            field: "sample_rate_hz",
+            reason: format!("{sample_rate_hz} is not a positive number of Hz"),
+        });
+    }
+    if let Some(i) = stimulus.iter().position(|v| !v.is_finite()) {
+        return Err(VafError::Invalid {
+            field: "stimulus",
+            reason: format!("sample {i} is not a finite number"),
+        });
+    }
+    if measured.len() != n {
+        return Err(VafError::Invalid {
+            field: "response",
+            reason: format!(
+                "{} measured samples against {n} model samples; they must be equal and non-zero",
+                measured.len()
+            ),
+        });
+    }
+    let forward = crate::spectral::fft_plans::forward(n);
+    let spectrum = |series: &[f64]| {
+        let mut input = series.to_vec();
+        let mut output = forward.make_output_vec();
+        forward
+            .process(&mut input, &mut output)
+            .map(|_| output)
+            .map_err(|e| VafError::Invalid {
+                field: "stimulus",
+                reason: e.to_string(),
+            })
+    };
+    let x = spectrum(stimulus)?;
+    let m = spectrum(measured)?;
+    let bins = x.len();
+    let h = harmonics(bins - 1);
+    let (mut error, mut power, mut measured_power) = (0.0, 0.0, 0.0);
+    for k in 1..bins {
+        let nyquist = n % 2 == 0 && k == bins - 1;
+        let mut b = h[k - 1] * x[k];
+        if nyquist {
+            b.im = 0.0;
+        }
+        let weight = if nyquist { 1.0 } else { 2.0 };
+        error += weight * (m[k] - b).norm_sqr();
+        power += weight * b.norm_sqr();
+        measured_power += weight * m[k].norm_sqr();
+    }
+    if power.is_nan() || power <= 0.0 || !error.is_finite() {
+        return Err(VafError::Invalid {
+            field: "response",
+            reason: "the model's sway has no variance, so eq. 6 is undefined".into(),
+        });
+    }
+    let measured_vaf = if measured_power.is_nan() || measured_power <= 0.0 {
+        Err(VafError::Invalid {
+            field: "response",
+            reason: "the measured sway has no variance, so the measured-variance VAF is undefined"
+                .into(),
+        })
+    } else {
+        Ok((1.0 - error / measured_power) * 100.0)
+    };
+    Ok(((1.0 - error / power) * 100.0, measured_vaf))
+}
+
 fn mean(values: &[f64]) -> f64 {
     values.iter().sum::<f64>() / values.len() as f64
 }
@@ -171,6 +269,38 @@ mod tests {
                 "sample {i}: {v} vs {expected}"
             );
         }
+    }
+
+    #[test]
+    fn vafs_from_spectra_equal_the_time_domain_ones() {
+        // A random-looking stimulus and a measured sway (odd and even n):
+        // the frequency-domain VAFs against periodic_response followed by
+        // the time-domain eq. 6, for a first-order lag H = 1/(1 + i f/2).
+        for n in [64usize, 63] {
+            let fs = 16.0;
+            let stimulus: Vec<f64> = (0..n).map(|i| ((i * i) % 17) as f64 - 8.0).collect();
+            let measured: Vec<f64> = (0..n).map(|i| ((i * 7) % 11) as f64 * 0.3).collect();
+            let h = |f: f64| Complex64::new(1.0, f / 2.0).inv();
+            let estimated = periodic_response(&stimulus, fs, h).unwrap();
+            let eq6 = variance_accounted_for(&measured, &estimated).unwrap();
+            let by_measured = variance_accounted_for_measured(&measured, &estimated).unwrap();
+            let (vaf, vaf_measured) = periodic_vafs(&stimulus, &measured, fs, |count| {
+                (1..=count).map(|k| h(k as f64 * fs / n as f64)).collect()
+            })
+            .unwrap();
+            assert!((vaf - eq6).abs() <= 1e-12 * eq6.abs(), "{vaf} vs {eq6}");
+            let vaf_measured = vaf_measured.unwrap();
+            assert!(
+                (vaf_measured - by_measured).abs() <= 1e-12 * by_measured.abs(),
+                "{vaf_measured} vs {by_measured}"
+            );
+        }
+        // A flat measured sway: eq. 6 is defined, the measured one is not.
+        let (_, measured) = periodic_vafs(&[1.0, -1.0, 2.0, 0.0], &[3.0; 4], 4.0, |c| {
+            vec![Complex64::new(1.0, 0.0); c]
+        })
+        .unwrap();
+        assert!(measured.is_err());
     }
 
     #[test]

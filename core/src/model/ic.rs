@@ -95,6 +95,10 @@ pub(crate) const IC_PARAMETERS: [ParameterSpec; 6] = [
 /// The IC family.
 pub struct Ic;
 
+/// Harmonics between exact evaluations of the delay on the VAF's grid
+/// ([`Model::harmonic_responses`]).
+pub const DELAY_ANCHOR: usize = 32;
+
 /// Loop quantities at one frequency, with the derivatives the gradients need.
 pub(crate) struct LoopTerms {
     pub s: Complex64,
@@ -197,6 +201,50 @@ impl Model for Ic {
         let (h, d_wp, d_q, d_ff, _) = closed_loop(p[0], Complex64::new(0.0, 0.0), &t);
         ic_gradient(&t, p[5], (d_wp, d_q, d_ff), gradient);
         h
+    }
+
+    /// Eq. 3 on the harmonic grid with one complex division per point:
+    /// with BD = 1/(J s² − mgh), FF = Kf/(τf s + 1) and Q = (Kp + Kd s)
+    /// e^(−s τd), multiplying the numerator and denominator of
+    /// BD·Wp·Q / (1 − FF·Q + BD·Q) by (J s² − mgh)(τf s + 1) gives
+    /// H = Wp Q (τf s + 1) / [(J s² − mgh)(τf s + 1 − Kf Q) + Q (τf s + 1)],
+    /// where J s² − mgh = −(J ω² + mgh) is real. The delay steps by one
+    /// rotation e^(−i ω₁ τd) per harmonic and is recomputed exactly every
+    /// [`DELAY_ANCHOR`] harmonics, so its rounding stays within a few tens
+    /// of ulps (Kahan's bound for repeated complex products).
+    fn harmonic_responses(
+        &self,
+        sample_rate_hz: f64,
+        n: usize,
+        count: usize,
+        p: &[f64],
+        body: &Body,
+    ) -> Vec<Complex64> {
+        let (wp, kp, kd, tau_d, tau_f, kf) = (p[0], p[1], p[2], p[3], p[4], p[5]);
+        let (j, g) = (body.j_kgm2, body.gravity_stiffness());
+        let omega = |k: usize| TAU * (k as f64 * sample_rate_hz / n as f64);
+        let exact_delay = |k: usize| {
+            let (sin, cos) = (omega(k) * tau_d).sin_cos();
+            Complex64::new(cos, -sin)
+        };
+        let step = exact_delay(1);
+        let mut delay = Complex64::new(1.0, 0.0);
+        let mut out = Vec::with_capacity(count);
+        for k in 1..=count {
+            delay = if k % DELAY_ANCHOR == 1 {
+                exact_delay(k)
+            } else {
+                delay * step
+            };
+            let w = omega(k);
+            let q = Complex64::new(kp, kd * w) * delay;
+            let low_pass = Complex64::new(1.0, tau_f * w);
+            let a = -(j * w * w + g);
+            let numerator = wp * q * low_pass;
+            let denominator = a * (low_pass - kf * q) + q * low_pass;
+            out.push(numerator / denominator);
+        }
+        out
     }
 }
 

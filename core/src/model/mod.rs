@@ -107,6 +107,24 @@ pub trait Model: Send + Sync {
         gradient: &mut [Complex64],
     ) -> Complex64;
 
+    /// H at the harmonics k·fs/n, k = 1 … `count`, of a period of `n`
+    /// samples at `sample_rate_hz` (for the VAF's periodic response, which
+    /// needs every harmonic up to Nyquist). A family may evaluate the grid
+    /// more cheaply than point by point; each value must agree with
+    /// [`Model::frequency_response`] at k·fs/n to rounding.
+    fn harmonic_responses(
+        &self,
+        sample_rate_hz: f64,
+        n: usize,
+        count: usize,
+        p: &[f64],
+        body: &Body,
+    ) -> Vec<Complex64> {
+        (1..=count)
+            .map(|k| self.frequency_response(k as f64 * sample_rate_hz / n as f64, p, body))
+            .collect()
+    }
+
     /// Index of a parameter by identifier.
     fn parameter_index(&self, id: &str) -> Option<usize> {
         self.parameters().iter().position(|spec| spec.id == id)
