@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # End-to-end HTTP latency of the lab workflow against a release `swayid serve`:
 # POST a 2-minute 1 kHz recording as JSON (2 × 120 000 samples), POST a fit of
-# it, GET the fit; prints p50/p99 per step and end to end.
+# it, GET the fit; then the same recording as raw float64 rows and fits with 1
+# and 12 starts; prints p50/p99 per step, the server's peak memory around the
+# first binary upload and the database's growth per recording.
+# SWAYID_BIN selects another server binary (e.g. a build of an older commit).
 #
 #   bench/http_latency.sh [ITERATIONS]      (default 50)
 #
@@ -22,7 +25,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-RUST_LOG="${RUST_LOG:-warn}" "$target_dir/release/swayid" serve --addr 127.0.0.1:0 --db "$workdir/bench.db" \
+RUST_LOG="${RUST_LOG:-warn}" "${SWAYID_BIN:-$target_dir/release/swayid}" serve --addr 127.0.0.1:0 --db "$workdir/bench.db" \
     > "$workdir/serve.out" 2> "$workdir/serve.err" &
 server_pid=$!
 for _ in $(seq 100); do
@@ -32,4 +35,5 @@ done
 addr="$(sed -n 's/^listening on //p' "$workdir/serve.out")"
 [[ -n "$addr" ]] || { echo "server did not start:" >&2; cat "$workdir/serve.err" >&2; exit 1; }
 
-"$target_dir/release/http_latency" --addr "$addr" --iterations "$iterations"
+"$target_dir/release/http_latency" --addr "$addr" --iterations "$iterations" \
+    --pid "$server_pid" --db "$workdir/bench.db"

@@ -23,6 +23,7 @@ pub mod array;
 pub mod c3d;
 mod csv;
 mod error;
+mod json_fast;
 pub mod markers;
 pub mod mat;
 pub mod options;
@@ -234,7 +235,10 @@ impl Recording {
         // Tracking the path costs about a third of the parse; it is only
         // needed to name the field of an error, so a document that parses
         // is read without it and only a failing one is read again with it.
-        let mut recording: Recording = match serde_json::from_str(text) {
+        // The number arrays by the standard library's parser when the
+        // document is well-formed ([`json_fast`]); otherwise serde's.
+        let fast = json_fast::parse(text);
+        let mut recording: Recording = match fast.map_or_else(|| serde_json::from_str(text), Ok) {
             Ok(recording) => recording,
             Err(_) => {
                 let mut deserializer = serde_json::Deserializer::from_str(text);

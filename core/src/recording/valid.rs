@@ -118,9 +118,12 @@ mod tests {
         // What fails the checks is refused with the same error.
         recording.cycle_samples = Some(3);
         recording.response[4] = f64::NAN;
+        // (Compared as text: the error holds the NaN, which is not equal to itself.)
         assert_eq!(
-            ValidRecording::new(recording.clone()).unwrap_err(),
-            recording.cycles().unwrap_err()
+            ValidRecording::new(recording.clone())
+                .unwrap_err()
+                .to_string(),
+            recording.cycles().unwrap_err().to_string()
         );
     }
 }
