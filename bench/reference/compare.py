@@ -195,6 +195,7 @@ def compare(swayid, stages_bin, tmp, seeds, budget_s, results):
         group = [(r, p) for r, p in per if r["sample_rate_hz"] == fs]
         for stage, py_key, label in [("prts", "prts", "PRTS generation"), ("frf", "frf", "FRF + coherence"),
                                      ("spectra", "frf", "of which FFT + cycle-averaged spectra (swayid)"),
+                                     ("fft", "frf", "of which the real FFTs alone: the FRF's floor (swayid)"),
                                      ("fit", "fit", "fit (SciPy ftol=xtol=gtol=1e-8)"),
                                      ("fit", "fit_tight", "fit (SciPy tolerances 1e-12)"),
                                      ("fit", "fit_2point", "fit (SciPy 2-point Jacobian)"),

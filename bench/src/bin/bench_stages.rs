@@ -92,6 +92,24 @@ fn stages(files: &[String], budget_s: f64) -> anyhow::Result<Value> {
                 fs,
             ));
         });
+        // The FRF's floor: the real FFTs of the analysed stimulus and
+        // response windows alone (plans cached, as the FRF uses them).
+        let n = frf.cycles.cycle_samples;
+        let fft = swayid_core::spectral::fft_plans::forward(n);
+        let (mut input, mut output) = (vec![0.0; n], fft.make_output_vec());
+        let (t_fft, _) = median_seconds(5, budget_s, || {
+            let windows = frf
+                .cycles
+                .stimulus_starts
+                .iter()
+                .map(|&s| &stimulus[s..s + n])
+                .chain(frf.cycles.response_starts.iter().map(|&s| &recording.response[s..s + n]));
+            for window in windows {
+                input.copy_from_slice(window);
+                fft.process(&mut input, &mut output).expect("planned length");
+            }
+            black_box(&output);
+        });
         let data = FrfData::from_frf(&frf);
         let report = fit_with_vaf(
             &Ic,
@@ -159,7 +177,7 @@ fn stages(files: &[String], budget_s: f64) -> anyhow::Result<Value> {
             "file": file,
             "sample_rate_hz": fs,
             "samples": recording.response.len(),
-            "timings_s": {"prts": t_prts, "frf": t_frf, "spectra": t_spectra, "fit": t_fit, "end_to_end": t_e2e},
+            "timings_s": {"prts": t_prts, "frf": t_frf, "spectra": t_spectra, "fft": t_fft, "fit": t_fit, "end_to_end": t_e2e},
             "runs": {"prts": n_prts, "frf": n_frf, "fit": n_fit, "end_to_end": n_e2e},
             "frf": frf.frequencies.iter().map(|p| [p.f_hz, p.re, p.im, p.coherence]).collect::<Vec<_>>(),
             "fit": {
