@@ -115,6 +115,11 @@ pub(super) fn with_stored_fields(
 pub(super) fn fit_value(fit: &StoredFit) -> Result<Value, ApiError> {
     let report: Map<String, Value> =
         serde_json::from_str(&fit.report).map_err(|e| ApiError::corrupt("fit", &fit.id, e))?;
+    stored_fit_value(fit, report)
+}
+
+/// [`fit_value`] with the report already read as `report`.
+fn stored_fit_value(fit: &StoredFit, report: Map<String, Value>) -> Result<Value, ApiError> {
     let mut report = with_stored_fields(report, "fit", &fit.id, &fit.created_at, &fit.request)?;
     let (key, target) = match &fit.target {
         FitTarget::Recording(id) => ("recording_id", id),
@@ -156,28 +161,39 @@ pub async fn post_fit(
 }
 
 /// What the store keeps of a fit: its target, model, the request as
-/// normalised and the report's canonical JSON.
+/// normalised and the report's canonical JSON; and the report as a JSON
+/// object, for the answer (so that the stored text is not parsed back).
 pub(super) fn new_fit(
     target: FitTarget,
     model: &dyn Model,
     request: &FitRequest,
     report: &FitReport,
-) -> Result<NewFit, ApiError> {
-    Ok(NewFit {
+) -> Result<(NewFit, Map<String, Value>), ApiError> {
+    let writing = |e: serde_json::Error| ApiError::internal(format!("writing JSON: {e}"));
+    let Value::Object(object) = serde_json::to_value(report).map_err(writing)? else {
+        return Err(ApiError::internal(
+            "a fit report did not serialise as an object",
+        ));
+    };
+    let new = NewFit {
         target,
         model: model.name().to_string(),
         request: request.normalised.to_string(),
-        report: serde_json::to_string(report)
-            .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
-    })
+        report: serde_json::to_string(report).map_err(writing)?,
+    };
+    Ok((new, object))
 }
 
-/// Stores a fit and answers 201 with it and its Location.
-pub(super) async fn created_fit(state: &AppState, new: NewFit) -> Result<Response, ApiError> {
+/// Stores a fit and answers 201 with it and its Location: the report as
+/// [`fit_value`] gives it for the stored fit.
+pub(super) async fn created_fit(
+    state: &AppState,
+    (new, report): (NewFit, Map<String, Value>),
+) -> Result<Response, ApiError> {
     let stored_fit = state.store.insert_fit(new).await?;
     Ok(created_response(
         &format!("/v1/fits/{}", stored_fit.id),
-        to_json(&fit_value(&stored_fit)?)?,
+        to_json(&stored_fit_value(&stored_fit, report)?)?,
     ))
 }
 

@@ -103,10 +103,16 @@ fn stages(files: &[String], budget_s: f64) -> anyhow::Result<Value> {
                 .stimulus_starts
                 .iter()
                 .map(|&s| &stimulus[s..s + n])
-                .chain(frf.cycles.response_starts.iter().map(|&s| &recording.response[s..s + n]));
+                .chain(
+                    frf.cycles
+                        .response_starts
+                        .iter()
+                        .map(|&s| &recording.response[s..s + n]),
+                );
             for window in windows {
                 input.copy_from_slice(window);
-                fft.process(&mut input, &mut output).expect("planned length");
+                fft.process(&mut input, &mut output)
+                    .expect("planned length");
             }
             black_box(&output);
         });
