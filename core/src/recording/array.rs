@@ -696,3 +696,59 @@ mod tests {
         assert!(text.contains("not a NumPy .npy file"), "{text}");
     }
 }
+
+/// The fixtures NumPy wrote (`fixtures/make_npy.py`, `np.save`): 24
+/// samples at 100 Hz of a square wave of 8 samples, and half of it plus
+/// i/1000 as the sway.
+#[cfg(test)]
+mod numpy_fixtures {
+    use super::*;
+
+    fn fixture(name: &str) -> Vec<u8> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../fixtures/npy")
+            .join(name);
+        std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    }
+
+    fn square(i: usize) -> f64 {
+        if i % 8 < 4 {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    #[test]
+    fn float64_c_order_with_a_time_column() {
+        let options = InputOptions {
+            columns: Some("time,stimulus,response".into()),
+            ..InputOptions::default()
+        };
+        let recording = Recording::from_npy_bytes(&fixture("trial_f8_c.npy"), &options).unwrap();
+        // The rate from the time column i/100 s.
+        assert_eq!(recording.sample_rate_hz, 100.0);
+        let stimulus: Vec<f64> = (0..24).map(square).collect();
+        let response: Vec<f64> = (0..24)
+            .map(|i| 0.5 * square(i) + i as f64 / 1000.0)
+            .collect();
+        assert_eq!(recording.stimulus, Some(stimulus));
+        assert_eq!(recording.response, response);
+    }
+
+    #[test]
+    fn float32_fortran_order_is_widened_exactly() {
+        let options = InputOptions {
+            columns: Some("stimulus,response".into()),
+            sample_rate_hz: Some(100.0),
+            ..InputOptions::default()
+        };
+        let recording =
+            Recording::from_npy_bytes(&fixture("trial_f4_fortran.npy"), &options).unwrap();
+        let response: Vec<f64> = (0..24)
+            .map(|i| (0.5 * square(i) + i as f64 / 1000.0) as f32 as f64)
+            .collect();
+        assert_eq!(recording.stimulus, Some((0..24).map(square).collect()));
+        assert_eq!(recording.response, response);
+    }
+}
