@@ -439,7 +439,7 @@ fn a_measured_stimulus_with_ten_percent_noise_passes_and_keeps_its_frf() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let normal = Normal::new(0.0, sigma).unwrap();
     let mut measured = ideal.clone();
-    for v in measured.stimulus.as_mut().unwrap() {
+    for v in measured.stimulus.as_mut().unwrap().iter_mut() {
         *v += normal.sample(&mut rng);
     }
     let band = FrfOptions {

@@ -407,7 +407,7 @@ fn analysis_option_errors_are_precise() {
 
     let flat = {
         let mut flat = r.clone();
-        flat.stimulus = Some(vec![1.0; r.response.len()]);
+        flat.stimulus = Some(vec![1.0; r.response.len()].into());
         flat
     };
     let e = frequency_response(&flat, &FrfOptions::default()).unwrap_err();

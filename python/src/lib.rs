@@ -8,7 +8,10 @@
 //! fields, simulation requests) arrive as JSON text and are read with the
 //! core's own serde types, so errors name the field exactly as the HTTP API
 //! names it. Sample series arrive as NumPy arrays (float64 or float32) or
-//! sequences and are copied once, into the recording the core reads.
+//! sequences. An FRF of float64 arrays reads them where they are (the core's
+//! [`Samples`] holds the array for the call); a `Recording` kept in Python
+//! copies them once, so that what was checked cannot change under it; a
+//! float32 array is widened in that one copy.
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
@@ -26,13 +29,19 @@ use swayid_core::cancel::Cancel;
 use swayid_core::error::InputError;
 use swayid_core::fit::{FitError, FitOptions};
 use swayid_core::model::{model_by_name, UnknownModel};
-use swayid_core::recording::{ErrorKind, InputOptions, Recording, RecordingError, RecordingFormat};
+use swayid_core::recording::{
+    ErrorKind, InputOptions, Recording, RecordingError, RecordingFormat, Samples,
+};
 use swayid_core::spectral::{frequency_response, Binning, FrfOptions, SpectralError};
 use swayid_core::units::AngleUnit;
 
-/// Why a call failed: bad input (raised as `swayid.InputError` with the
-/// field), or an error Python already raised (type, I/O).
-enum Failure {
+/// Why a call failed (boxed: every binding returns it, and the error path
+/// is the rare one).
+struct Failure(Box<Reason>);
+
+/// Bad input (raised as `swayid.InputError` with the field), or an error
+/// Python already raised (type, I/O).
+enum Reason {
     Input {
         field: String,
         kind: ErrorKind,
@@ -42,24 +51,24 @@ enum Failure {
 }
 
 fn input_error(field: impl Into<String>, kind: ErrorKind, message: impl Into<String>) -> Failure {
-    Failure::Input {
+    Failure(Box::new(Reason::Input {
         field: field.into(),
         kind,
         message: message.into(),
-    }
+    }))
 }
 
 impl From<PyErr> for Failure {
     fn from(error: PyErr) -> Self {
-        Failure::Python(error)
+        Failure(Box::new(Reason::Python(error)))
     }
 }
 
 impl From<Failure> for PyErr {
     fn from(failure: Failure) -> Self {
-        match failure {
-            Failure::Python(error) => error,
-            Failure::Input {
+        match *failure.0 {
+            Reason::Python(error) => error,
+            Reason::Input {
                 field,
                 kind,
                 message,
@@ -139,20 +148,65 @@ fn from_json<T: serde::de::DeserializeOwned>(prefix: &str, text: &str) -> Result
     })
 }
 
-/// A sample series as the core reads it: one copy of a float64 array (or a
-/// widening copy of a float32 one); any other sequence of numbers is
-/// converted element by element.
-fn samples(field: &str, series: &Bound<'_, PyAny>) -> Result<Vec<f64>, Failure> {
-    if let Ok(array) = series.extract::<PyReadonlyArray1<'_, f64>>() {
+/// A contiguous float64 NumPy array lent to the core: the array object is
+/// held (a strong reference) for as long as the [`Samples`] reading it live.
+struct NumpyBuffer {
+    _array: Py<PyArray1<f64>>,
+    data: *const f64,
+    len: usize,
+}
+
+// SAFETY: the pointer is into the data of the array `_array` keeps alive;
+// it is only read, and only while the binding that lent it still holds
+// its read-only borrow of the array (`Lent` ties the two together).
+unsafe impl Send for NumpyBuffer {}
+unsafe impl Sync for NumpyBuffer {}
+
+impl AsRef<[f64]> for NumpyBuffer {
+    fn as_ref(&self) -> &[f64] {
+        // SAFETY: see `Send`; `data` and `len` are those of a contiguous
+        // slice of the live array.
+        unsafe { std::slice::from_raw_parts(self.data, self.len) }
+    }
+}
+
+/// How a binding takes series: `Copy` for a recording kept in Python (the
+/// series then cannot change under it), `Lend` for one analysed within the
+/// call, which reads contiguous float64 arrays where they are and keeps
+/// their read-only borrows here until the call returns.
+enum Take<'py> {
+    Copy,
+    Lend(Vec<PyReadonlyArray1<'py, f64>>),
+}
+
+/// A sample series as the core reads it: a contiguous float64 array lent
+/// (no copy) or copied once, a float32 array widened in one copy; any other
+/// sequence of numbers is converted element by element.
+fn samples<'py>(
+    field: &str,
+    series: &Bound<'py, PyAny>,
+    take: &mut Take<'py>,
+) -> Result<Samples, Failure> {
+    if let Ok(array) = series.extract::<PyReadonlyArray1<'py, f64>>() {
+        if let (Take::Lend(borrows), Ok(slice)) = (&mut *take, array.as_slice()) {
+            let buffer = NumpyBuffer {
+                _array: array.as_unbound().clone_ref(series.py()),
+                data: slice.as_ptr(),
+                len: slice.len(),
+            };
+            borrows.push(array);
+            return Ok(Samples::shared(std::sync::Arc::new(buffer)));
+        }
         return Ok(match array.as_slice() {
             Ok(slice) => slice.to_vec(),
             Err(_) => array.as_array().to_vec(),
-        });
+        }
+        .into());
     }
-    if let Ok(array) = series.extract::<PyReadonlyArray1<'_, f32>>() {
+    if let Ok(array) = series.extract::<PyReadonlyArray1<'py, f32>>() {
         return Ok(array.as_array().iter().map(|&v| f64::from(v)).collect());
     }
-    series.extract::<Vec<f64>>().map_err(|_| {
+    series.extract::<Vec<f64>>().map(Samples::from).map_err(|_| {
         input_error(
             field,
             ErrorKind::Malformed,
@@ -492,34 +546,47 @@ impl PyFrf {
 /// arrays, and the whole document only when asked for.
 #[pyclass(frozen, name = "FitReport", module = "swayid")]
 struct PyFitReport {
-    report: swayid_core::fit::FitReport,
+    /// The report with an empty `frf_model`.
+    summary: swayid_core::fit::FitReport,
+    /// Its model FRF, kept apart so that the summary is written without
+    /// copying it.
+    frf_model: Vec<swayid_core::fit::FrfPoint>,
+}
+
+impl PyFitReport {
+    fn new(mut report: swayid_core::fit::FitReport) -> Self {
+        let frf_model = std::mem::take(&mut report.frf_model);
+        PyFitReport {
+            summary: report,
+            frf_model,
+        }
+    }
 }
 
 #[pymethods]
 impl PyFitReport {
     /// The report as `swayid fit --format json` writes it.
     fn to_json(&self) -> Result<String, Failure> {
-        report_json(&self.report)
+        let mut report = self.summary.clone();
+        report.frf_model = self.frf_model.clone();
+        report_json(&report)
     }
 
     /// The report without its model FRF (`frf_model` is `[]`).
     fn summary_json(&self) -> Result<String, Failure> {
-        let mut summary = self.report.clone();
-        summary.frf_model = Vec::new();
-        report_json(&summary)
+        report_json(&self.summary)
     }
 
     /// Frequencies of the model FRF, in Hz.
     #[getter]
     fn f_hz<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array(py, self.report.frf_model.iter().map(|p| p.f_hz).collect())
+        array(py, self.frf_model.iter().map(|p| p.f_hz).collect())
     }
 
     /// The fitted model's H at `f_hz` (complex, unitless).
     #[getter(H)]
     fn h<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<num_complex::Complex64>> {
         let h: Vec<num_complex::Complex64> = self
-            .report
             .frf_model
             .iter()
             .map(|p| num_complex::Complex64::new(p.re, p.im))
@@ -530,16 +597,17 @@ impl PyFitReport {
 
 /// A recording from series: the fields in `fields_json` (the recording's
 /// names: `sample_rate_hz`, `cycle_samples`, `skip_cycles`, `unit`, `prts`,
-/// …) set on top.
-fn recording_of(
-    stimulus: Option<&Bound<'_, PyAny>>,
-    response: &Bound<'_, PyAny>,
+/// …) set on top; the series taken as `take` says.
+fn recording_of<'py>(
+    stimulus: Option<&Bound<'py, PyAny>>,
+    response: &Bound<'py, PyAny>,
     fields_json: &str,
     cycle_starts: Option<Vec<usize>>,
+    take: &mut Take<'py>,
 ) -> Result<Recording, Failure> {
     let overrides: InputOptions = from_json("", fields_json)?;
-    let stimulus = stimulus.map(|s| samples("stimulus", s)).transpose()?;
-    let response = samples("response", response)?;
+    let stimulus = stimulus.map(|s| samples("stimulus", s, take)).transpose()?;
+    let response = samples("response", response, take)?;
     let mut recording = Recording::new(
         overrides.sample_rate_hz.unwrap_or(f64::NAN),
         Vec::new(),
@@ -560,7 +628,13 @@ fn make_recording(
     fields_json: &str,
     cycle_starts: Option<Vec<usize>>,
 ) -> Result<PyRecording, Failure> {
-    let recording = recording_of(stimulus, response, fields_json, cycle_starts)?;
+    let recording = recording_of(
+        stimulus,
+        response,
+        fields_json,
+        cycle_starts,
+        &mut Take::Copy,
+    )?;
     recording.validate()?;
     Ok(PyRecording {
         recording,
@@ -583,12 +657,13 @@ fn frf_of_series(
     f_max_hz: Option<f64>,
 ) -> Result<PyFrf, Failure> {
     let options = frf_options(binning, points_per_decade, f_max_hz)?;
-    let recording = recording_of(stimulus, response, fields_json, cycle_starts)?;
+    let mut lent = Take::Lend(Vec::new());
+    let recording = recording_of(stimulus, response, fields_json, cycle_starts, &mut lent)?;
     let frf = py.detach(|| frequency_response(&recording, &options))?;
-    Ok(PyFrf {
-        frf,
-        subject: recording.subject,
-    })
+    let subject = recording.subject;
+    // The arrays' borrows end only after the recording reading them.
+    drop(lent);
+    Ok(PyFrf { frf, subject })
 }
 
 /// The FRF of a recording, with `fields_json` set on top of its fields.
@@ -660,8 +735,12 @@ fn fit_of_frf(
     let subject = subject
         .or(frf.subject)
         .ok_or(Failure::from(AnalysisError::NoSubject))?;
-    let report = py.detach(|| fit_frf(&frf.frf, model, &subject, &options, &Cancel::never()))?;
-    Ok(PyFitReport { report })
+    // The core's error becomes a (boxed) `Failure` inside the closure: it is
+    // large, and `detach` would move it out by value.
+    let report = py.detach(|| {
+        fit_frf(&frf.frf, model, &subject, &options, &Cancel::never()).map_err(Failure::from)
+    })?;
+    Ok(PyFitReport::new(report))
 }
 
 /// A fit of a recording; returns its FRF and the fit report.
@@ -691,13 +770,14 @@ fn fit_of_recording(
             &options,
             &Cancel::never(),
         )
+        .map_err(Failure::from)
     })?;
     Ok((
         PyFrf {
             frf: result.frf,
             subject: subject.or(recording.subject),
         },
-        PyFitReport { report: result.fit },
+        PyFitReport::new(result.fit),
     ))
 }
 

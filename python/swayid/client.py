@@ -3,20 +3,35 @@ groups, simulations and PRTS signals, with the service's problem+json errors
 raised as :class:`swayid.ApiError` (400/422 as :class:`swayid.ApiInputError`,
 which is also a :class:`swayid.InputError`).
 
-Standard library only (``urllib``): the API is JSON over HTTP/1.1 with a
-bearer token at most, which needs nothing more, and a pipeline installing
-swayid gets no extra dependency.
+Standard library only (``urllib``) and NumPy (already the package's): the
+API is JSON over HTTP/1.1 with a bearer token at most, which needs nothing
+more, and a pipeline installing swayid gets no extra dependency. Recordings
+go up as NumPy ``.npy`` (``application/x-npy``): the float64 samples as they
+are in memory, 8 bytes each, instead of their decimal text (about 20), and
+nothing to format or parse.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import urllib.error
 import urllib.parse
 import urllib.request
 from typing import Any, Mapping, Sequence
 
+import numpy as np
+
 from ._errors import ApiError, ApiInputError
+
+# Members of a recording the binary upload carries as query parameters
+# (the same names); anything else (`truth`, `metadata`, a PRTS that is not
+# a preset, …) goes up as the JSON document instead.
+_QUERY_MEMBERS = {"sample_rate_hz", "unit", "cycle_samples", "skip_cycles", "start_sample",
+                  "stimulus_lag_samples", "cycle_starts", "stimulus_amplitude_pp", "label",
+                  "condition"}
+_SUBJECT_FORMS = ({"mass_kg", "height_m"}, {"m_kg", "h_m", "J_kgm2"})
+_PRESETS = ("prts-80", "prts-242")
 
 
 def _query(params: Mapping[str, Any]) -> str:
@@ -120,7 +135,14 @@ class Client:
     def post_recording(self, recording: Any) -> Any:
         """``POST /v1/recordings`` with a :class:`swayid.Recording`, a dict in
         the canonical recording shape, or its JSON text; returns the summary
-        (``id``, samples, cycles, …)."""
+        (``id``, samples, cycles, …). A :class:`swayid.Recording` whose other
+        members all have a query parameter (rate, unit, cycles, a PRTS
+        preset, subject, label, condition) is sent as ``.npy``
+        (:meth:`post_arrays`); the stored recording is the same either way."""
+        if hasattr(recording, "to_dict") and hasattr(recording, "response"):
+            query = _binary_query(recording.to_dict())
+            if query is not None:
+                return self.post_arrays(recording.stimulus, recording.response, **query)
         if hasattr(recording, "to_json"):
             body = recording.to_json().encode()
         elif isinstance(recording, (str, bytes)):
@@ -129,6 +151,28 @@ class Client:
             body = json.dumps(recording).encode()
         _, data, _ = self._request("POST", "/v1/recordings", body=body,
                                    content_type="application/json")
+        return json.loads(data)
+
+    def post_arrays(self, stimulus: Any, response: Any, *, sample_rate_hz: float,
+                    time_s: Any = None, **query: Any) -> Any:
+        """``POST /v1/recordings`` with the series as one NumPy ``.npy``
+        (float64 columns ``time``, ``stimulus``, ``response``;
+        ``application/x-npy``): ``stimulus`` (may be None with ``preset``
+        and ``stimulus_amplitude_pp``) and ``response`` in ``unit``,
+        ``time_s`` in s (optional), ``sample_rate_hz`` in Hz; the
+        recording's other fields as query parameters (``cycle_samples``,
+        ``unit``, ``preset``, ``mass_kg``, ``height_m``, ``label``, …).
+        Returns the summary."""
+        names, columns = [], []
+        for name, series in (("time", time_s), ("stimulus", stimulus), ("response", response)):
+            if series is not None:
+                names.append(name)
+                columns.append(np.asarray(series, dtype=np.float64))
+        buffer = io.BytesIO()
+        np.save(buffer, np.column_stack(columns), allow_pickle=False)
+        query = dict(query, sample_rate_hz=sample_rate_hz, columns=names)
+        _, data, _ = self._request("POST", "/v1/recordings", query=query,
+                                   body=buffer.getvalue(), content_type="application/x-npy")
         return json.loads(data)
 
     def post_recording_csv(self, csv_text: str | bytes, **query: Any) -> Any:
@@ -221,6 +265,39 @@ class Client:
         if store:
             document["store"] = True
         return self._json("POST", "/v1/simulations", document=document)
+
+
+def _binary_query(document: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The query parameters that carry a recording's members other than its
+    series, or None when one of them has none."""
+    query: dict[str, Any] = {}
+    for key, value in document.items():
+        if key in ("stimulus", "response"):
+            continue
+        if key in _QUERY_MEMBERS:
+            query[key] = value
+        elif key == "subject" and isinstance(value, dict) and set(value) in _SUBJECT_FORMS:
+            query.update(value)
+        elif key == "prts":
+            preset = _preset_of(value)
+            if preset is None:
+                return None
+            query["preset"] = preset
+        else:
+            return None
+    return query
+
+
+def _preset_of(spec: Any) -> str | None:
+    """The preset name whose PRTS spec is ``spec``, if any."""
+    from . import prts
+
+    for name in _PRESETS:
+        # The shortest signal of the preset: one sample per 0.25 s state.
+        preset = prts(name, sample_rate_hz=4.0, amplitude_pp=1.0)
+        if preset.spec == spec:
+            return name
+    return None
 
 
 def _segment(value: str) -> str:

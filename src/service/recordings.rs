@@ -279,8 +279,8 @@ pub(super) fn new_recording(valid: &ValidRecording) -> Result<(NewRecording, Frf
     let summary = RecordingSummary::new(recording, &frf);
     let mut rest = recording.clone();
     let signals = Signals {
-        stimulus: rest.stimulus.take(),
-        response: std::mem::take(&mut rest.response),
+        stimulus: rest.stimulus.take().map(Vec::from),
+        response: std::mem::take(&mut rest.response).into_vec(),
     };
     let new = NewRecording {
         label: recording.label.clone(),
@@ -430,12 +430,12 @@ pub fn stored_recording(stored: StoredRecording) -> Result<Recording, ApiError> 
     let mut recording: Recording = serde_json::from_str(&stored.document)
         .map_err(|e| ApiError::corrupt("recording", &id, e))?;
     if let Some(stimulus) = stored.signals.stimulus {
-        recording.stimulus = Some(stimulus);
+        recording.stimulus = Some(stimulus.into());
     }
     // Empty only for a document stored before signals were BLOBs whose
     // response was not an array of numbers: it stayed in the document.
     if !stored.signals.response.is_empty() {
-        recording.response = stored.signals.response;
+        recording.response = stored.signals.response.into();
     }
     Ok(recording)
 }

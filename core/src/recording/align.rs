@@ -214,7 +214,7 @@ mod tests {
                 clean + noise * r
             })
             .collect();
-        let response = stimulus.iter().map(|s| 0.5 * s).collect();
+        let response: Vec<f64> = stimulus.iter().map(|s| 0.5 * s).collect();
         let mut r = Recording::new(fs, stimulus, response);
         r.prts = Some(spec);
         // The first full cycle: at the lead-in, or one cycle in when the

@@ -629,7 +629,10 @@ mod tests {
         let recording = Recording::from_f64le_bytes(&data, &o).unwrap();
         assert_eq!(recording.sample_rate_hz, 50.0);
         assert_eq!(recording.response, vec![0.0, 1.0, 2.0, 3.0]);
-        assert_eq!(recording.stimulus, Some(vec![0.0, 2.0, 4.0, 6.0]));
+        assert_eq!(
+            recording.stimulus.clone().map(Vec::from),
+            Some(vec![0.0, 2.0, 4.0, 6.0])
+        );
     }
 
     #[test]
@@ -732,7 +735,7 @@ mod numpy_fixtures {
         let response: Vec<f64> = (0..24)
             .map(|i| 0.5 * square(i) + i as f64 / 1000.0)
             .collect();
-        assert_eq!(recording.stimulus, Some(stimulus));
+        assert_eq!(recording.stimulus.clone().map(Vec::from), Some(stimulus));
         assert_eq!(recording.response, response);
     }
 
@@ -748,7 +751,10 @@ mod numpy_fixtures {
         let response: Vec<f64> = (0..24)
             .map(|i| (0.5 * square(i) + i as f64 / 1000.0) as f32 as f64)
             .collect();
-        assert_eq!(recording.stimulus, Some((0..24).map(square).collect()));
+        assert_eq!(
+            recording.stimulus.clone().map(Vec::from),
+            Some((0..24).map(square).collect())
+        );
         assert_eq!(recording.response, response);
     }
 }

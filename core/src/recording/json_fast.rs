@@ -61,10 +61,10 @@ pub(super) fn parse(text: &str) -> Option<Recording> {
     let split: Split = serde_json::from_str(text).ok()?;
     let mut recording: Recording = serde_json::from_value(Value::Object(split.rest.0)).ok()?;
     if let Some(raw) = split.stimulus {
-        recording.stimulus = Some(numbers(raw.get())?);
+        recording.stimulus = Some(numbers(raw.get())?.into());
     }
     if let Some(raw) = split.response {
-        recording.response = numbers(raw.get())?;
+        recording.response = numbers(raw.get())?.into();
     }
     Some(recording)
 }

@@ -28,11 +28,13 @@ pub mod markers;
 pub mod mat;
 pub mod options;
 pub mod resample;
+mod samples;
 pub mod table;
 mod valid;
 
 pub use error::{ErrorKind, RecordingError};
 pub use options::{InputOptions, RecordingFormat};
+pub use samples::{Samples, SharedSamples};
 pub use valid::ValidRecording;
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
@@ -57,11 +59,11 @@ pub struct Recording {
     /// out when `prts` (and `stimulus_amplitude_pp`) describe the ideal
     /// signal the platform played.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stimulus: Option<Vec<f64>>,
+    pub stimulus: Option<Samples>,
     /// Body-sway angle, one value per sample, in `unit`. May be left out
     /// when `response_from_markers` is given.
     #[serde(default)]
-    pub response: Vec<f64>,
+    pub response: Samples,
     /// Hip and shoulder marker series from which the response is computed
     /// (see [`crate::recording::markers`]); read instead of `response`, converted to it
     /// when the recording is parsed ([`Recording::apply_markers`]) and not
@@ -190,11 +192,15 @@ pub struct Cycles {
 impl Recording {
     /// A recording with the given series and everything else at its default;
     /// the cycle length still has to be set.
-    pub fn new(sample_rate_hz: f64, stimulus: Vec<f64>, response: Vec<f64>) -> Self {
+    pub fn new(
+        sample_rate_hz: f64,
+        stimulus: impl Into<Samples>,
+        response: impl Into<Samples>,
+    ) -> Self {
         Recording {
             sample_rate_hz,
-            stimulus: Some(stimulus),
-            response,
+            stimulus: Some(stimulus.into()),
+            response: response.into(),
             response_from_markers: None,
             unit: AngleUnit::Deg,
             cycle_samples: None,
@@ -272,7 +278,7 @@ impl Recording {
             _ => None,
         };
         let sway_rad = markers.sway_rad(subject_height_m)?;
-        self.response = self.unit.from_radians(&sway_rad);
+        self.response = self.unit.from_radians(&sway_rad).into();
         Ok(())
     }
 

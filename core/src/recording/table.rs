@@ -121,10 +121,10 @@ impl Table {
             },
         };
         let mut recording = Recording::new(sample_rate_hz, Vec::new(), Vec::new());
-        recording.stimulus = self.stimulus.map(|s| s.values);
+        recording.stimulus = self.stimulus.map(|s| s.values.into());
         recording.unit = options.unit.or(self.stated.angle).unwrap_or_default();
         match markers {
-            None => recording.response = self.response.swap_remove(0).values,
+            None => recording.response = self.response.swap_remove(0).values.into(),
             Some(geometry) => {
                 let shoulder = self.response.swap_remove(1).values;
                 let hip = self.response.swap_remove(0).values;

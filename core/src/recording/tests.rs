@@ -91,7 +91,11 @@ fn stimulus_window_outside_the_series_names_the_cycle() {
 #[test]
 fn json_keeps_values_exactly_and_round_trips() {
     let values = [0.1, -1e-300, 123456.789, 2.0f64.sqrt(), f64::MIN_POSITIVE];
-    let mut r = Recording::new(100.0, values.to_vec(), values.iter().map(|v| -v).collect());
+    let mut r = Recording::new(
+        100.0,
+        values.to_vec(),
+        values.iter().map(|v| -v).collect::<Vec<f64>>(),
+    );
     r.cycle_samples = Some(4);
     r.skip_cycles = 0;
     r.subject = Some(Subject::Body(Body {
@@ -176,7 +180,7 @@ fn lengths_non_finite_values_and_sample_rate_are_checked() {
     let e = r.validate().unwrap_err();
     assert_eq!(e.field(), "stimulus[3]");
     assert!(e.to_string().contains("inf is not a finite number"), "{e}");
-    r.stimulus = Some(square(4, 3));
+    r.stimulus = Some(square(4, 3).into());
     for rate in [0.0, -100.0, f64::NAN] {
         r.sample_rate_hz = rate;
         assert_eq!(r.validate().unwrap_err().field(), "sample_rate_hz");
@@ -261,7 +265,10 @@ fn csv_with_commas_time_column_and_default_names() {
     let text = "time,stimulus,response\n0.00,1,0.5\n0.01,-1,0.25\n0.02,2,1e-3\n";
     let r = Recording::from_csv_str(text, &InputOptions::default()).unwrap();
     assert!((r.sample_rate_hz - 100.0).abs() < 1e-9);
-    assert_eq!(r.stimulus, Some(vec![1.0, -1.0, 2.0]));
+    assert_eq!(
+        r.stimulus.clone().map(Vec::from),
+        Some(vec![1.0, -1.0, 2.0])
+    );
     assert_eq!(r.response, vec![0.5, 0.25, 1e-3]);
 }
 
@@ -270,7 +277,7 @@ fn csv_semicolons_with_decimal_commas_and_tabs_are_recognised() {
     let text = "Time ; Stimulus ; Response\n0 ; 1,5 ; -0,25\n0,5 ; 2 ; 3\n";
     let r = Recording::from_csv_str(text, &InputOptions::default()).unwrap();
     assert_eq!(r.sample_rate_hz, 2.0);
-    assert_eq!(r.stimulus, Some(vec![1.5, 2.0]));
+    assert_eq!(r.stimulus.clone().map(Vec::from), Some(vec![1.5, 2.0]));
     assert_eq!(r.response, vec![-0.25, 3.0]);
     let text = "stimulus\tresponse\n1\t2\n3\t4\n";
     let r = Recording::from_csv_str(text, &rate(50.0)).unwrap();
@@ -283,7 +290,7 @@ fn csv_semicolons_with_decimal_commas_and_tabs_are_recognised() {
         ..rate(50.0)
     };
     let r = Recording::from_csv_str(text, &options).unwrap();
-    assert_eq!(r.stimulus, Some(vec![1.5, 3.0]));
+    assert_eq!(r.stimulus.clone().map(Vec::from), Some(vec![1.5, 3.0]));
     assert_eq!(r.response, vec![2.0, 4.25]);
 }
 
@@ -299,7 +306,7 @@ fn csv_named_columns_and_unit() {
     };
     let r = Recording::from_csv_str(text, &options).unwrap();
     assert!((r.sample_rate_hz - 10.0).abs() < 1e-9);
-    assert_eq!(r.stimulus, Some(vec![1.0, 3.0]));
+    assert_eq!(r.stimulus.clone().map(Vec::from), Some(vec![1.0, 3.0]));
     assert_eq!(r.response, vec![2.0, 4.0]);
     assert_eq!(r.unit, AngleUnit::Rad);
 }
@@ -318,7 +325,7 @@ fn csv_columns_by_position_with_comments_skipped_rows_and_a_units_row() {
     };
     let r = Recording::from_csv_str(text, &options).unwrap();
     assert!((r.sample_rate_hz - 10.0).abs() < 1e-9);
-    assert_eq!(r.stimulus, Some(vec![1.0, 3.0]));
+    assert_eq!(r.stimulus.clone().map(Vec::from), Some(vec![1.0, 3.0]));
     assert_eq!(r.response, vec![2.0, 4.0]);
     // The units row's rad is used unless the unit option says otherwise.
     assert_eq!(r.unit, AngleUnit::Rad);
@@ -735,7 +742,7 @@ fn mat_structs_with_padded_labels_and_info_are_read_by_label() {
         assert_eq!(RecordingFormat::detect(file, &bytes), RecordingFormat::Mat);
         let r = Recording::from_bytes(&bytes, RecordingFormat::Mat, &options).unwrap();
         assert!((r.sample_rate_hz - 100.0).abs() < 1e-9, "{file}");
-        assert_eq!(r.stimulus.as_ref(), Some(&stimulus), "{file}");
+        assert_eq!(r.stimulus.as_deref(), Some(&stimulus[..]), "{file}");
         assert_eq!(r.response, response, "{file}");
         assert_eq!(
             r.subject,
@@ -782,7 +789,7 @@ fn mat_matrices_by_position_and_vectors_by_name() {
         },
     )
     .unwrap();
-    assert_eq!(r.stimulus.as_ref(), Some(&stimulus));
+    assert_eq!(r.stimulus.as_deref(), Some(&stimulus[..]));
     // Single precision: the response values are float32-rounded.
     for (got, want) in r.response.iter().zip(&response) {
         assert_eq!(*got, *want as f32 as f64);
@@ -794,7 +801,7 @@ fn mat_matrices_by_position_and_vectors_by_name() {
     )
     .unwrap();
     assert!((r.sample_rate_hz - 100.0).abs() < 1e-9);
-    assert_eq!(r.stimulus, Some(stimulus));
+    assert_eq!(r.stimulus.clone().map(Vec::from), Some(stimulus));
     assert_eq!(r.response, response);
 }
 
@@ -868,7 +875,7 @@ fn c3d_analog_channels_give_both_signals_at_the_analog_rate() {
         .enumerate()
         .map(|(k, p)| 0.5 * p + 0.5 * (k % 4) as f64)
         .collect();
-    assert_eq!(r.stimulus, Some(platform));
+    assert_eq!(r.stimulus.clone().map(Vec::from), Some(platform));
     assert_eq!(r.response, sway);
     let e = Recording::from_bytes(
         &c3d_fixture(),

@@ -74,7 +74,7 @@ impl ValidRecording {
     /// what a cache bounded in bytes counts.
     pub fn heap_bytes(&self) -> usize {
         let f64s = self.recording.response.len()
-            + self.recording.stimulus.as_ref().map_or(0, Vec::len)
+            + self.recording.stimulus.as_ref().map_or(0, |s| s.len())
             + self.generated_stimulus.as_ref().map_or(0, Vec::len);
         let indices = self.cycles.response_starts.len()
             + self.cycles.stimulus_starts.len()
