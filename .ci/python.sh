@@ -23,6 +23,11 @@ export SWAYID_BIN="$root/target/debug/swayid"
 (cd python && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" CARGO_TARGET_DIR="$root/target" \
     "$venv/bin/maturin" develop --quiet)
 
+# The bindings are lint-clean too (their own workspace: the root clippy
+# run does not see them).
+(cd python && PATH="$venv/bin:$PATH" CARGO_TARGET_DIR="$root/target" \
+    cargo clippy --all-targets -- -D warnings)
+
 # pytest exits 5 when it collected no tests: that is a failure here too.
 status=0
 (cd python && "$venv/bin/python" -m pytest -q tests) || status=$?

@@ -61,11 +61,12 @@ def main() -> None:
         lambda: swayid.frf(stimulus, response, 1000.0, cycle_samples=20_000),
         lambda: _swayid.bench_core_frf(trial, 1), repeats)
     report("frf", python_frf, rust_frf)
-    # The one copy of the two series into the recording (and its checks).
+    # What the FRF no longer does: copy both series into a kept Recording
+    # (swayid.recording does, and checks it).
     copy = [seconds(lambda: swayid.recording(stimulus, response, 1000.0, cycle_samples=20_000))
             for _ in range(repeats)]
-    print(f"     copying both series into a recording: min {min(copy) * 1e6:.1f} µs, "
-          f"median {statistics.median(copy) * 1e6:.1f} µs")
+    print(f"     swayid.recording (one copy of both series + checks): min {min(copy) * 1e6:.1f} "
+          f"µs, median {statistics.median(copy) * 1e6:.1f} µs")
 
     frf = swayid.frf(trial)
     subject_json = json.dumps(SUBJECT)

@@ -798,23 +798,13 @@ fn simulate(py: Python<'_>, request_json: &str) -> Result<PyRecording, Failure> 
 }
 
 /// The recording in the file at `path`, read as the CLI reads it (format
-/// from the name and contents), with `fields_json` set on top.
+/// from the name and contents) with the input options in `fields_json`
+/// (the CLI's and HTTP's names; unset columns at the CLI's defaults, the
+/// time column optional).
 #[pyfunction]
-#[pyo3(signature = (path, fields_json, columns))]
-fn read(
-    py: Python<'_>,
-    path: PathBuf,
-    fields_json: &str,
-    columns: [String; 5],
-) -> Result<PyRecording, Failure> {
-    let mut options: InputOptions = from_json("", fields_json)?;
+fn read(py: Python<'_>, path: PathBuf, fields_json: &str) -> Result<PyRecording, Failure> {
+    let options: InputOptions = from_json("", fields_json)?;
     let bytes = std::fs::read(&path).map_err(PyErr::from)?;
-    let [time, stimulus, response, hip, shoulder] = columns;
-    options.time_column.get_or_insert(time);
-    options.stimulus_column.get_or_insert(stimulus);
-    options.response_column.get_or_insert(response);
-    options.hip_column.get_or_insert(hip);
-    options.shoulder_column.get_or_insert(shoulder);
     let format = RecordingFormat::detect(&path.to_string_lossy(), &bytes);
     let recording = py.detach(|| Recording::from_bytes(&bytes, format, &options))?;
     Ok(PyRecording {

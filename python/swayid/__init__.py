@@ -54,16 +54,6 @@ __all__ = [
     "simulate",
 ]
 
-# Default CSV column names, as the CLI's flags default them.
-_COLUMNS = {
-    "time_column": "time",
-    "stimulus_column": "stimulus",
-    "response_column": "response",
-    "hip_column": "hip",
-    "shoulder_column": "shoulder",
-}
-
-
 def _plain(value: Any, field: str) -> Any:
     """``value`` as JSON-ready Python data; non-finite numbers and
     unsupported types raise :class:`InputError` naming ``field``."""
@@ -220,7 +210,8 @@ def recording(
     ``stimulus`` may be None with ``prts`` (and ``stimulus_amplitude_pp``).
     ``sample_rate_hz`` in Hz; ``cycle_samples`` samples per stimulus period
     (or from ``prts``); ``skip_cycles`` leading cycles dropped as transient
-    (default 1). The recording is validated."""
+    (default 1). The series are copied once (a float64 array's later
+    changes do not reach the recording, which is validated here)."""
     return _swayid.make_recording(
         stimulus,
         response,
@@ -251,8 +242,9 @@ def frf(
 
     ``stimulus`` and ``response`` are the support-surface (SS) and body-sway
     (BS) angles, one value per sample, in ``unit`` (``"deg"`` default, or
-    ``"rad"``): NumPy float64 arrays (copied once), float32 arrays (widened
-    once) or sequences of numbers. Or pass a :class:`Recording` as the only
+    ``"rad"``): NumPy float64 arrays (read where they are, not copied, when
+    contiguous; else copied once), float32 arrays (widened once) or
+    sequences of numbers. Or pass a :class:`Recording` as the only
     positional argument; the keywords then replace its fields.
     ``sample_rate_hz`` in Hz; ``cycle_samples`` samples per stimulus period
     (or from ``prts``, a preset name); ``skip_cycles`` leading cycles
@@ -423,22 +415,38 @@ def read(
     prts: str | None = None,
     stimulus_amplitude_pp: float | None = None,
     markers: Mapping[str, Any] | None = None,
-    time_column: str = "time",
-    stimulus_column: str = "stimulus",
-    response_column: str = "response",
-    hip_column: str = "hip",
-    shoulder_column: str = "shoulder",
+    time_column: str | None = None,
+    stimulus_column: str | None = None,
+    response_column: str | None = None,
+    hip_column: str | None = None,
+    shoulder_column: str | None = None,
+    columns: str | Sequence[str] | None = None,
+    variable: str | None = None,
+    **options: Any,
 ) -> Recording:
-    """The recording in a file, read as ``swayid frf FILE`` reads it: the
-    canonical JSON recording (``.json`` or a leading ``{``) or CSV with a
-    header row (``time`` in s, optional; ``stimulus``; ``response``, or the
-    hip/shoulder marker columns in m with ``markers={"hip_height_m": m,
-    "shoulder_height_m": m}``; comma, semicolon or tab separated). The
-    keywords replace or supply the file's fields (``sample_rate_hz`` in Hz,
-    ``unit`` of the series, ``prts`` preset, …)."""
-    return _swayid.read(
-        os.fspath(path),
-        _fields(sample_rate_hz, cycle_samples, skip_cycles, start_sample,
-                stimulus_lag_samples, unit, prts, stimulus_amplitude_pp, markers),
-        [time_column, stimulus_column, response_column, hip_column, shoulder_column],
-    )
+    """The recording in a file, read as ``swayid frf FILE`` reads it, format
+    from the name and contents: the canonical JSON recording (``.json`` or a
+    leading ``{``); CSV with a header row (``time`` in s, optional;
+    ``stimulus``; ``response``, or the hip/shoulder marker columns in m with
+    ``markers={"hip_height_m": m, "shoulder_height_m": m}``; comma,
+    semicolon or tab separated); MATLAB ``.mat`` (v5/v7; ``variable``);
+    C3D (``.c3d``; ``platform_markers="A,B"``, ``ap_axis``); NumPy ``.npy``
+    ((samples, k) float64 or float32) and raw little-endian float64 rows
+    (``.f64``), whose k ``columns`` are named in order (``"stimulus,response"``
+    or a list). The keywords replace or supply the file's fields
+    (``sample_rate_hz`` in Hz, ``unit`` of the series, ``prts`` preset, …);
+    ``options`` takes every other input option of ``swayid frf`` and
+    ``POST /v1/recordings`` by the same name. Columns (``*_column``) are
+    chosen by name or 1-based position, by default ``time`` (optional),
+    ``stimulus``, ``response``, ``hip``, ``shoulder``. Other options:
+    ``skip_rows``, ``comment``, ``units_row``, ``time_unit``, ``gaps``,
+    ``max_gap_samples``, ``resample_hz`` in Hz, ``align``, ``sway_angle``, …"""
+    fields = json.loads(_fields(sample_rate_hz, cycle_samples, skip_cycles, start_sample,
+                                stimulus_lag_samples, unit, prts, stimulus_amplitude_pp, markers))
+    if columns is not None and not isinstance(columns, str):
+        columns = ",".join(str(c) for c in columns)
+    extra = json.loads(_json(dict(
+        options, columns=columns, variable=variable, time_column=time_column,
+        stimulus_column=stimulus_column, response_column=response_column,
+        hip_column=hip_column, shoulder_column=shoulder_column)))
+    return _swayid.read(os.fspath(path), json.dumps({**fields, **extra}))

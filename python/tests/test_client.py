@@ -95,3 +95,62 @@ def test_problem_json_becomes_input_error_with_field(client, trial):
     with pytest.raises(swayid.ApiInputError) as raised:
         client.post_recording({"sample_rate_hz": 100, "response": "x"})
     assert raised.value.status == 422 and raised.value.field == "response"
+
+
+class _Recorded(swayid.Client):
+    """The client with the content type of each request it sends noted (the
+    transport itself is the client's own, to the real server)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.sent: list[str | None] = []
+
+    def _request(self, method, path, *, content_type=None, **kwargs):
+        self.sent.append(content_type)
+        return super()._request(method, path, content_type=content_type, **kwargs)
+
+
+def test_recordings_go_up_as_npy_and_store_the_same_values(client, trial):
+    simulated, _ = trial
+    recorded = _Recorded(client.base_url, token="t0ken")
+    # Members the query carries (rate, cycle length, unit): sent as .npy.
+    plain = swayid.recording(simulated.stimulus, simulated.response, 100.0,
+                             cycle_samples=2000, unit="deg")
+    rid = recorded.post_recording(plain)["id"]
+    assert recorded.sent == ["application/x-npy"]
+    stored = recorded.get_recording(rid)["recording"]
+    # Every sample back bit for bit (float64 .npy is lossless), the fields as set.
+    assert stored["stimulus"] == simulated.stimulus.tolist()
+    assert stored["response"] == simulated.response.tolist()
+    assert (stored["sample_rate_hz"], stored["cycle_samples"], stored["unit"]) == (100.0, 2000,
+                                                                                   "deg")
+    assert recorded.frf(rid)["frequencies"] == swayid.frf(plain).to_dict()["frequencies"]
+
+    # A preset PRTS, a subject and labels are query parameters too; the
+    # stored document equals the JSON upload's.
+    document = plain.to_dict()
+    document.update(prts=swayid.prts("prts-80", sample_rate_hz=4, amplitude_pp=1).spec,
+                    subject=SUBJECT, label="s01", condition="eyes closed")
+    json_id = client.post_recording(document)["id"]
+    as_json = client.get_recording(json_id)["recording"]
+    full = client.recording(json_id)
+    recorded.sent.clear()
+    npy_id = recorded.post_recording(full)["id"]
+    assert recorded.sent == ["application/x-npy"]
+    assert recorded.get_recording(npy_id)["recording"] == as_json
+
+    # What no query parameter carries (the simulation's truth) goes as JSON.
+    recorded.sent.clear()
+    recorded.post_recording(simulated)
+    assert recorded.sent == ["application/json"]
+
+
+def test_post_arrays_without_a_stimulus_uses_the_preset(client, trial):
+    simulated, _ = trial
+    summary = client.post_arrays(None, simulated.response, sample_rate_hz=100.0,
+                                 time_s=simulated.time_s, preset="prts-80",
+                                 stimulus_amplitude_pp=1.0)
+    stored = client.get_recording(summary["id"])["recording"]
+    assert "stimulus" not in stored
+    assert stored["response"] == simulated.response.tolist()
+    assert stored["stimulus_amplitude_pp"] == 1.0

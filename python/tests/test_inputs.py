@@ -150,3 +150,31 @@ def test_missing_stimulus_is_the_ideal_prts(signal):
     frf = swayid.frf(None, 2.0 * signal.position, 100.0, prts="prts-80",
                      stimulus_amplitude_pp=1.0)
     np.testing.assert_allclose(frf.H, 2.0, rtol=1e-12, atol=1e-12)
+
+
+def test_npy_and_raw_f64_files_equal_the_cli(cli, trial, tmp_path):
+    # The same series written by NumPy as .npy (float64, and float32 in
+    # Fortran order) and as raw little-endian float64 rows: read() gives
+    # what `swayid frf FILE --columns …` gives.
+    recording, _ = trial
+    # (No time column: float32 time stamps would not give 100 Hz exactly.)
+    table = np.column_stack([recording.stimulus, recording.response])
+    cases = [
+        ("trial.npy", lambda p: np.save(p, table)),
+        ("trial32.npy", lambda p: np.save(p, np.asfortranarray(table.astype(np.float32)))),
+        ("trial.f64", lambda p: table.astype("<f8").tofile(p)),
+    ]
+    for name, write in cases:
+        path = tmp_path / name
+        write(path)
+        expected = cli("frf", path, "--columns", "stimulus,response", "--sample-rate", "100",
+                       "--prts", "prts-80", "--format", "json")
+        read = swayid.read(path, columns=["stimulus", "response"], sample_rate_hz=100.0,
+                           prts="prts-80")
+        assert swayid.frf(read).to_dict() == expected, name
+        if name != "trial32.npy":
+            assert read.response.tolist() == recording.response.tolist()
+    with pytest.raises(swayid.InputError) as raised:
+        swayid.read(tmp_path / "trial.npy", columns="stimulus", sample_rate_hz=100.0,
+                    prts="prts-80")
+    assert raised.value.field == "columns"
