@@ -130,7 +130,16 @@ async fn bad_array_bodies_are_refused_naming_the_problem_and_store_nothing() {
     let server = TestServer::start(&dir.path().join("s.db")).await;
     let spec = Spec::load();
     let row: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
-    let cases: [(&str, &str, Vec<u8>, u16, &str, &str); 6] = [
+    // Media type, query, body, status, field, part of the detail.
+    type Case = (
+        &'static str,
+        &'static str,
+        Vec<u8>,
+        u16,
+        &'static str,
+        &'static str,
+    );
+    let cases: [Case; 6] = [
         (
             "application/octet-stream",
             "columns=stimulus,response&sample_rate_hz=100",
