@@ -56,10 +56,14 @@ def main() -> None:
     print(f"swayid from {swayid.__file__}")
     print(f"machine: {platform.machine()}, {os.cpu_count()} cpus, load average {os.getloadavg()}")
 
-    repeats = 200
+    repeats = 400
+    # The core timed on a recording of the same fields as the Python call
+    # builds (no PRTS: the simulated trial's would add the ideal-harmonics
+    # check to the core's work only).
+    same = swayid.recording(stimulus, response, 1000.0, cycle_samples=20_000)
     python_frf, rust_frf = interleaved(
         lambda: swayid.frf(stimulus, response, 1000.0, cycle_samples=20_000),
-        lambda: _swayid.bench_core_frf(trial, 1), repeats)
+        lambda: _swayid.bench_core_frf(same, 1), repeats)
     report("frf", python_frf, rust_frf)
     # What the FRF no longer does: copy both series into a kept Recording
     # (swayid.recording does, and checks it).
@@ -72,7 +76,7 @@ def main() -> None:
     subject_json = json.dumps(SUBJECT)
     python_fit, rust_fit = interleaved(
         lambda: swayid.fit(frf, SUBJECT),
-        lambda: _swayid.bench_core_fit(frf, subject_json, 1), 30)
+        lambda: _swayid.bench_core_fit(frf, subject_json, 1), 100)
     report("fit", python_fit, rust_fit)
     print(f"load average after: {os.getloadavg()}")
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 from typing import Any, Iterator, Mapping
 
@@ -51,16 +52,24 @@ class FitResult(Mapping[str, Any]):
     reads the report exactly as ``swayid fit --format json`` writes it."""
 
     def __init__(self, native: FitReport, frf: Frf | None = None) -> None:
+        # The report stays native until it is read: a pipeline that fits
+        # many trials pays for Python objects only for what it looks at.
         self._native = native
-        # Everything but the model FRF, which can hold thousands of points
-        # (it is read as arrays, or with the whole report on demand).
-        self._summary: dict[str, Any] = json.loads(native.summary_json())
         self._report: dict[str, Any] | None = None
         #: The FRF that was fitted.
         self.frf = frf
-        self.parameters: dict[str, Parameter] = {
-            id: Parameter(id, entry) for id, entry in self._summary["parameters"].items()
-        }
+
+    @functools.cached_property
+    def _summary(self) -> dict[str, Any]:
+        """Everything but the model FRF, which can hold thousands of points
+        (it is read as arrays, or with the whole report on demand)."""
+        summary: dict[str, Any] = json.loads(self._native.summary_json())
+        return summary
+
+    @functools.cached_property
+    def parameters(self) -> dict[str, Parameter]:
+        """The parameters by id (value, sem, unit, …)."""
+        return {id: Parameter(id, entry) for id, entry in self._summary["parameters"].items()}
 
     @property
     def report(self) -> dict[str, Any]:
