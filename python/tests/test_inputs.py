@@ -54,9 +54,10 @@ def test_float32_float64_lists_and_strided_arrays_agree(signal):
 
 
 def test_float64_input_is_not_copied_on_the_python_side():
-    # 120 000 samples (2 min at 1 kHz): the one copy is made in Rust into the
-    # recording; NumPy allocates nothing of that size (tracemalloc sees
-    # NumPy's allocations, not Rust's).
+    # 120 000 samples (2 min at 1 kHz): the FRF reads the arrays where they
+    # are (Rust lends them to the core; `Samples`' own test checks that a
+    # shared buffer is read in place); NumPy allocates nothing of that size
+    # either (tracemalloc sees NumPy's allocations, not Rust's).
     stimulus = swayid.prts("prts-80", sample_rate_hz=1000, amplitude_pp=1, cycles=6).position
     response = 0.5 * stimulus
     tracemalloc.start()
