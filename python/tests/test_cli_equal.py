@@ -7,7 +7,7 @@ import numpy as np
 
 import swayid
 
-from conftest import SUBJECT
+from conftest import REPO, SUBJECT
 
 
 def test_prts_equals_cli(cli):
@@ -94,3 +94,21 @@ def test_csv_file_equals_cli(cli, tmp_path, swayid_bin):
     path.write_text(csv)
     expected = cli("frf", path, "--prts", "prts-80", "--format", "json")
     assert swayid.frf(swayid.read(path, prts="prts-80")).to_dict() == expected
+
+
+def test_mat_and_c3d_files_equal_cli(cli):
+    # The repository's fixture files (written by MATLAB-compatible and C3D
+    # tools, see fixtures/), read by both with the same options.
+    fixtures = REPO / "fixtures"
+    expected = cli("convert", fixtures / "mat" / "matrix.mat", "--stimulus-column", "1",
+                   "--response-column", "2", "--sample-rate", "100", "--format", "json")
+    read = swayid.read(fixtures / "mat" / "matrix.mat", stimulus_column="1",
+                       response_column="2", sample_rate_hz=100.0)
+    assert read.to_dict() == expected
+    expected = cli("convert", fixtures / "c3d" / "trial.c3d", "--stimulus-column", "platform",
+                   "--response-column", "sway", "--cycle-samples", "16", "--skip-cycles", "0",
+                   "--format", "json")
+    read = swayid.read(fixtures / "c3d" / "trial.c3d", stimulus_column="platform",
+                       response_column="sway", cycle_samples=16, skip_cycles=0)
+    assert read.to_dict() == expected
+    assert (read.sample_rate_hz, len(read)) == (200.0, 32)
