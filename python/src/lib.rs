@@ -158,7 +158,8 @@ struct NumpyBuffer {
 
 // SAFETY: the pointer is into the data of the array `_array` keeps alive;
 // it is only read, and only while the binding that lent it still holds
-// its read-only borrow of the array (`Lent` ties the two together).
+// its read-only borrow of the array (`Take::Lend`, dropped after the
+// recording reading it).
 unsafe impl Send for NumpyBuffer {}
 unsafe impl Sync for NumpyBuffer {}
 
@@ -662,6 +663,7 @@ fn frf_of_series(
     let frf = py.detach(|| frequency_response(&recording, &options))?;
     let subject = recording.subject;
     // The arrays' borrows end only after the recording reading them.
+    drop(recording);
     drop(lent);
     Ok(PyFrf { frf, subject })
 }
