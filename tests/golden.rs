@@ -597,6 +597,40 @@ fn readme_golden(k: usize, request: &CurlRequest) -> String {
 /// README's curl commands in order ([`crate::readme::http_tour`]), then
 /// reads the README does not show (a recording, a group, lists, SVG
 /// figures, a PRTS).
+/// The README's array uploads send the CSV trial's stimulus and response
+/// columns as they are: `trial.f64` (rows of little-endian float64) and
+/// `trial.npy` (NumPy format 1.0, written here byte by byte from the format's
+/// specification: magic, version, header length, the header dict padded with
+/// spaces to a multiple of 64 bytes and ended by a newline, then the data).
+fn write_array_files(dir: &Path, csv: &[u8]) {
+    let text = std::str::from_utf8(csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let stimulus = header.iter().position(|h| *h == "stimulus").unwrap();
+    let response = header.iter().position(|h| *h == "response").unwrap();
+    let mut data = Vec::new();
+    let mut rows = 0;
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        for column in [stimulus, response] {
+            let value: f64 = cells[column].parse().unwrap();
+            data.extend_from_slice(&value.to_le_bytes());
+        }
+        rows += 1;
+    }
+    std::fs::write(dir.join("trial.f64"), &data).unwrap();
+    let mut dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({rows}, 2), }}");
+    while (10 + dict.len() + 1) % 64 != 0 {
+        dict.push(' ');
+    }
+    dict.push('\n');
+    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+    npy.extend_from_slice(&(dict.len() as u16).to_le_bytes());
+    npy.extend_from_slice(dict.as_bytes());
+    npy.extend_from_slice(&data);
+    std::fs::write(dir.join("trial.npy"), npy).unwrap();
+}
+
 fn tour() -> Vec<HttpStep> {
     let json = "-H 'content-type: application/json'";
     let mut steps = vec![extra(
@@ -703,6 +737,7 @@ async fn http_tour_matches_the_golden_files() {
     );
     let out = run_ok(&dir, SIMULATE_100, &[]);
     std::fs::write(dir.join("trial.csv"), &out.stdout).unwrap();
+    write_array_files(&dir, &out.stdout);
     let server = ServeProcess::start(&dir.join("tour.db"));
     let client = reqwest::Client::new();
     let mut values: Vec<(String, String)> = Vec::new();

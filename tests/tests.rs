@@ -27,6 +27,7 @@ mod serve_binary;
 mod serve_instances;
 mod service_api;
 mod service_auth;
+mod service_binary_uploads;
 mod service_fits;
 mod service_frfs;
 mod service_groups;

@@ -19,7 +19,7 @@ use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
 use swayid_core::anthropometrics::Subject;
-use swayid_core::app::analysis::{fit_recording, RecordingFit};
+use swayid_core::app::analysis::fit_recording_with;
 use swayid_core::error::{nested, serde_field};
 use swayid_core::export::write_parameter_table;
 use swayid_core::fit::{FitOptions, FitReport};
@@ -120,6 +120,11 @@ pub(super) fn with_stored_fields(
 pub(super) fn fit_value(fit: &StoredFit) -> Result<Value, ApiError> {
     let report: Map<String, Value> =
         serde_json::from_str(&fit.report).map_err(|e| ApiError::corrupt("fit", &fit.id, e))?;
+    stored_fit_value(fit, report)
+}
+
+/// [`fit_value`] with the report already read as `report`.
+fn stored_fit_value(fit: &StoredFit, report: Map<String, Value>) -> Result<Value, ApiError> {
     let mut report = with_stored_fields(report, "fit", &fit.id, &fit.created_at, &fit.request)?;
     if let Some(token) = &fit.created_by_token {
         report.insert("created_by_token".into(), Value::String(token.clone()));
@@ -152,9 +157,10 @@ pub async fn post_fit(
             let started = std::time::Instant::now();
             let request = FitRequest::parse(&bytes)?;
             let model = model_by_name(&request.model)?;
-            let RecordingFit { fit: report, .. } = fit_recording(
-                &recording,
-                &request.frf.options()?,
+            let frf_options = request.frf.options()?;
+            let (_, report) = fit_recording_with(
+                recording.valid.recording(),
+                || recording.frf(&frf_options),
                 model,
                 request.subject.as_ref(),
                 &request.options,
@@ -165,33 +171,41 @@ pub async fn post_fit(
             new_fit(target, model, &request, &report)
         })
         .await?;
-    new.created_by_token = caller;
+    new.0.created_by_token = caller;
     created_fit(&state, new, wants_csv(&headers)).await
 }
 
 /// What the store keeps of a fit: its target, model, the request as
-/// normalised and the report's canonical JSON.
+/// normalised and the report's canonical JSON; and the report as a JSON
+/// object, for the answer (so that the stored text is not parsed back).
 pub(super) fn new_fit(
     target: FitTarget,
     model: &dyn Model,
     request: &FitRequest,
     report: &FitReport,
-) -> Result<NewFit, ApiError> {
-    Ok(NewFit {
+) -> Result<(NewFit, Map<String, Value>), ApiError> {
+    let writing = |e: serde_json::Error| ApiError::internal(format!("writing JSON: {e}"));
+    let Value::Object(object) = serde_json::to_value(report).map_err(writing)? else {
+        return Err(ApiError::internal(
+            "a fit report did not serialise as an object",
+        ));
+    };
+    let new = NewFit {
         target,
         model: model.name().to_string(),
         request: request.normalised.to_string(),
-        report: serde_json::to_string(report)
-            .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
+        report: serde_json::to_string(report).map_err(writing)?,
         created_by_token: None,
-    })
+    };
+    Ok((new, object))
 }
 
-/// Stores a fit and answers 201 with it and its Location; with `csv`
-/// (`Accept: text/csv`) the body is the fit's parameter table instead.
+/// Stores a fit and answers 201 with it and its Location: the report as
+/// [`fit_value`] gives it for the stored fit; with `csv` (`Accept:
+/// text/csv`) the body is the fit's parameter table instead.
 pub(super) async fn created_fit(
     state: &AppState,
-    new: NewFit,
+    (new, report): (NewFit, Map<String, Value>),
     csv: bool,
 ) -> Result<Response, ApiError> {
     let stored_fit = state.store.insert_fit(new).await?;
@@ -204,7 +218,7 @@ pub(super) async fn created_fit(
     }
     Ok(created_response(
         &location,
-        to_json(&fit_value(&stored_fit)?)?,
+        to_json(&stored_fit_value(&stored_fit, report)?)?,
     ))
 }
 

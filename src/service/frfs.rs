@@ -206,7 +206,7 @@ pub async fn post_frf_fit(
             new_fit(target, model, &request, &report)
         })
         .await?;
-    new.created_by_token = caller;
+    new.0.created_by_token = caller;
     created_fit(&state, new, wants_csv(&headers)).await
 }
 

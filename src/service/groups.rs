@@ -12,6 +12,7 @@
 //! stored with their reports, like a recording's fits.
 
 use super::auth::Caller;
+use super::cache::CachedRecording;
 use super::error::ApiError;
 use super::extract::{content_type, parse_json, wants_csv, IdPath, RawBody, JSON};
 use super::fits::{created_fit, fit_list, new_fit, with_stored_fields, FitRequest};
@@ -71,7 +72,7 @@ impl GroupRequest {
 async fn requested_members(
     state: &AppState,
     ids: &[String],
-) -> Result<Vec<Arc<Recording>>, ApiError> {
+) -> Result<Vec<Arc<CachedRecording>>, ApiError> {
     let mut members = Vec::with_capacity(ids.len());
     for (k, id) in ids.iter().enumerate() {
         if let Some(first) = ids[..k].iter().position(|other| other == id) {
@@ -99,7 +100,7 @@ async fn requested_members(
 async fn stored_members(
     state: &AppState,
     group: &StoredGroup,
-) -> Result<Vec<Arc<Recording>>, ApiError> {
+) -> Result<Vec<Arc<CachedRecording>>, ApiError> {
     let mut members = Vec::with_capacity(group.recording_ids.len());
     for id in &group.recording_ids {
         members.push(state.recording(id.clone()).await.map_err(|e| {
@@ -117,17 +118,20 @@ async fn stored_members(
 }
 
 /// (id, recording) pairs as the science core takes them.
-fn named<'a>(ids: &'a [String], members: &'a [Arc<Recording>]) -> Vec<(&'a str, &'a Recording)> {
+fn named<'a>(
+    ids: &'a [String],
+    members: &'a [Arc<CachedRecording>],
+) -> Vec<(&'a str, &'a Recording)> {
     ids.iter()
         .map(String::as_str)
-        .zip(members.iter().map(|r| r.as_ref()))
+        .zip(members.iter().map(|r| r.valid.recording()))
         .collect()
 }
 
 /// A stored group, its definition and its members' averaged FRF.
 pub(super) struct LoadedGroup {
     pub(super) stored: StoredGroup,
-    pub(super) members: Vec<Arc<Recording>>,
+    pub(super) members: Vec<Arc<CachedRecording>>,
     pub(super) frf: GroupFrf,
 }
 
@@ -305,7 +309,7 @@ pub async fn post_group_fit(
             new_fit(target, model, &request, &report)
         })
         .await?;
-    new.created_by_token = caller;
+    new.0.created_by_token = caller;
     created_fit(&state, new, wants_csv(&headers)).await
 }
 

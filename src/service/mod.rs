@@ -18,7 +18,6 @@ use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
 use swayid_core::cancel::Cancel;
-use swayid_core::recording::Recording;
 use tokio::sync::Semaphore;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
@@ -158,10 +157,10 @@ impl AppState {
         self.jobs.run(work).await
     }
 
-    /// A stored recording, parsed: from the cache if the store still has
-    /// it (another request or another server on the same database may have
-    /// deleted it), else from the store.
-    pub async fn recording(&self, id: String) -> Result<Arc<Recording>, ApiError> {
+    /// A stored recording, validated, with its default FRF: from the cache
+    /// if the store still has it (another request or another server on the
+    /// same database may have deleted it), else from the store.
+    pub async fn recording(&self, id: String) -> Result<Arc<cache::CachedRecording>, ApiError> {
         if let Some(recording) = self.recordings.get(&id) {
             if self.store.recording_exists(id.clone()).await? {
                 return Ok(recording);
@@ -177,7 +176,8 @@ impl AppState {
         let recording = self
             .heavy(move |_| {
                 let id = stored.meta.id.clone();
-                recordings::stored_recording(stored).map(|r| (id, Arc::new(r)))
+                let valid = recordings::stored_valid_recording(stored)?;
+                Ok((id, Arc::new(cache::CachedRecording::new(valid, None))))
             })
             .await?;
         self.recordings

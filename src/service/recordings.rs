@@ -1,8 +1,10 @@
-//! Recording endpoints: `POST /v1/recordings` (JSON or CSV), list, get,
+//! Recording endpoints: `POST /v1/recordings` (JSON, CSV, MAT, C3D, NumPy
+//! `.npy` or raw float64 rows), list, get,
 //! delete, and `GET /v1/recordings/{id}/frf`. Parsing, validation and the FRF
 //! are the science core's; this module only moves documents in and out.
 
 use super::auth::Caller;
+use super::cache::CachedRecording;
 use super::error::ApiError;
 use super::extract::{
     content_type, parse_query, wants_csv, IdPath, QueryParams, RawBody, CSV, JSON,
@@ -11,6 +13,7 @@ use super::AppState;
 use crate::store::{
     NewRecording, RecordingMeta, RecordingQuery, Signals, StoredRecording, MAX_PAGE_LIMIT,
 };
+use axum::body::Bytes;
 use axum::extract::{RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
@@ -18,8 +21,8 @@ use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::export::write_frf_table;
-use swayid_core::recording::{InputOptions, Recording, RecordingFormat};
-use swayid_core::spectral::{frequency_response, Binning, Detrend, Frf, FrfOptions};
+use swayid_core::recording::{InputOptions, Recording, RecordingFormat, ValidRecording};
+use swayid_core::spectral::{frequency_response_valid, Binning, Detrend, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
 fn utf8(bytes: &[u8]) -> Result<&str, ApiError> {
@@ -240,50 +243,74 @@ pub const MAT: &str = "application/x-matlab-data";
 /// A C3D motion-capture file as a request body.
 pub const C3D: &str = "application/x-c3d";
 
-/// Reads, validates and analyses a posted recording; what the store keeps.
+/// Raw array rows as a request body (`format=f64le`, `columns=…`).
+pub const OCTET_STREAM: &str = "application/octet-stream";
+
+/// A NumPy `.npy` array as a request body (`columns=…`).
+pub const NPY: &str = "application/x-npy";
+
+/// Reads, validates and analyses a posted recording; what the store keeps,
+/// and the recording validated with its default FRF, for the cache. The
+/// body is dropped as soon as it is read, so that it and the stored form
+/// are not held at once.
 fn prepare(
     media_type: &str,
     query: Option<&str>,
-    bytes: &[u8],
-) -> Result<(NewRecording, Recording), ApiError> {
+    bytes: Bytes,
+) -> Result<(NewRecording, CachedRecording), ApiError> {
     let file_format = match media_type {
         CSV => Some(RecordingFormat::Csv),
         MAT => Some(RecordingFormat::Mat),
         C3D => Some(RecordingFormat::C3d),
+        NPY => Some(RecordingFormat::Npy),
+        OCTET_STREAM => Some(RecordingFormat::F64le),
         _ => None,
     };
     let recording = if let Some(format) = file_format {
         let (options, extras) = upload_query(query.unwrap_or(""))?;
-        let mut recording = Recording::from_bytes(bytes, format, &options)?;
+        // Raw bytes say nothing of their layout: it is stated, so that
+        // another layout can be added without guessing.
+        if format == RecordingFormat::F64le && options.format.is_none() {
+            return Err(ApiError::malformed(
+                "format: an application/octet-stream body needs format=f64le (little-endian float64, rows interleaved) and columns=… naming its columns",
+            )
+            .with_field("format"));
+        }
+        let mut recording = Recording::from_bytes(&bytes, format, &options)?;
         extras.apply(&mut recording)?;
         recording
     } else {
-        let text = utf8(bytes)?;
+        let text = utf8(&bytes)?;
         if query.is_some_and(|q| !q.is_empty()) {
             return Err(ApiError::malformed(
-                "query parameters are for text/csv bodies; a JSON recording carries its options in the document",
+                "query parameters are for file bodies (CSV, MAT, C3D, .npy, raw arrays); a JSON recording carries its options in the document",
             )
             .with_field("query"));
         }
-        Recording::from_json_str(text)?
+        Recording::parse_json_str(text)?
     };
-    Ok((new_recording(&recording)?, recording))
+    drop(bytes);
+    let valid = ValidRecording::new(recording)?;
+    let (new, frf) = new_recording(&valid)?;
+    Ok((new, CachedRecording::new(valid, Some(frf))))
 }
 
 /// What the store keeps of a recording: its signal arrays, the canonical
-/// document without them, and its summary. The FRF is the complete check
-/// (cycles, odd harmonics, power), so a recording that cannot be analysed is
-/// refused before anything is stored. The posted text itself is not kept:
+/// document without them, and its summary; and the FRF with default options
+/// the summary comes from. The FRF is the complete check (cycles, odd
+/// harmonics, power), so a recording that cannot be analysed is refused
+/// before anything is stored. The posted text itself is not kept:
 /// [`stored_recording`] puts the same values back.
-pub(super) fn new_recording(recording: &Recording) -> Result<NewRecording, ApiError> {
-    let frf = frequency_response(recording, &FrfOptions::default())?;
+pub(super) fn new_recording(valid: &ValidRecording) -> Result<(NewRecording, Frf), ApiError> {
+    let recording = valid.recording();
+    let frf = frequency_response_valid(valid, &FrfOptions::default())?;
     let summary = RecordingSummary::new(recording, &frf);
     let mut rest = recording.clone();
     let signals = Signals {
-        stimulus: rest.stimulus.take(),
-        response: std::mem::take(&mut rest.response),
+        stimulus: rest.stimulus.take().map(Vec::from),
+        response: std::mem::take(&mut rest.response).into_vec(),
     };
-    Ok(NewRecording {
+    let new = NewRecording {
         label: recording.label.clone(),
         condition: recording.condition.clone(),
         summary: serde_json::to_string(&summary)
@@ -292,7 +319,8 @@ pub(super) fn new_recording(recording: &Recording) -> Result<NewRecording, ApiEr
             .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
         signals,
         created_by_token: None,
-    })
+    };
+    Ok((new, frf))
 }
 
 pub async fn post_recording(
@@ -302,9 +330,9 @@ pub async fn post_recording(
     RawQuery(query): RawQuery,
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
-    let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D])?;
+    let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D, NPY, OCTET_STREAM])?;
     let (mut new, recording) = state
-        .heavy(move |_| prepare(media_type, query.as_deref(), &bytes))
+        .heavy(move |_| prepare(media_type, query.as_deref(), bytes))
         .await?;
     new.created_by_token = caller;
     let meta = state.store.insert_recording(new).await?;
@@ -425,24 +453,29 @@ pub async fn delete_recording(
 
 /// A stored recording back as a [`Recording`]: its document (small: the
 /// signal arrays are not in it) parsed, the stored arrays moved in as they
-/// are, and the whole validated. It was written by this service, so a
-/// failure is the server's (500), not the caller's.
+/// are, without parsing them or checking them again (they were checked
+/// before they were stored, and come back bit for bit). It was written by
+/// this service, so a failure is the server's (500), not the caller's.
 pub fn stored_recording(stored: StoredRecording) -> Result<Recording, ApiError> {
     let id = stored.meta.id;
     let mut recording: Recording = serde_json::from_str(&stored.document)
         .map_err(|e| ApiError::corrupt("recording", &id, e))?;
     if let Some(stimulus) = stored.signals.stimulus {
-        recording.stimulus = Some(stimulus);
+        recording.stimulus = Some(stimulus.into());
     }
     // Empty only for a document stored before signals were BLOBs whose
     // response was not an array of numbers: it stayed in the document.
     if !stored.signals.response.is_empty() {
-        recording.response = stored.signals.response;
+        recording.response = stored.signals.response.into();
     }
-    recording
-        .validate()
-        .map_err(|e| ApiError::corrupt("recording", &id, e))?;
     Ok(recording)
+}
+
+/// [`stored_recording`], validated once for analysis ([`ValidRecording`]).
+pub fn stored_valid_recording(stored: StoredRecording) -> Result<ValidRecording, ApiError> {
+    let id = stored.meta.id.clone();
+    ValidRecording::new(stored_recording(stored)?)
+        .map_err(|e| ApiError::corrupt("recording", &id, e))
 }
 
 /// How to compute an FRF: `binning`, `points_per_decade`, `f_max_hz`.
@@ -502,12 +535,12 @@ pub async fn get_frf(
     state
         .heavy(move |_| {
             let started = std::time::Instant::now();
-            let frf = frequency_response(&recording, &options)?;
+            let frf = recording.frf(&options)?;
             metrics.observe_frf("recording", started);
             if csv {
                 return csv_response(StatusCode::OK, |out| write_frf_table(out, &frf));
             }
-            Ok(json_response(StatusCode::OK, to_json(&frf)?))
+            Ok(json_response(StatusCode::OK, to_json(&*frf)?))
         })
         .await
 }

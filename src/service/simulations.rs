@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use serde_json::Value;
 use swayid_core::app::simulation::SimulationRequest;
+use swayid_core::recording::ValidRecording;
 
 /// The query of `POST /v1/simulations`.
 #[derive(Debug, Default, Deserialize)]
@@ -85,7 +86,8 @@ pub async fn post_simulation(
                 .then(|| serde_json::to_string(&simulated.recording))
                 .transpose()
                 .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
-            Ok((store, new_recording(&simulated.recording)?, document))
+            let valid = ValidRecording::new(simulated.recording)?;
+            Ok((store, new_recording(&valid)?.0, document))
         })
         .await?;
     let document = document.map(raw_json).transpose()?;

@@ -13,7 +13,7 @@ use crate::model::{Model, StimulusKind};
 use crate::quality;
 use crate::recording::{Recording, RecordingError};
 use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
-use std::borrow::Cow;
+use std::borrow::{Borrow, Cow};
 
 /// The FRF of a recording and the model fitted to it.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,6 +82,29 @@ pub fn fit_recording(
     options: &FitOptions,
     cancel: &Cancel,
 ) -> Result<RecordingFit, AnalysisError> {
+    let (frf, fit) = fit_recording_with(
+        recording,
+        || frequency_response(recording, frf_options),
+        model,
+        subject,
+        options,
+        cancel,
+    )?;
+    Ok(RecordingFit { frf, fit })
+}
+
+/// [`fit_recording`] with the FRF from `frf`: for a caller that holds the
+/// recording validated ([`crate::spectral::frequency_response_valid`]) or
+/// its FRF already. The subject is checked before `frf` is called, as in
+/// [`fit_recording`]; the FRF comes back with the fit.
+pub fn fit_recording_with<F: Borrow<Frf>>(
+    recording: &Recording,
+    frf: impl FnOnce() -> Result<F, SpectralError>,
+    model: &dyn Model,
+    subject: Option<&Subject>,
+    options: &FitOptions,
+    cancel: &Cancel,
+) -> Result<(F, FitReport), AnalysisError> {
     // The model's stimulus, the subject and (then) the spectra, cheapest first.
     stimulus_matches(model, recording.stimulus_kind)?;
     // A family whose H uses no subject quantity (`impedance`) needs no
@@ -92,9 +115,9 @@ pub fn fit_recording(
         .or(model.fixed().is_empty().then_some(&unused))
         .ok_or(AnalysisError::NoSubject)?;
     subject.body()?;
-    let frf = frequency_response(recording, frf_options)?;
-    let fit = fit_frf(&frf, model, subject, options, cancel)?;
-    Ok(RecordingFit { frf, fit })
+    let frf = frf()?;
+    let fit = fit_frf(frf.borrow(), model, subject, options, cancel)?;
+    Ok((frf, fit))
 }
 
 /// `model` fitted to an FRF already computed from a recording, for the

@@ -200,7 +200,7 @@ impl CoordinationRequest {
             start_s: self.start_s,
         };
         let mut recording = Recording::new(self.sample_rate_hz, Vec::new(), self.hip);
-        recording.stimulus = Some(self.ankle);
+        recording.stimulus = Some(self.ankle.into());
         recording.unit = self.unit;
         Ok(coordination_of(&recording, &options)?)
     }

@@ -19,17 +19,23 @@
 //! Stimulus window k starts `stimulus_lag_samples` after response window k.
 
 pub mod align;
+pub mod array;
 pub mod c3d;
 pub(crate) mod csv;
 mod error;
+mod json_fast;
 pub mod markers;
 pub mod mat;
 pub mod options;
 pub mod resample;
+mod samples;
 pub mod table;
+mod valid;
 
 pub use error::{ErrorKind, RecordingError};
 pub use options::{InputOptions, RecordingFormat};
+pub use samples::{Samples, SharedSamples};
+pub use valid::ValidRecording;
 
 pub use crate::anthropometrics::{Body, BodySize, Subject};
 use crate::limits;
@@ -53,11 +59,11 @@ pub struct Recording {
     /// out when `prts` (and `stimulus_amplitude_pp`) describe the ideal
     /// signal the platform played.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stimulus: Option<Vec<f64>>,
+    pub stimulus: Option<Samples>,
     /// Body-sway angle, one value per sample, in `unit`. May be left out
     /// when `response_from_markers` is given.
     #[serde(default)]
-    pub response: Vec<f64>,
+    pub response: Samples,
     /// Hip and shoulder marker series from which the response is computed
     /// (see [`crate::recording::markers`]); read instead of `response`, converted to it
     /// when the recording is parsed ([`Recording::apply_markers`]) and not
@@ -193,11 +199,15 @@ pub struct Cycles {
 impl Recording {
     /// A recording with the given series and everything else at its default;
     /// the cycle length still has to be set.
-    pub fn new(sample_rate_hz: f64, stimulus: Vec<f64>, response: Vec<f64>) -> Self {
+    pub fn new(
+        sample_rate_hz: f64,
+        stimulus: impl Into<Samples>,
+        response: impl Into<Samples>,
+    ) -> Self {
         Recording {
             sample_rate_hz,
-            stimulus: Some(stimulus),
-            response,
+            stimulus: Some(stimulus.into()),
+            response: response.into(),
             response_from_markers: None,
             unit: AngleUnit::Deg,
             stimulus_kind: StimulusKind::Angle,
@@ -239,7 +249,10 @@ impl Recording {
         // Tracking the path costs about a third of the parse; it is only
         // needed to name the field of an error, so a document that parses
         // is read without it and only a failing one is read again with it.
-        let mut recording: Recording = match serde_json::from_str(text) {
+        // The number arrays by the standard library's parser when the
+        // document is well-formed ([`json_fast`]); otherwise serde's.
+        let fast = json_fast::parse(text);
+        let mut recording: Recording = match fast.map_or_else(|| serde_json::from_str(text), Ok) {
             Ok(recording) => recording,
             Err(_) => {
                 let mut deserializer = serde_json::Deserializer::from_str(text);
@@ -273,7 +286,7 @@ impl Recording {
             _ => None,
         };
         let sway_rad = markers.sway_rad(subject_height_m)?;
-        self.response = self.unit.from_radians(&sway_rad);
+        self.response = self.unit.from_radians(&sway_rad).into();
         Ok(())
     }
 
