@@ -16,6 +16,7 @@
 //! | [`MAX_SIGNAL_SAMPLES`] | 2·10⁶ samples | one generated PRTS document (`swayid prts`, `GET /v1/prts`): ~100 MB of JSON |
 //! | [`MAX_PAGE_LIMIT`] | 1000 items | one page of a list; with the label bounds an item is at most ~3.5 KB |
 //! | [`MAX_GROUP_MEMBERS`] | 1000 recordings | a study's subjects × trials; each member's FRF is held while averaging |
+//! | [`MAX_JOINT_MEMBERS`] | 16 conditions | one subject's amplitudes or sensory conditions in one joint fit; the solver's normal equations grow with the square of the free parameters (6 per-condition parameters × 16 is a 96 × 96 system) and the Halton design's dimension with their number |
 //!
 //! Subject sizes (body mass, height, m, h, J) are bounded in
 //! [`crate::anthropometrics`], where the subject is defined.
@@ -49,6 +50,9 @@ pub const MAX_PAGE_LIMIT: u32 = 1000;
 
 /// Most recordings in one group (each member's FRF is computed and kept).
 pub const MAX_GROUP_MEMBERS: usize = 1000;
+
+/// Most conditions (members) in one joint fit.
+pub const MAX_JOINT_MEMBERS: usize = 16;
 
 /// Something over one of these bounds: which field, its value and the bound.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

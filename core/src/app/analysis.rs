@@ -136,7 +136,7 @@ pub fn fit_frf(
 /// frequency test then holds exactly these points, whatever the rounding of
 /// k·f0 (a band edge on a harmonic is never lost to it). With fewer than two
 /// points the band is left as given for the fit to refuse.
-fn band_by_harmonic(frf: &Frf, (low, high): (f64, f64)) -> (f64, f64) {
+pub(crate) fn band_by_harmonic(frf: &Frf, (low, high): (f64, f64)) -> (f64, f64) {
     let f0 = frf.fundamental_hz;
     let valid = low.is_finite() && high.is_finite() && 0.0 <= low && low < high && f0 > 0.0;
     if !valid {

@@ -13,7 +13,9 @@
 //! initial and fixed values), band selection ([`select_band`]), the
 //! multi-start search ([`multistart`]), the uncertainty at the optimum
 //! ([`uncertainty`]: both SEMs, their notes, the correlation), the VAF
-//! ([`vaf`]) and the report's assembly ([`report`] holds its types).
+//! ([`vaf`]) and the report's assembly ([`report`] holds its types). A joint
+//! fit over several conditions of one subject ([`joint`]) runs the same
+//! search and uncertainty on the stacked residuals.
 
 use crate::anthropometrics::Body;
 use crate::cancel::{Cancel, Cancelled};
@@ -21,6 +23,8 @@ use crate::model::Model;
 use num_complex::Complex64;
 use std::collections::BTreeMap;
 
+pub mod joint;
+pub mod joint_report;
 mod multistart;
 pub mod report;
 pub mod residual;
@@ -31,6 +35,8 @@ pub mod starts;
 mod uncertainty;
 pub mod vaf;
 
+pub use joint::{fit_joint, JointCondition, JointFitError};
+pub use joint_report::{ConditionFit, JointFitReport, PerCondition};
 use multistart::Optimum;
 pub use report::{Correlation, FitReport, FrfPoint, ParameterEstimate, ParameterTable};
 use residual::LogError;
@@ -379,7 +385,8 @@ fn fit_points<'a>(
     if problem.weights.iter().all(|&w| w == 0.0) {
         return Err(FitError::ZeroWeights);
     }
-    let optimum = multistart::multi_start(&problem, &setup, options, cancel)?;
+    let optimum =
+        multistart::multi_start(&problem, &setup.initial, &setup.template, options, cancel)?;
     let uncertainty = uncertainty::uncertainty(&problem, &optimum.p)?;
     let instability = multistart::instability(&problem, &optimum.p);
     Ok(Fitted {

@@ -2,15 +2,52 @@
 //! the initial values and then from each point of the Halton design, one
 //! start after another; the lowest finite sum of squares wins, ties going to
 //! the earliest start (so the result is the same bit for bit on every run).
+//!
+//! It runs on any [`SearchProblem`]: the log error of one FRF
+//! ([`LogError`]) and the stacked log errors of a joint fit over conditions
+//! ([`super::joint`]) go through this one search and this one solver.
 
 use super::residual::LogError;
-use super::setup::ParameterSetup;
 use super::solver::BoundedLevenbergMarquardt;
 use super::{starts, FitError, FitOptions};
 use crate::cancel::Cancel;
 use crate::simulate::{check_stable, LoopParameters};
-use argmin::core::{Executor, State};
-use nalgebra::DVector;
+use argmin::core::{Executor, Jacobian, Operator, State};
+use nalgebra::{DMatrix, DVector};
+
+/// A least-squares problem the multi-start search can run: real residuals
+/// and their Jacobian in normalised coordinates x ∈ [0, 1]ⁿ, the map between
+/// x and the full parameter vector p (fixed entries included), and the
+/// closed-loop stability check of the stable-optimum rule at p.
+pub(crate) trait SearchProblem:
+    Operator<Param = DVector<f64>, Output = DVector<f64>>
+    + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+    + Clone
+{
+    /// Number of free (normalised) coordinates.
+    fn dimension(&self) -> usize;
+    /// The full parameter vector for normalised coordinates x.
+    fn parameters(&self, x: &[f64]) -> Vec<f64>;
+    /// Normalised coordinates of a full parameter vector.
+    fn normalised(&self, p: &[f64]) -> Vec<f64>;
+    /// Why the closed loop at p is not stable, or None when it is.
+    fn instability(&self, p: &[f64]) -> Option<String>;
+}
+
+impl SearchProblem for LogError<'_> {
+    fn dimension(&self) -> usize {
+        self.free.len()
+    }
+    fn parameters(&self, x: &[f64]) -> Vec<f64> {
+        LogError::parameters(self, x)
+    }
+    fn normalised(&self, p: &[f64]) -> Vec<f64> {
+        LogError::normalised(self, p)
+    }
+    fn instability(&self, p: &[f64]) -> Option<String> {
+        instability(self, p)
+    }
+}
 
 /// The outcome of one start.
 #[derive(Clone)]
@@ -47,8 +84,8 @@ pub(crate) fn instability(problem: &LogError<'_>, p: &[f64]) -> Option<String> {
         .map(|e| e.to_string())
 }
 
-fn run_start(
-    problem: LogError<'_>,
+fn run_start<P: SearchProblem>(
+    problem: P,
     start: Vec<f64>,
     max_iterations: u64,
     cancel: &Cancel,
@@ -92,17 +129,19 @@ fn run_start(
     })
 }
 
-/// Every start of `options` on `problem`; with no free parameter, the
-/// fixed values themselves.
-pub(crate) fn multi_start(
-    problem: &LogError<'_>,
-    setup: &ParameterSetup,
+/// Every start of `options` on `problem`, the first at the full parameter
+/// vector `initial`; with no free parameter, `template` (the fixed values)
+/// itself.
+pub(crate) fn multi_start<P: SearchProblem>(
+    problem: &P,
+    initial: &[f64],
+    template: &[f64],
     options: &FitOptions,
     cancel: &Cancel,
 ) -> Result<Optimum, FitError> {
-    if setup.free.is_empty() {
+    if problem.dimension() == 0 {
         return Ok(Optimum {
-            p: setup.template.clone(),
+            p: template.to_vec(),
             best_start: 0,
             termination: "every parameter fixed: nothing to fit".to_owned(),
             starts_run: 0,
@@ -116,8 +155,8 @@ pub(crate) fn multi_start(
     let mut best_stable: Option<(usize, StartResult)> = None;
     let (mut iterations, mut evaluations, mut jacobian_evaluations) = (0, 0, 0);
     // The initial values, then the Halton design, generated one by one.
-    let start_points = std::iter::once(problem.normalised(&setup.initial))
-        .chain(starts::halton_points(setup.free.len()))
+    let start_points = std::iter::once(problem.normalised(initial))
+        .chain(starts::halton_points(problem.dimension()))
         .take(options.starts);
     let mut starts_run = 0;
     for (index, start) in start_points.enumerate() {
@@ -134,7 +173,9 @@ pub(crate) fn multi_start(
         // The stability check only where it could change the choice.
         if !options.allow_unstable
             && better(&best_stable)
-            && instability(problem, &problem.parameters(&outcome.x)).is_none()
+            && problem
+                .instability(&problem.parameters(&outcome.x))
+                .is_none()
         {
             best_stable = Some((index, outcome.clone()));
         }

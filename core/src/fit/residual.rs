@@ -97,7 +97,11 @@ impl<'a> LogError<'a> {
     /// The 2N real residuals (Re r₁, Im r₁, Re r₂, …) and their Jacobian
     /// (2N × free) with column j multiplied by `column_scale[j]`:
     /// ∂r/∂p = −w·(∂H/∂p)/H, one model evaluation per frequency.
-    fn linearise(&self, p: &[f64], column_scale: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
+    pub(super) fn linearise(
+        &self,
+        p: &[f64],
+        column_scale: &[f64],
+    ) -> (DVector<f64>, DMatrix<f64>) {
         let n = self.frequencies_hz.len();
         let mut gradient = vec![Complex64::new(0.0, 0.0); p.len()];
         let mut residuals = DVector::zeros(2 * n);

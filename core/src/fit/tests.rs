@@ -13,12 +13,12 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 /// Odd harmonics of a 20 s period (prts-80) up to 2.05 Hz.
-fn prts80_frequencies() -> Vec<f64> {
+pub(super) fn prts80_frequencies() -> Vec<f64> {
     prts::odd_harmonics(20.0, 2.05)
 }
 
 /// A noise-free FRF from the model's closed form, coherence 1.
-fn synthetic(model: &dyn Model, p: &[f64], body: &Body, frequencies: &[f64]) -> FrfData {
+pub(super) fn synthetic(model: &dyn Model, p: &[f64], body: &Body, frequencies: &[f64]) -> FrfData {
     FrfData {
         points: frequencies
             .iter()
@@ -33,7 +33,7 @@ fn synthetic(model: &dyn Model, p: &[f64], body: &Body, frequencies: &[f64]) -> 
 
 /// The noise-free FRF with multiplicative complex log-normal noise of
 /// standard deviation `sigma` per real component, and coherence 0.5–0.9.
-fn noisy(model: &dyn Model, p: &[f64], body: &Body, sigma: f64, seed: u64) -> FrfData {
+pub(super) fn noisy(model: &dyn Model, p: &[f64], body: &Body, sigma: f64, seed: u64) -> FrfData {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let normal = Normal::new(0.0, sigma).unwrap();
     let mut data = synthetic(model, p, body, &prts80_frequencies());

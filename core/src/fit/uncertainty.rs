@@ -25,25 +25,38 @@ pub(crate) struct Uncertainty {
 /// Eq. 5 and both SEMs of `problem` at the full parameter vector `p`.
 pub(crate) fn uncertainty(problem: &LogError<'_>, p: &[f64]) -> Result<Uncertainty, FitError> {
     let specs = problem.model.parameters();
-    let free = &problem.free;
+    let ids: Vec<&str> = problem.free.iter().map(|&i| specs[i].id).collect();
     let (real_residuals, real_jacobian) = problem.real_jacobian(p);
-    let (epsilon, jacobian) = residual::epsilon_jacobian(&real_residuals, &real_jacobian);
+    uncertainty_at(&real_residuals, &real_jacobian, &ids)
+}
+
+/// Eq. 5 and both SEMs from the 2N real residuals (Re r₁, Im r₁, …) at the
+/// optimum and their Jacobian in physical units (one column per free
+/// parameter, named by `ids`): for one FRF, or for the residuals of several
+/// stacked, where eq. 5's N counts every condition's frequencies and eq. 7's
+/// J is the stacked ε-Jacobian.
+pub(crate) fn uncertainty_at(
+    real_residuals: &nalgebra::DVector<f64>,
+    real_jacobian: &nalgebra::DMatrix<f64>,
+    ids: &[&str],
+) -> Result<Uncertainty, FitError> {
+    let (epsilon, jacobian) = residual::epsilon_jacobian(real_residuals, real_jacobian);
     let cost = epsilon.norm_squared() / epsilon.len() as f64;
     if !cost.is_finite() {
         return Err(FitError::NotFiniteAtOptimum);
     }
     // Free positions of the parameters the error depends on.
-    let identifiable: Vec<usize> = (0..free.len())
+    let identifiable: Vec<usize> = (0..ids.len())
         .filter(|&k| {
             let norm = jacobian.column(k).norm();
             norm.is_finite() && norm > 0.0
         })
         .collect();
-    let without_effect: Vec<&str> = (0..free.len())
+    let without_effect: Vec<&str> = (0..ids.len())
         .filter(|k| !identifiable.contains(k))
-        .map(|k| specs[free[k]].id)
+        .map(|k| ids[k])
         .collect();
-    let identifiable_ids: Vec<&str> = identifiable.iter().map(|&k| specs[free[k]].id).collect();
+    let identifiable_ids: Vec<&str> = identifiable.iter().map(|&k| ids[k]).collect();
     let covariance = sem::covariance(
         &jacobian.select_columns(&identifiable),
         cost,
@@ -74,7 +87,7 @@ pub(crate) fn uncertainty(problem: &LogError<'_>, p: &[f64]) -> Result<Uncertain
     };
     // The SEM of each free parameter, None for the unidentifiable ones.
     let per_free = |c: &Result<sem::Covariance, String>| -> Vec<Option<f64>> {
-        (0..free.len())
+        (0..ids.len())
             .map(|k| match c {
                 Ok(c) => identifiable
                     .iter()

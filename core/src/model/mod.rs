@@ -111,6 +111,20 @@ pub trait Model: Send + Sync {
     fn parameter_index(&self, id: &str) -> Option<usize> {
         self.parameters().iter().position(|spec| spec.id == id)
     }
+
+    /// The parameters a joint fit over conditions of one subject estimates
+    /// per condition unless told otherwise (the rest are shared): the
+    /// proprioceptive weight `Wp` where the family has one, since sensory
+    /// reweighting across stimulus amplitudes and sensory conditions moves
+    /// the weights while the body and controller stay (Peterka 2002). A
+    /// family with other weights overrides this.
+    fn per_condition_default(&self) -> Vec<&'static str> {
+        self.parameters()
+            .iter()
+            .filter(|spec| spec.id == "Wp")
+            .map(|spec| spec.id)
+            .collect()
+    }
 }
 
 /// Every model family, in listing order.
