@@ -2,5 +2,6 @@
 
 mod dependencies;
 mod fuzz_replay;
+mod joint;
 mod quality;
 mod spectral;
