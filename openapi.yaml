@@ -535,6 +535,56 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "422": { $ref: "#/components/responses/Unprocessable" }
 
+  /v1/joint-fits:
+    post:
+      summary: Fit one model jointly to several recordings or groups of one subject and store the joint fit
+      description: "One member per condition (stimulus amplitude, sensory condition), each a stored recording (its FRF computed with the request's FRF options, fitted over the band chosen by harmonic as a single fit is) or a group (its averaged FRF, with its own FRF options). The parameters in per_condition (default: the model's sensory weight Wp) are estimated once per condition, the others once for all; fixed values apply to every condition. One bounded Levenberg–Marquardt search over the stacked weighted log errors of every condition (eqs. 4–5 summed over conditions), multi-start as a single fit; SEMs (eq. 7 and the residual one) from the stacked Jacobian; cost, VAF, stability and warnings per condition (condition_fits). The one subject is `subject` when given, else the members' own, which must agree (422 on `subject`). Per-condition values are at per_condition.{condition}.{parameter}. Deleting a member recording or group deletes the joint fits it is in. FRF documents (frf_id) are not yet members."
+      operationId: postJointFit
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/JointFitRequest" }
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "507": { $ref: "#/components/responses/InsufficientStorage" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "201":
+          description: Fitted and stored.
+          headers:
+            Location: { description: "/v1/joint-fits/{id}", schema: { type: string } }
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StoredJointFit" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/joint-fits/{id}:
+    parameters:
+      - { name: id, in: path, required: true, schema: { type: string }, description: "Joint fit id (from POST /v1/joint-fits)." }
+    get:
+      summary: One stored joint fit
+      operationId: getJointFit
+      responses:
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "200":
+          description: The joint fit.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/StoredJointFit" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "404": { $ref: "#/components/responses/NotFound" }
+
   /v1/simulations:
     post:
       summary: Simulate the balance loop driven by a PRTS
@@ -1550,6 +1600,110 @@ components:
       required: [items]
       properties:
         items: { type: array, items: { $ref: "#/components/schemas/StoredFit" } }
+
+    JointFitRequest:
+      type: object
+      description: "A FitRequest (model, subject, fit options, and the FRF options of the recording members) with the members and the sharing spec. At most 16 members."
+      additionalProperties: false
+      required: [members]
+      properties:
+        members:
+          type: array
+          minItems: 1
+          maxItems: 16
+          items:
+            type: object
+            additionalProperties: false
+            required: [condition]
+            oneOf:
+              - { required: [recording_id], not: { required: [group_id] } }
+              - { required: [group_id], not: { required: [recording_id] } }
+            properties:
+              condition: { type: string, minLength: 1, maxLength: 256, description: "The condition's name, unique within the request." }
+              recording_id: { type: string, description: "A stored recording (POST /v1/recordings)." }
+              group_id: { type: string, description: "A stored group (POST /v1/groups)." }
+        per_condition: { type: array, items: { type: string }, description: "Parameters estimated per condition, the rest shared; default the model's sensory weight (Wp); [] shares every parameter. A fixed parameter cannot be per condition." }
+        model: { $ref: "#/components/schemas/FitRequest/properties/model" }
+        subject: { $ref: "#/components/schemas/Subject" }
+        fixed: { $ref: "#/components/schemas/FitRequest/properties/fixed" }
+        bounds: { $ref: "#/components/schemas/ParameterBounds" }
+        initial: { $ref: "#/components/schemas/FitRequest/properties/initial" }
+        band_hz: { $ref: "#/components/schemas/FitRequest/properties/band_hz" }
+        starts: { $ref: "#/components/schemas/FitRequest/properties/starts" }
+        allow_unstable: { $ref: "#/components/schemas/FitRequest/properties/allow_unstable" }
+        max_iterations: { $ref: "#/components/schemas/FitRequest/properties/max_iterations" }
+        binning: { $ref: "#/components/schemas/FitRequest/properties/binning" }
+        points_per_decade: { $ref: "#/components/schemas/FitRequest/properties/points_per_decade" }
+        f_max_hz: { $ref: "#/components/schemas/FitRequest/properties/f_max_hz" }
+        detrend: { $ref: "#/components/schemas/FitRequest/properties/detrend" }
+
+    ConditionFit:
+      type: object
+      required: [condition, cost, band_hz, frequencies_used, stable, stability_note, vaf_pct, vaf_measured_pct, vaf_note, frf_model, warnings]
+      properties:
+        condition: { type: string }
+        cost: { type: number, description: "E of eq. 5 over this condition's frequencies alone (unitless)." }
+        band_hz: { type: array, items: { type: number }, description: "In Hz." }
+        frequencies_used: { type: integer }
+        stable: { type: boolean, description: "The closed loop with this condition's parameters is asymptotically stable." }
+        stability_note: { type: [string, "null"] }
+        vaf_pct: { type: [number, "null"], description: "Eq. 6 against this condition's cycle-averaged series, in %; null for an unstable loop (see vaf_note)." }
+        vaf_measured_pct: { type: [number, "null"], description: "VAF over the measured sway's variance, in %." }
+        vaf_note: { type: [string, "null"] }
+        frf_model: { $ref: "#/components/schemas/FitReport/properties/frf_model" }
+        warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "The checks a single fit of this condition carries: its FRF's, then the fit's." }
+
+    JointFitReport:
+      type: object
+      required: [model, subject, conditions, per_condition_parameters, parameters, per_condition, correlation, cost, stable, frequencies_used, starts, best_start, iterations, evaluations, jacobian_evaluations, termination, condition_fits]
+      properties:
+        model: { type: string }
+        subject: { $ref: "#/components/schemas/FitReport/properties/subject" }
+        conditions: { type: array, items: { type: string }, description: "The condition names, in the order of the members." }
+        per_condition_parameters: { type: array, items: { type: string }, description: "The parameters estimated per condition." }
+        parameters: { type: object, additionalProperties: { $ref: "#/components/schemas/FitParameter" }, description: "The shared and fixed parameters, each with its unit and SEMs." }
+        per_condition:
+          type: object
+          description: "Per condition, its own estimate of each per-condition parameter: per_condition.{condition}.{parameter}."
+          additionalProperties: { type: object, additionalProperties: { $ref: "#/components/schemas/FitParameter" } }
+        correlation:
+          type: [object, "null"]
+          description: "Correlation of the estimated parameters; per-condition ones named per_condition.{condition}.{parameter}."
+          properties:
+            parameters: { type: array, items: { type: string } }
+            matrix: { type: array, items: { type: array, items: { type: number } } }
+        sem_note: { type: [string, "null"] }
+        sem_residual_note: { type: [string, "null"] }
+        cost: { type: number, description: "E of eq. 5 over the stacked residuals of every condition: εᵀε/N with N all conditions' frequencies (unitless)." }
+        stable: { type: boolean, description: "Every condition's closed loop is stable." }
+        frequencies_used: { type: integer, description: "Summed over the conditions." }
+        starts: { type: integer }
+        best_start: { type: integer }
+        iterations: { type: integer }
+        evaluations: { type: integer }
+        jacobian_evaluations: { type: integer }
+        termination: { type: string }
+        condition_fits: { type: array, items: { $ref: "#/components/schemas/ConditionFit" } }
+
+    StoredJointFit:
+      allOf:
+        - { $ref: "#/components/schemas/JointFitReport" }
+        - type: object
+          required: [id, created_at, swayid_version, request, members]
+          properties:
+            id: { type: string, format: uuid }
+            created_at: { type: string, format: date-time }
+            swayid_version: { type: string, description: "Version of swayid that computed the joint fit." }
+            request: { $ref: "#/components/schemas/JointFitRequest" }
+            members:
+              type: array
+              items:
+                type: object
+                required: [condition]
+                properties:
+                  condition: { type: string }
+                  recording_id: { type: string, format: uuid }
+                  group_id: { type: string, format: uuid }
 
     ModelParameter:
       type: object

@@ -71,7 +71,12 @@ fn joint_cost_equals_the_scipy_reference_on_the_twins() {
         assert_eq!(expected["seed"].as_u64(), Some(seed));
         // The reference was run on these twins' FRFs.
         let recordings = twins::twins(seed);
-        for (condition, recording) in set["conditions"].as_array().unwrap().iter().zip(&recordings) {
+        for (condition, recording) in set["conditions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(&recordings)
+        {
             let frf = frequency_response(recording, &FrfOptions::default()).unwrap();
             let f = numbers(&condition["f_hz"]);
             let (re, im, coherence) = (
@@ -83,7 +88,11 @@ fn joint_cost_equals_the_scipy_reference_on_the_twins() {
                 let h = point.h();
                 let written = num_complex::Complex64::new(re[k], im[k]);
                 assert_eq!(point.f_hz, f[k], "seed {seed}, point {k}");
-                assert!((h - written).norm() <= 1e-12 * h.norm(), "seed {seed}, H at {} Hz", f[k]);
+                assert!(
+                    (h - written).norm() <= 1e-12 * h.norm(),
+                    "seed {seed}, H at {} Hz",
+                    f[k]
+                );
                 assert!((point.coherence - coherence[k]).abs() <= 1e-12 * coherence[k]);
             }
         }
@@ -100,7 +109,9 @@ fn joint_cost_equals_the_scipy_reference_on_the_twins() {
         let values = numbers(&expected["best"]["values"]);
         for (coordinate, value) in coordinates.iter().zip(values) {
             let id = coordinate["id"].as_str().unwrap();
-            let condition = coordinate["condition"].as_str().unwrap_or(twins::CONDITIONS[0]);
+            let condition = coordinate["condition"]
+                .as_str()
+                .unwrap_or(twins::CONDITIONS[0]);
             let estimate = report.parameter(condition, id).unwrap();
             let sem = estimate.sem_residual.unwrap();
             assert!(
@@ -122,7 +133,10 @@ struct Coverage {
 }
 
 fn coverage(seeds: impl Iterator<Item = u64>) -> Coverage {
-    let mut names: Vec<String> = twins::CONDITIONS.iter().map(|c| format!("Wp {c}")).collect();
+    let mut names: Vec<String> = twins::CONDITIONS
+        .iter()
+        .map(|c| format!("Wp {c}"))
+        .collect();
     names.extend(["Kp", "Kd", "tau_d"].map(String::from));
     let mut within = vec![[0; 3]; names.len()];
     let mut without_sem = vec![0; names.len()];
@@ -185,7 +199,11 @@ fn short_coverage_study_keeps_the_truth_within_three_residual_sems() {
     eprintln!("{}", found.table());
     for (j, name) in found.names.iter().enumerate() {
         assert_eq!(found.without_sem[j], 0, "{name}: no SEM");
-        assert!(found.within[j][2] >= 6, "{name}: {} of 8 within 3 SEM", found.within[j][2]);
+        assert!(
+            found.within[j][2] >= 6,
+            "{name}: {} of 8 within 3 SEM",
+            found.within[j][2]
+        );
     }
 }
 
@@ -193,7 +211,11 @@ fn short_coverage_study_keeps_the_truth_within_three_residual_sems() {
 #[ignore = "the 200-seed study behind docs/joint-fit.md (~1 min in release)"]
 fn joint_coverage_study() {
     let found = coverage(1..201);
-    println!("{} twin sets (seeds 1–200)\n\n{}", found.fits, found.table());
+    println!(
+        "{} twin sets (seeds 1–200)\n\n{}",
+        found.fits,
+        found.table()
+    );
     for (j, name) in found.names.iter().enumerate() {
         assert!(
             found.within[j][2] * 100 >= 95 * found.fits,

@@ -8,6 +8,7 @@ pub mod batch;
 pub mod convert;
 pub mod figure;
 pub mod fit;
+pub mod fit_joint;
 pub mod flags;
 pub mod frf;
 pub mod group;
@@ -40,6 +41,10 @@ pub enum Command {
     /// Fit the independent-channel model to a recording's FRF: parameters
     /// with SEM, cost and VAF.
     Fit(Box<fit::FitArgs>),
+    /// Fit one model jointly to several recordings of one subject, one
+    /// condition each: some parameters per condition (Wp by default), the
+    /// rest shared; SEMs, and cost and VAF per condition.
+    FitJoint(Box<fit_joint::FitJointArgs>),
     /// Analyse every recording of a study folder (FRF and fit, in parallel):
     /// results.csv, one JSON per recording, plots, group averages.
     Batch(batch::BatchArgs),
@@ -71,6 +76,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Prts(args) => prts::run(args),
         Command::Frf(args) => frf::run(*args),
         Command::Fit(args) => fit::run(*args),
+        Command::FitJoint(args) => fit_joint::run(*args),
         Command::Simulate(args) => simulate::run(args),
         Command::Batch(args) => batch::run(args),
         Command::Group(args) => group::run(*args),

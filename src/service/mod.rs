@@ -32,6 +32,7 @@ pub mod extract;
 pub mod fits;
 pub mod groups;
 pub mod jobs;
+pub mod joint_fits;
 pub mod limits;
 pub mod plots;
 pub mod prts;
@@ -215,6 +216,12 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::GET, "/v1/groups/{id}/fits", groups::list_group_fits),
         endpoint(Method::GET, "/v1/fits/{id}", fits::get_fit),
         endpoint(Method::GET, "/v1/models", fits::list_models),
+        endpoint(Method::POST, "/v1/joint-fits", joint_fits::post_joint_fit),
+        endpoint(
+            Method::GET,
+            "/v1/joint-fits/{id}",
+            joint_fits::get_joint_fit,
+        ),
         endpoint(
             Method::POST,
             "/v1/simulations",

@@ -1,4 +1,4 @@
-//! Persistence for the HTTP service: recordings, groups and fits behind one small
+//! Persistence for the HTTP service: recordings, groups, fits and joint fits behind one small
 //! interface, so that handlers never see a database and another backend (e.g.
 //! PostgreSQL for multi-instance deployments) is one new implementation of
 //! [`Store`].
@@ -175,6 +175,30 @@ pub struct StoredFit {
     pub report: String,
 }
 
+/// A joint fit about to be stored: its members (condition, and the
+/// recording or group it is; each exists), the request (JSON) and the joint
+/// fit report (JSON).
+#[derive(Debug, Clone)]
+pub struct NewJointFit {
+    pub members: Vec<(String, FitTarget)>,
+    pub model: String,
+    pub request: String,
+    pub report: String,
+}
+
+/// A stored joint fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredJointFit {
+    pub id: String,
+    pub created_at: String,
+    /// (condition, recording or group), in the order given.
+    pub members: Vec<(String, FitTarget)>,
+    pub model: String,
+    pub swayid_version: String,
+    pub request: String,
+    pub report: String,
+}
+
 /// Recordings, groups and fits. Every write is atomic and durable once its future
 /// resolves with `Ok`: an acknowledged write survives a crash of the process,
 /// and a write that fails (`Full`, `Unavailable`, …) left nothing behind.
@@ -206,4 +230,10 @@ pub trait Store: Send + Sync + 'static {
     /// The fits of a recording or group, oldest first (NotFound if the
     /// target is not there).
     fn list_fits(&self, target: FitTarget) -> StoreFuture<'_, Vec<StoredFit>>;
+    /// Stores a joint fit under a new id (NotFound naming the first member
+    /// that is not there). A joint fit goes with any of its members: deleting
+    /// a member recording or group deletes the joint fits it is in, as it
+    /// deletes its own fits.
+    fn insert_joint_fit(&self, new: NewJointFit) -> StoreFuture<'_, StoredJointFit>;
+    fn get_joint_fit(&self, id: String) -> StoreFuture<'_, StoredJointFit>;
 }

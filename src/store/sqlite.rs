@@ -21,9 +21,9 @@
 //! limit plus the largest single write.
 
 use super::{
-    FitTarget, NewFit, NewGroup, NewRecording, Page, RecordingMeta, RecordingQuery, Store,
-    StoreError, StoreFuture, StoredFit, StoredGroup, StoredRecording, MAX_PAGE_LIMIT,
-    SWAYID_VERSION,
+    FitTarget, NewFit, NewGroup, NewJointFit, NewRecording, Page, RecordingMeta, RecordingQuery,
+    Store, StoreError, StoreFuture, StoredFit, StoredGroup, StoredJointFit, StoredRecording,
+    MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
@@ -96,7 +96,44 @@ const MIGRATIONS: &[&str] = &[
     ALTER TABLE fits_v2 RENAME TO fits;
     CREATE INDEX fits_recording ON fits(recording_id, seq);
     CREATE INDEX fits_group ON fits(group_id, seq);",
+    // 3: joint fits over several members (recordings or groups), one
+    // condition each. Members keep plain foreign keys; deleting a member
+    // recording or group first deletes the joint fits it is in (in
+    // delete_recording and delete_group), whose members then go by cascade.
+    "CREATE TABLE joint_fits (
+        seq            INTEGER PRIMARY KEY AUTOINCREMENT,
+        id             TEXT NOT NULL UNIQUE,
+        created_at     TEXT NOT NULL,
+        model          TEXT NOT NULL,
+        swayid_version TEXT NOT NULL,
+        request        TEXT NOT NULL,
+        report         TEXT NOT NULL
+    );
+    CREATE TABLE joint_fit_members (
+        joint_fit_id TEXT NOT NULL REFERENCES joint_fits(id) ON DELETE CASCADE,
+        position     INTEGER NOT NULL,
+        condition    TEXT NOT NULL,
+        recording_id TEXT REFERENCES recordings(id),
+        group_id     TEXT REFERENCES groups(id),
+        PRIMARY KEY (joint_fit_id, position),
+        CHECK ((recording_id IS NULL) <> (group_id IS NULL))
+    );
+    CREATE INDEX joint_fit_members_recording ON joint_fit_members(recording_id);
+    CREATE INDEX joint_fit_members_group ON joint_fit_members(group_id);",
 ];
+
+/// Deletes the joint fits having `column` (`recording_id` or `group_id`)
+/// = `id` among their members, before that member itself is deleted.
+fn delete_joint_fits_of(conn: &Connection, column: &str, id: &str) -> Result<(), StoreError> {
+    conn.execute(
+        &format!(
+            "DELETE FROM joint_fits WHERE id IN
+             (SELECT joint_fit_id FROM joint_fit_members WHERE {column} = ?1)"
+        ),
+        [id],
+    )?;
+    Ok(())
+}
 
 /// Read connections kept open; reads beyond this many at once wait.
 const READERS: usize = 4;
@@ -599,6 +636,7 @@ impl Store for SqliteStore {
                     by: groups,
                 });
             }
+            delete_joint_fits_of(&tx, "recording_id", &id)?;
             // Fits go with it: ON DELETE CASCADE.
             let deleted = tx.execute("DELETE FROM recordings WHERE id = ?1", [&id])?;
             if deleted == 0 {
@@ -681,6 +719,7 @@ impl Store for SqliteStore {
     fn delete_group(&self, id: String) -> StoreFuture<'_, ()> {
         self.write(move |conn| {
             let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            delete_joint_fits_of(&tx, "group_id", &id)?;
             // Members and fits go with it: ON DELETE CASCADE.
             let deleted = tx.execute("DELETE FROM groups WHERE id = ?1", [&id])?;
             if deleted == 0 {
@@ -753,6 +792,97 @@ impl Store for SqliteStore {
             };
             tx.finish()?;
             Ok(fits)
+        })
+    }
+    fn insert_joint_fit(&self, new: NewJointFit) -> StoreFuture<'_, StoredJointFit> {
+        self.write(move |conn| {
+            let id = new_id();
+            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+            for (_, target) in &new.members {
+                if !target_exists(&tx, target)? {
+                    return Err(target_not_found(target.clone()));
+                }
+            }
+            let created_at: String = tx.query_row(
+                &format!(
+                    "INSERT INTO joint_fits (id, created_at, model, swayid_version, request, report)
+                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
+                ),
+                params![id, new.model, SWAYID_VERSION, new.request, new.report],
+                |r| r.get(0),
+            )?;
+            {
+                let mut statement = tx.prepare(
+                    "INSERT INTO joint_fit_members (joint_fit_id, position, condition, recording_id, group_id)
+                     VALUES (?1, ?2, ?3, ?4, ?5)",
+                )?;
+                for (position, (condition, target)) in new.members.iter().enumerate() {
+                    let (recording_id, group_id) = target_columns(target);
+                    statement.execute(params![id, position as i64, condition, recording_id, group_id])?;
+                }
+            }
+            tx.commit()?;
+            Ok(StoredJointFit {
+                id,
+                created_at,
+                members: new.members,
+                model: new.model,
+                swayid_version: SWAYID_VERSION.to_string(),
+                request: new.request,
+                report: new.report,
+            })
+        })
+    }
+
+    fn get_joint_fit(&self, id: String) -> StoreFuture<'_, StoredJointFit> {
+        self.run(move |inner| {
+            let mut conn = inner.reader();
+            let tx = conn.transaction()?;
+            let Some((created_at, model, swayid_version, request, report)) = tx
+                .query_row(
+                    "SELECT created_at, model, swayid_version, request, report FROM joint_fits WHERE id = ?1",
+                    [&id],
+                    |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)),
+                )
+                .optional()?
+            else {
+                return Err(StoreError::NotFound { entity: "joint fit", id });
+            };
+            let members = {
+                let mut statement = tx.prepare(
+                    "SELECT condition, recording_id, group_id FROM joint_fit_members
+                     WHERE joint_fit_id = ?1 ORDER BY position",
+                )?;
+                let rows = statement.query_map([&id], |r| {
+                    let condition: String = r.get(0)?;
+                    let recording_id: Option<String> = r.get(1)?;
+                    let group_id: Option<String> = r.get(2)?;
+                    // The table's CHECK makes exactly one of the two non-null.
+                    let target = match (recording_id, group_id) {
+                        (Some(id), _) => FitTarget::Recording(id),
+                        (None, Some(id)) => FitTarget::Group(id),
+                        (None, None) => {
+                            return Err(rusqlite::Error::InvalidColumnType(
+                                1,
+                                "recording_id".into(),
+                                rusqlite::types::Type::Null,
+                            ))
+                        }
+                    };
+                    Ok((condition, target))
+                })?;
+                rows.collect::<Result<Vec<_>, _>>()?
+            };
+            tx.finish()?;
+            Ok(StoredJointFit {
+                id,
+                created_at,
+                members,
+                model,
+                swayid_version,
+                request,
+                report,
+            })
         })
     }
 }

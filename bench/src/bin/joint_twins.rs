@@ -31,7 +31,10 @@ const WRITTEN_UP_TO_HZ: f64 = 2.5;
 fn main() -> anyhow::Result<()> {
     let seeds: Vec<u64> = std::env::args()
         .skip(1)
-        .map(|s| s.parse().with_context(|| format!("seed {s:?} is not a number")))
+        .map(|s| {
+            s.parse()
+                .with_context(|| format!("seed {s:?} is not a number"))
+        })
         .collect::<Result<_, _>>()?;
     let body = twins::BODY;
     let specs = Ic.parameters();

@@ -27,6 +27,13 @@ pub enum MemberSource<'a> {
         frf: &'a GroupFrf,
         members: &'a [(&'a str, Option<&'a Subject>)],
     },
+    /// A recording's FRF already computed (a batch study keeps them), with
+    /// the recording's subject: as [`MemberSource::Recording`] without
+    /// computing it again.
+    Analysed {
+        frf: &'a Frf,
+        subject: Option<&'a Subject>,
+    },
     /// FRF points on their own (an FRF document): no time series, so no VAF.
     Frf {
         data: &'a FrfData,
@@ -41,8 +48,8 @@ pub struct JointMember<'a> {
     pub source: MemberSource<'a>,
 }
 
-/// A finished joint fit: the report, and the FRF of each recording member
-/// (None for groups and FRFs), in member order.
+/// A finished joint fit: the report, and the FRF computed for each
+/// recording member (None for the other members), in member order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointFit {
     pub frfs: Vec<Option<Frf>>,
@@ -133,7 +140,7 @@ fn joint_body(members: &[JointMember<'_>], subject: Option<&Subject>) -> Result<
                 .body()
                 .map_err(|e| wrap(e.into()))?,
             MemberSource::Group { members, .. } => group_body(members, None).map_err(wrap)?,
-            MemberSource::Frf { subject, .. } => subject
+            MemberSource::Frf { subject, .. } | MemberSource::Analysed { subject, .. } => subject
                 .ok_or_else(no_subject)?
                 .body()
                 .map_err(|e| wrap(e.into()))?,
@@ -181,7 +188,10 @@ pub fn fit_joint_members(
                         error: e.into(),
                     })?;
                 let data = FrfData::from_frf(&frf);
-                Prepared::Recording(frf, data)
+                Prepared::Recording(Cow::Owned(frf), data)
+            }
+            MemberSource::Analysed { frf, .. } => {
+                Prepared::Recording(Cow::Borrowed(frf), FrfData::from_frf(frf))
             }
             MemberSource::Group { frf, .. } => Prepared::Group(
                 frf,
@@ -214,7 +224,8 @@ pub fn fit_joint_members(
     let frfs = prepared
         .into_iter()
         .map(|p| match p {
-            Prepared::Recording(frf, _) => Some(frf),
+            Prepared::Recording(Cow::Owned(frf), _) => Some(frf),
+            Prepared::Recording(Cow::Borrowed(_), _) => None,
             Prepared::Group(..) | Prepared::Frf(_) => None,
         })
         .collect();
@@ -223,7 +234,8 @@ pub fn fit_joint_members(
 
 /// A member's FRF points as the fit reads them, with what they came from.
 enum Prepared<'a> {
-    Recording(Frf, FrfData),
+    /// A recording's FRF: computed here (owned) or given (borrowed).
+    Recording(Cow<'a, Frf>, FrfData),
     Group(&'a GroupFrf, FrfData),
     Frf(&'a FrfData),
 }

@@ -32,6 +32,13 @@
 //!
 //! [files."s01_eo.csv"]            # per file; replaces the defaults key by key
 //! condition = "eyes-open"         # (a `fit` table replaces the default one whole)
+//!
+//! [[joint]]                       # a joint fit over files of one subject
+//! name = "s01-amplitudes"         # → joint-s01-amplitudes.json and .csv
+//! files = ["s01_05.csv", "s01_1.csv", "s01_2.csv", "s01_4.csv"]
+//! conditions = ["0.5deg", "1deg", "2deg", "4deg"]  # else each file's condition, else its stem
+//! per_condition = ["Wp"]          # else the model's default (Wp)
+//! # model, fit, subject: else defaults.model, defaults.fit, the files' own subject
 //! ```
 //!
 //! Precedence for the subject: the file's entry, the subjects table, the
@@ -40,9 +47,11 @@
 
 use crate::anthropometrics::{BodySize, Subject};
 use crate::app::analysis::{fit_recording, AnalysisError, RecordingFit};
+use crate::app::joint::{fit_joint_members, JointMember, MemberSource};
 use crate::cancel::Cancel;
 use crate::error::InputError;
 use crate::fit::FitOptions;
+use crate::fit::JointFitReport;
 use crate::model::model_by_name;
 use crate::recording::{InputOptions, Recording, RecordingFormat};
 use crate::spectral::{Binning, Frf, FrfOptions};
@@ -101,6 +110,31 @@ pub struct StudyConfig {
     pub defaults: FileSettings,
     /// Per-file settings, keyed by file name.
     pub files: BTreeMap<String, FileSettings>,
+    /// Joint fits over several files of one subject (`[[joint]]`).
+    pub joint: Vec<JointSettings>,
+}
+
+/// One `[[joint]]` section: a joint fit over files of the study, one
+/// condition each, each file analysed with its own settings (input and FRF
+/// options) and the FRFs fitted jointly.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct JointSettings {
+    /// Names the output: `joint-{name}.json` and `joint-{name}.csv`.
+    pub name: String,
+    /// The files, one condition each.
+    pub files: Vec<String>,
+    /// Their condition names in the order of `files`; else each file's
+    /// condition (as the study resolves it), else its name without extension.
+    pub conditions: Option<Vec<String>>,
+    /// Parameters per condition; else the model's default (Wp).
+    pub per_condition: Option<Vec<String>>,
+    /// Else `defaults.model`, else `ic`.
+    pub model: Option<String>,
+    /// Else `defaults.fit`.
+    pub fit: Option<FitOptions>,
+    /// Else the files' own subjects, which must agree.
+    pub subject: Option<Subject>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -380,6 +414,120 @@ pub fn analyse_file(
         subject: settings.subject.or(recording.subject),
         result,
     })
+}
+
+impl JointSettings {
+    /// The joint fit of this section (`joint[index]` of the config) over
+    /// `analyses`: each of its files with its analysis, or why it has none.
+    pub fn fit(
+        &self,
+        index: usize,
+        config: &StudyConfig,
+        analyses: &[(&str, Result<&FileAnalysis, &str>)],
+        cancel: &Cancel,
+    ) -> Result<JointFitReport, ConfigError> {
+        let field = |inner: &str| format!("joint[{index}].{inner}");
+        if self.name.trim().is_empty() {
+            return Err(config_error(
+                field("name"),
+                "required: names the output joint-NAME.json",
+            ));
+        }
+        if self.files.is_empty() {
+            return Err(config_error(
+                field("files"),
+                "required: the files of the joint fit, one condition each",
+            ));
+        }
+        if let Some(conditions) = &self.conditions {
+            if conditions.len() != self.files.len() {
+                return Err(config_error(
+                    field("conditions"),
+                    format!(
+                        "{} conditions for {} files; give one per file, in the order of files",
+                        conditions.len(),
+                        self.files.len()
+                    ),
+                ));
+            }
+        }
+        let model_name = self
+            .model
+            .clone()
+            .or_else(|| config.defaults.model.clone())
+            .unwrap_or_else(|| "ic".into());
+        let model =
+            model_by_name(&model_name).map_err(|e| config_error(field("model"), e.to_string()))?;
+        let options = self
+            .fit
+            .clone()
+            .or_else(|| config.defaults.fit.clone())
+            .unwrap_or_default();
+        let mut members = Vec::with_capacity(self.files.len());
+        let mut names = Vec::with_capacity(self.files.len());
+        for (k, file) in self.files.iter().enumerate() {
+            let analysis = match analyses.iter().find(|(name, _)| name == file) {
+                None => {
+                    return Err(config_error(
+                        field(&format!("files[{k}]")),
+                        format!("{file:?} is not a recording of the study"),
+                    ))
+                }
+                Some((_, Err(reason))) => {
+                    return Err(config_error(
+                        field(&format!("files[{k}]")),
+                        format!("{file:?} could not be analysed: {reason}"),
+                    ))
+                }
+                Some((_, Ok(analysis))) => *analysis,
+            };
+            let condition = match &self.conditions {
+                Some(conditions) => conditions[k].clone(),
+                None => analysis.condition.clone().unwrap_or_else(|| {
+                    std::path::Path::new(file)
+                        .file_stem()
+                        .map_or_else(|| file.clone(), |s| s.to_string_lossy().into_owned())
+                }),
+            };
+            names.push(condition);
+            members.push(analysis);
+        }
+        let joint_members: Vec<JointMember<'_>> = names
+            .iter()
+            .zip(&members)
+            .map(|(name, analysis)| JointMember {
+                condition: name,
+                source: MemberSource::Analysed {
+                    frf: &analysis.result.frf,
+                    subject: analysis.subject.as_ref(),
+                },
+            })
+            .collect();
+        fit_joint_members(
+            &joint_members,
+            &FrfOptions::default(),
+            model,
+            self.subject.as_ref(),
+            self.per_condition.as_deref(),
+            &options,
+            cancel,
+        )
+        .map(|fit| fit.report)
+        .map_err(|e| {
+            let inner = e.field();
+            let message = e.to_string();
+            let message = message
+                .strip_prefix(inner.as_ref())
+                .map_or(message.clone(), |rest| {
+                    rest.trim_start_matches(": ").to_string()
+                });
+            let inner = match inner.strip_prefix("members") {
+                Some(rest) => format!("files{rest}"),
+                None => inner.into_owned(),
+            };
+            config_error(field(&inner), message)
+        })
+    }
 }
 
 /// Mean and minimum coherence over the FRF points inside `band_hz`.

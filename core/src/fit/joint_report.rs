@@ -211,3 +211,45 @@ impl JointFitReport {
             .flat_map(|c| c.warnings.iter().map(move |w| (c.condition.as_str(), w)))
     }
 }
+
+/// Columns of the joint fit's tidy parameter CSV: the single fit's
+/// ([`crate::export::PARAMETER_TABLE_HEADERS`]) after `condition`, which is
+/// empty for a shared or fixed parameter.
+pub fn joint_parameter_table_headers() -> Vec<&'static str> {
+    std::iter::once("condition")
+        .chain(crate::export::PARAMETER_TABLE_HEADERS)
+        .collect()
+}
+
+impl JointFitReport {
+    /// The parameters as tidy CSV, lossless: the shared and fixed ones
+    /// (condition empty), then each condition's own.
+    pub fn write_parameter_table<W: std::io::Write>(&self, writer: W) -> csv::Result<()> {
+        use crate::export::{number, optional_number, write_csv_records};
+        let rows = self
+            .parameters
+            .0
+            .iter()
+            .map(|p| ("", p))
+            .chain(
+                self.per_condition
+                    .0
+                    .iter()
+                    .flat_map(|(c, table)| table.0.iter().map(move |p| (c.as_str(), p))),
+            )
+            .map(|(condition, p)| {
+                vec![
+                    condition.to_string(),
+                    p.id.clone(),
+                    number(p.value),
+                    if p.unit.is_empty() { "1" } else { &p.unit }.to_string(),
+                    optional_number(p.sem),
+                    optional_number(p.sem_residual),
+                    optional_number(p.rel_sem),
+                    p.at_bound.to_string(),
+                    p.fixed.to_string(),
+                ]
+            });
+        write_csv_records(writer, &joint_parameter_table_headers(), rows)
+    }
+}
