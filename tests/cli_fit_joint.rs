@@ -112,3 +112,47 @@ fn errors_name_the_flag_or_the_file() {
     let e = stderr(&["--f-max", "0.01"]);
     assert!(e.contains("small.csv: --f-max"), "{e}");
 }
+
+#[test]
+fn a_study_section_fits_jointly_in_batch() {
+    let dir = scratch_dir("cli-fit-joint-batch");
+    trials(&dir);
+    std::fs::write(
+        dir.join("study.toml"),
+        r#"
+[defaults]
+subject = { mass_kg = 75, height_m = 1.8 }
+[defaults.recording]
+preset = "prts-80"
+
+[[joint]]
+name = "amplitudes"
+files = ["small.csv", "large.csv"]
+conditions = ["0.5deg", "2deg"]
+
+[[joint]]
+name = "missing"
+files = ["small.csv", "absent.csv"]
+"#,
+    )
+    .unwrap();
+    let out = run(&dir, &["batch", "."], &[]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // The second section names a file that is not there: the run fails, the first is written.
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("joint[1].files[1]: \"absent.csv\" is not a recording of the study"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(dir.join("results/joint-amplitudes.json")).unwrap();
+    let report: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(report["conditions"], serde_json::json!(["0.5deg", "2deg"]));
+    let wp = |c: &str| report["per_condition"][c]["Wp"]["value"].as_f64().unwrap();
+    assert!(
+        (wp("0.5deg") - 0.9).abs() < 0.1 && (wp("2deg") - 0.6).abs() < 0.05,
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(dir.join("results/joint-amplitudes.csv")).unwrap();
+    assert!(csv.starts_with("condition,id,value,"), "{csv}");
+    assert!(!dir.join("results/joint-missing.json").exists());
+}

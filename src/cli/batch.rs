@@ -195,13 +195,14 @@ pub fn run(args: BatchArgs) -> anyhow::Result<ExitCode> {
     if args.group_by_condition || config.group_by == Some(GroupBy::Condition) {
         failed_groups = write_groups(&out_dir, &outcomes, &config, plots)?;
     }
+    let failed_joints = write_joint_fits(&out_dir, &outcomes, &config)?;
     eprintln!(
         "swayid batch: {} recordings, {} ok, {failed_files} failed; results in {}",
         outcomes.len(),
         outcomes.len() - failed_files,
         out_dir.display()
     );
-    Ok(if failed_files + failed_groups > 0 {
+    Ok(if failed_files + failed_groups + failed_joints > 0 {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
@@ -409,6 +410,46 @@ fn file_part(text: &str) -> String {
             }
         })
         .collect()
+}
+
+/// The `[[joint]]` sections' joint fits, each as `joint-NAME.json` (the
+/// report) and `joint-NAME.csv` (its tidy parameter table); returns the
+/// number that failed (each said on stderr).
+fn write_joint_fits(
+    out_dir: &Path,
+    outcomes: &[Outcome],
+    config: &StudyConfig,
+) -> anyhow::Result<usize> {
+    let analyses: Vec<(&str, Result<&FileAnalysis, &str>)> = outcomes
+        .iter()
+        .map(|o| {
+            let result = o.result.as_ref().map_err(|(_, message)| message.as_str());
+            (o.file.as_str(), result)
+        })
+        .collect();
+    let mut failed = 0;
+    for (index, section) in config.joint.iter().enumerate() {
+        match section.fit(index, config, &analyses, &Cancel::never()) {
+            Ok(report) => {
+                let stem = format!("joint-{}", file_part(&section.name));
+                write_file(&out_dir.join(format!("{stem}.json")), &json_line(&report)?)?;
+                let mut bytes = Vec::new();
+                report.write_parameter_table(&mut bytes)?;
+                write_file(&out_dir.join(format!("{stem}.csv")), &bytes)?;
+                eprintln!(
+                    "swayid batch: joint {} over {} conditions: E = {:e}",
+                    section.name,
+                    report.conditions.len(),
+                    report.cost
+                );
+            }
+            Err(e) => {
+                failed += 1;
+                eprintln!("swayid batch: joint {:?} failed: {e}", section.name);
+            }
+        }
+    }
+    Ok(failed)
 }
 
 /// Group averages per condition; returns the number of groups that failed.

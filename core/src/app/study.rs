@@ -95,6 +95,12 @@ skip_cycles = 1
 
 # [files."s01_eo.csv"]            # per file; replaces the defaults key by key
 # condition = "eyes-open"
+
+# [[joint]]                       # a joint fit over files of one subject
+# name = "s01-amplitudes"         # → results/joint-s01-amplitudes.json and .csv
+# files = ["s01_05.csv", "s01_1.csv"]
+# conditions = ["0.5deg", "1deg"] # else each file's condition, else its stem
+# per_condition = ["Wp"]          # else the model's default (Wp); the rest shared
 "##;
 
 /// The study config file.
