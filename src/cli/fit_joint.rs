@@ -93,7 +93,7 @@ fn command_line_error(error: &JointError, files: &[PathBuf], named: bool) -> any
             .map_or_else(|| format!("FILE {k}"), |p| p.display().to_string())
     };
     if let JointError::Member { index, error, .. } = error {
-        return anyhow::anyhow!("{}: {}", file(*index), flag_message(error));
+        return anyhow::anyhow!("{}: {}", file(*index), flag_message(error.as_ref()));
     }
     if let Some(rest) = field.strip_prefix("members[") {
         if let Some((k, inner)) = rest.split_once(']') {

@@ -64,7 +64,7 @@ impl MemberRequest {
 /// A loaded member.
 enum Loaded {
     Recording(Arc<Recording>),
-    Group(LoadedGroup),
+    Group(Box<LoadedGroup>),
 }
 
 /// The request's parts: the members, `per_condition`, the fit request
@@ -153,11 +153,11 @@ async fn load_members(
                     .await
                     .map_err(|e| missing(e, "recording_id", "recording", id))?,
             ),
-            MemberRef::Group(id) => Loaded::Group(
+            MemberRef::Group(id) => Loaded::Group(Box::new(
                 load_group(state, id.clone())
                     .await
                     .map_err(|e| missing(e, "group_id", "group", id))?,
-            ),
+            )),
         });
     }
     Ok(loaded)

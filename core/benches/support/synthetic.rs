@@ -1,6 +1,9 @@
 //! Synthetic inputs shared by the criterion benches (`benches/science.rs`)
 //! and the `bench_stages` timing example, so that both time the same data.
 
+// Each includer uses its own part of it.
+#![allow(dead_code)]
+
 use num_complex::Complex64;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -37,7 +40,13 @@ pub fn damped_response_recording(fs: f64, cycles: usize) -> Recording {
 /// The IC model at [`PASMA`] at each (frequency in Hz, coherence), times
 /// seeded multiplicative log-normal noise (σ = 0.05).
 pub fn noisy_ic_frf(points: impl Iterator<Item = (f64, f64)>) -> FrfData {
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    noisy_ic_frf_at(&PASMA, 11, points)
+}
+
+/// The IC model at `p` at each (frequency in Hz, coherence), times
+/// multiplicative log-normal noise (σ = 0.05) from `seed`.
+pub fn noisy_ic_frf_at(p: &[f64], seed: u64, points: impl Iterator<Item = (f64, f64)>) -> FrfData {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let normal = Normal::new(0.0, 0.05).expect("valid σ");
     FrfData {
         points: points
@@ -45,7 +54,7 @@ pub fn noisy_ic_frf(points: impl Iterator<Item = (f64, f64)>) -> FrfData {
                 let noise = Complex64::new(normal.sample(&mut rng), normal.sample(&mut rng)).exp();
                 FrfSample {
                     f_hz: f,
-                    h: Ic.frequency_response(f, &PASMA, &REFERENCE_BODY) * noise,
+                    h: Ic.frequency_response(f, p, &REFERENCE_BODY) * noise,
                     coherence,
                 }
             })

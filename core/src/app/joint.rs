@@ -64,7 +64,7 @@ pub enum JointError {
     Member {
         index: usize,
         condition: String,
-        error: AnalysisError,
+        error: Box<AnalysisError>,
     },
     #[error(transparent)]
     Fit(#[from] JointFitError),
@@ -105,10 +105,9 @@ impl JointError {
     pub fn is_cancelled(&self) -> bool {
         match self {
             JointError::Fit(e) => e.is_cancelled(),
-            JointError::Member {
-                error: AnalysisError::Fit(e),
-                ..
-            } => e.is_cancelled(),
+            JointError::Member { error, .. } => {
+                matches!(error.as_ref(), AnalysisError::Fit(e) if e.is_cancelled())
+            }
             _ => false,
         }
     }
@@ -130,7 +129,7 @@ fn joint_body(members: &[JointMember<'_>], subject: Option<&Subject>) -> Result<
         let wrap = |error: AnalysisError| JointError::Member {
             index,
             condition: member.condition.to_string(),
-            error,
+            error: Box::new(error),
         };
         let body = match member.source {
             MemberSource::Recording(recording) => recording
@@ -185,7 +184,7 @@ pub fn fit_joint_members(
                     frequency_response(recording, frf_options).map_err(|e| JointError::Member {
                         index,
                         condition: member.condition.to_string(),
-                        error: e.into(),
+                        error: Box::new(e.into()),
                     })?;
                 let data = FrfData::from_frf(&frf);
                 Prepared::Recording(Cow::Owned(frf), data)
@@ -233,6 +232,9 @@ pub fn fit_joint_members(
 }
 
 /// A member's FRF points as the fit reads them, with what they came from.
+// At most `MAX_JOINT_MEMBERS` of them, built once per fit: boxing the large
+// variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
 enum Prepared<'a> {
     /// A recording's FRF: computed here (owned) or given (borrowed).
     Recording(Cow<'a, Frf>, FrfData),
