@@ -28,4 +28,5 @@ mod service_load;
 mod service_recordings;
 mod service_reliability;
 mod store_durability;
+mod store_joint_fits;
 mod store_sqlite;
