@@ -16,8 +16,8 @@ fn a_database_from_a_newer_swayid_is_refused() {
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
             found: 7,
-            supported: 5
-        })
+            supported
+        }) if supported == swayid::store::migrations::latest_version()
     ));
 }
 
@@ -75,7 +75,10 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     let path = dir.path().join("v1.db");
     version_1_database(&path);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 5);
+    assert_eq!(
+        store.schema_version().unwrap(),
+        swayid::store::migrations::latest_version()
+    );
     let recording = store.get_recording("r1".into()).await.unwrap();
     assert_eq!(recording.document, r#"{"x":0.1}"#);
     assert_eq!(recording.meta.created_at, "2024-01-02T03:04:05.678Z");
@@ -126,7 +129,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
     // Opening again applies nothing twice.
     assert_eq!(
         SqliteStore::open(&path).unwrap().schema_version().unwrap(),
-        5
+        swayid::store::migrations::latest_version()
     );
 }
 
@@ -152,7 +155,10 @@ async fn a_version_4_database_has_its_signals_moved_to_blobs() {
     .unwrap();
     drop(conn);
     let store = SqliteStore::open(&path).unwrap();
-    assert_eq!(store.schema_version().unwrap(), 5);
+    assert_eq!(
+        store.schema_version().unwrap(),
+        swayid::store::migrations::latest_version()
+    );
     let got = store.get_recording("r2".into()).await.unwrap();
     assert_eq!(got.document, r#"{"sample_rate_hz":100.0,"unit":"deg"}"#);
     // The decimal texts above, read as the nearest f64 by hand: 0.1 is

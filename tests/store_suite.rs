@@ -12,8 +12,8 @@ use std::collections::HashSet;
 use std::sync::Arc;
 use swayid::store::migrations::latest_version;
 use swayid::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, NewToken, PgStore, RecordingQuery, Signals,
-    SqliteStore, Store, StoreError, SWAYID_VERSION,
+    FitTarget, NewFit, NewGroup, NewJointFit, NewRecording, NewToken, PgStore, RecordingQuery,
+    Signals, SqliteStore, Store, StoreError, SWAYID_VERSION,
 };
 
 /// One backend's database, which can be opened any number of times (each
@@ -101,6 +101,7 @@ on_every_backend!(
     tokens_round_trip_and_revocation_keeps_its_first_time,
     what_a_token_stored_names_it_and_the_size_grows_with_the_signals,
     frf_points_keep_their_document_and_fits_and_take_them_along,
+    joint_fits_are_stored_with_their_members_and_go_with_them,
 );
 
 pub fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
@@ -789,4 +790,103 @@ async fn frf_points_keep_their_document_and_fits_and_take_them_along(backend: Ba
             Err(StoreError::NotFound { entity: "frf", .. })
         ));
     }
+}
+
+fn joint(members: Vec<(String, FitTarget)>) -> NewJointFit {
+    NewJointFit {
+        members,
+        model: "ic".into(),
+        request: r#"{"members":[]}"#.into(),
+        report: r#"{"cost":0.25,"conditions":["a","b"]}"#.into(),
+    }
+}
+
+/// Joint fits are stored with their members in order and read back (also
+/// after reopening), refused naming a missing member, and deleted with any
+/// member recording or group, not with others.
+async fn joint_fits_are_stored_with_their_members_and_go_with_them(backend: Backend) {
+    let store = backend.open().await;
+    let a = store
+        .insert_recording(recording("s1", "c", 1))
+        .await
+        .unwrap()
+        .id;
+    let b = store
+        .insert_recording(recording("s2", "c", 2))
+        .await
+        .unwrap()
+        .id;
+    let c = store
+        .insert_recording(recording("s3", "c", 3))
+        .await
+        .unwrap()
+        .id;
+    let group = store
+        .insert_group(NewGroup {
+            label: "g".into(),
+            recording_ids: vec![c.clone()],
+            request: "{}".into(),
+            created_by_token: None,
+        })
+        .await
+        .unwrap();
+
+    let members = vec![
+        ("a".to_string(), FitTarget::Recording(a.clone())),
+        ("g".to_string(), FitTarget::Group(group.id.clone())),
+    ];
+    let stored = store
+        .insert_joint_fit(joint(members.clone()))
+        .await
+        .unwrap();
+    assert_eq!(stored.members, members);
+    let read = store.get_joint_fit(stored.id.clone()).await.unwrap();
+    assert_eq!(read, stored);
+    drop(store);
+    let store = backend.open().await;
+    assert_eq!(
+        store.get_joint_fit(stored.id.clone()).await.unwrap(),
+        stored
+    );
+
+    // A missing member: NotFound naming it, nothing stored.
+    let missing = vec![
+        ("a".to_string(), FitTarget::Recording(a.clone())),
+        ("x".to_string(), FitTarget::Recording("nope".into())),
+    ];
+    match store.insert_joint_fit(joint(missing)).await {
+        Err(StoreError::NotFound { entity, id }) => {
+            assert_eq!((entity, id.as_str()), ("recording", "nope"))
+        }
+        other => panic!("{other:?}"),
+    }
+
+    // Deleting a member recording deletes the joint fits it is in, not others.
+    let other = store
+        .insert_joint_fit(joint(vec![(
+            "b".to_string(),
+            FitTarget::Recording(b.clone()),
+        )]))
+        .await
+        .unwrap();
+    store.delete_recording(a).await.unwrap();
+    assert!(matches!(
+        store.get_joint_fit(stored.id.clone()).await,
+        Err(StoreError::NotFound {
+            entity: "joint fit",
+            ..
+        })
+    ));
+    assert_eq!(store.get_joint_fit(other.id.clone()).await.unwrap(), other);
+    // And a member group.
+    let of_group = store
+        .insert_joint_fit(joint(vec![(
+            "g".to_string(),
+            FitTarget::Group(group.id.clone()),
+        )]))
+        .await
+        .unwrap();
+    store.delete_group(group.id).await.unwrap();
+    assert!(store.get_joint_fit(of_group.id).await.is_err());
+    assert_eq!(store.get_joint_fit(other.id.clone()).await.unwrap(), other);
 }

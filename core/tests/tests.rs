@@ -3,6 +3,7 @@
 mod dependencies;
 mod frf_points;
 mod fuzz_replay;
+mod joint;
 mod model_families;
 mod quality;
 mod spectral;

@@ -9,6 +9,7 @@ pub mod convert;
 pub mod coordination;
 pub mod figure;
 pub mod fit;
+pub mod fit_joint;
 pub mod flags;
 pub mod frf;
 pub mod group;
@@ -50,6 +51,10 @@ pub enum Command {
     /// Fit the independent-channel model to a recording's FRF (or to FRF
     /// points given with --frf): parameters with SEM, cost and VAF.
     Fit(Box<fit::FitArgs>),
+    /// Fit one model jointly to several recordings of one subject, one
+    /// condition each: some parameters per condition (Wp by default), the
+    /// rest shared; SEMs, and cost and VAF per condition.
+    FitJoint(Box<fit_joint::FitJointArgs>),
     /// Analyse every recording of a study folder (FRF and fit, in parallel):
     /// results.csv, one JSON per recording, plots, group averages.
     Batch(batch::BatchArgs),
@@ -86,6 +91,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Coordination(args) => coordination::run(*args),
         Command::Frf(args) => frf::run(*args),
         Command::Fit(args) => fit::run(*args),
+        Command::FitJoint(args) => fit_joint::run(*args),
         Command::Simulate(args) => simulate::run(args),
         Command::Batch(args) => batch::run(args),
         Command::Group(args) => group::run(*args),

@@ -14,9 +14,9 @@ use super::auth::Internal;
 use super::jobs::Jobs;
 use super::AppState;
 use crate::store::{
-    FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewRecording, NewToken, Page, RecordingMeta,
-    RecordingQuery, Store, StoreError, StoreFuture, StoredFit, StoredFrf, StoredGroup,
-    StoredRecording, StoredToken,
+    FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewJointFit, NewRecording, NewToken, Page,
+    RecordingMeta, RecordingQuery, Store, StoreError, StoreFuture, StoredFit, StoredFrf,
+    StoredGroup, StoredJointFit, StoredRecording, StoredToken,
 };
 use axum::extract::{MatchedPath, Request, State};
 use axum::http::{header, HeaderValue};
@@ -304,6 +304,12 @@ impl Store for MeteredStore {
     }
     fn list_fits(&self, target: FitTarget) -> StoreFuture<'_, Vec<StoredFit>> {
         self.observe("list_fits", self.inner.list_fits(target))
+    }
+    fn insert_joint_fit(&self, new: NewJointFit) -> StoreFuture<'_, StoredJointFit> {
+        self.observe("insert_joint_fit", self.inner.insert_joint_fit(new))
+    }
+    fn get_joint_fit(&self, id: String) -> StoreFuture<'_, StoredJointFit> {
+        self.observe("get_joint_fit", self.inner.get_joint_fit(id))
     }
     fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {
         self.observe("insert_frf", self.inner.insert_frf(new))

@@ -34,6 +34,7 @@ pub mod fits;
 pub mod frfs;
 pub mod groups;
 pub mod jobs;
+pub mod joint_fits;
 pub mod limits;
 pub mod metrics;
 pub mod plots;
@@ -252,6 +253,12 @@ fn table() -> Vec<(Route, Handler)> {
         endpoint(Method::POST, "/v1/frfs/{id}/fits", frfs::post_frf_fit),
         endpoint(Method::GET, "/v1/frfs/{id}/fits", frfs::list_frf_fits),
         endpoint(Method::GET, "/v1/models", fits::list_models),
+        endpoint(Method::POST, "/v1/joint-fits", joint_fits::post_joint_fit),
+        endpoint(
+            Method::GET,
+            "/v1/joint-fits/{id}",
+            joint_fits::get_joint_fit,
+        ),
         endpoint(
             Method::POST,
             "/v1/coordination",

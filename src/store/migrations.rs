@@ -230,6 +230,54 @@ pub const MIGRATIONS: &[Migration] = &[
             ADD COLUMN response BYTEA NOT NULL DEFAULT ''::bytea;",
         split_signals: true,
     },
+    // Joint fits over several members (recordings or groups), one condition
+    // each. Members keep plain foreign keys; deleting a member recording or
+    // group first deletes the joint fits it is in (in delete_recording and
+    // delete_group), whose members then go by cascade.
+    Migration {
+        what: "joint fits over several conditions",
+        sqlite: "CREATE TABLE joint_fits (
+            seq            INTEGER PRIMARY KEY AUTOINCREMENT,
+            id             TEXT NOT NULL UNIQUE,
+            created_at     TEXT NOT NULL,
+            model          TEXT NOT NULL,
+            swayid_version TEXT NOT NULL,
+            request        TEXT NOT NULL,
+            report         TEXT NOT NULL
+        );
+        CREATE TABLE joint_fit_members (
+            joint_fit_id TEXT NOT NULL REFERENCES joint_fits(id) ON DELETE CASCADE,
+            position     INTEGER NOT NULL,
+            condition    TEXT NOT NULL,
+            recording_id TEXT REFERENCES recordings(id),
+            group_id     TEXT REFERENCES groups(id),
+            PRIMARY KEY (joint_fit_id, position),
+            CHECK ((recording_id IS NULL) <> (group_id IS NULL))
+        );
+        CREATE INDEX joint_fit_members_recording ON joint_fit_members(recording_id);
+        CREATE INDEX joint_fit_members_group ON joint_fit_members(group_id);",
+        postgres: "CREATE TABLE joint_fits (
+            seq            BIGINT GENERATED ALWAYS AS IDENTITY PRIMARY KEY,
+            id             TEXT NOT NULL UNIQUE,
+            created_at     TEXT NOT NULL,
+            model          TEXT NOT NULL,
+            swayid_version TEXT NOT NULL,
+            request        TEXT NOT NULL,
+            report         TEXT NOT NULL
+        );
+        CREATE TABLE joint_fit_members (
+            joint_fit_id TEXT NOT NULL REFERENCES joint_fits(id) ON DELETE CASCADE,
+            position     INTEGER NOT NULL,
+            condition    TEXT NOT NULL,
+            recording_id TEXT REFERENCES recordings(id),
+            group_id     TEXT REFERENCES groups(id),
+            PRIMARY KEY (joint_fit_id, position),
+            CHECK ((recording_id IS NULL) <> (group_id IS NULL))
+        );
+        CREATE INDEX joint_fit_members_recording ON joint_fit_members(recording_id);
+        CREATE INDEX joint_fit_members_group ON joint_fit_members(group_id);",
+        split_signals: false,
+    },
 ];
 
 /// The schema version a fully migrated database has.

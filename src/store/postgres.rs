@@ -24,9 +24,10 @@
 
 use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
-    f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewRecording, NewToken,
-    Page, RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture, StoredFit,
-    StoredFrf, StoredGroup, StoredRecording, StoredToken, MAX_PAGE_LIMIT, SWAYID_VERSION,
+    f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewJointFit, NewRecording,
+    NewToken, Page, RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture,
+    StoredFit, StoredFrf, StoredGroup, StoredJointFit, StoredRecording, StoredToken,
+    MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use deadpool_postgres::{Manager, ManagerConfig, Pool, PoolError, RecyclingMethod, Runtime};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -430,6 +431,26 @@ async fn target_exists(
         .is_some())
 }
 
+/// Deletes the joint fits having `column` (`recording_id` or `group_id`) =
+/// `id` among their members, before that member itself is deleted (their
+/// member rows go by cascade).
+async fn delete_joint_fits_of(
+    client: &impl GenericClient,
+    column: &str,
+    id: &str,
+) -> Result<(), StoreError> {
+    client
+        .execute(
+            &format!(
+                "DELETE FROM joint_fits WHERE id IN
+                 (SELECT joint_fit_id FROM joint_fit_members WHERE {column} = $1)"
+            ),
+            &[&id],
+        )
+        .await?;
+    Ok(())
+}
+
 /// The groups that hold a recording, oldest first.
 async fn groups_holding(client: &impl GenericClient, id: &str) -> Result<Vec<String>, StoreError> {
     Ok(client
@@ -617,6 +638,7 @@ impl Store for PgStore {
                     by: groups,
                 });
             }
+            delete_joint_fits_of(&*tx, "recording_id", &id).await?;
             // Fits go with it: ON DELETE CASCADE. The foreign key from
             // group_members refuses the delete should a member appear anyway.
             match tx
@@ -726,16 +748,128 @@ impl Store for PgStore {
 
     fn delete_group(&self, id: String) -> StoreFuture<'_, ()> {
         Box::pin(self.write(async move {
-            let client = self.client().await?;
+            let mut client = self.client().await?;
+            let tx = client.transaction().await?;
+            delete_joint_fits_of(&*tx, "group_id", &id).await?;
             // Members and fits go with it: ON DELETE CASCADE.
-            let deleted = client
+            let deleted = tx
                 .execute("DELETE FROM groups WHERE id = $1", &[&id])
                 .await?;
             if deleted == 0 {
                 return Err(group_not_found(id));
             }
+            tx.commit().await?;
             Ok(())
         }))
+    }
+
+    fn insert_joint_fit(&self, new: NewJointFit) -> StoreFuture<'_, StoredJointFit> {
+        Box::pin(self.write(async move {
+            let mut client = self.client().await?;
+            let id = new_id();
+            let tx = client.transaction().await?;
+            for (_, target) in &new.members {
+                if matches!(target, FitTarget::Frf(_)) || !target_exists(&*tx, target, true).await? {
+                    return Err(target_not_found(target.clone()));
+                }
+            }
+            let row = tx
+                .query_one(
+                    &format!(
+                        "INSERT INTO joint_fits (id, created_at, model, swayid_version, request, report)
+                         VALUES ($1, {NOW}, $2, $3, $4, $5) RETURNING created_at"
+                    ),
+                    &[&id, &new.model, &SWAYID_VERSION, &new.request, &new.report],
+                )
+                .await?;
+            let created_at: String = row.get(0);
+            for (position, (condition, target)) in new.members.iter().enumerate() {
+                let (recording_id, group_id, _) = target_columns(target);
+                let inserted = tx
+                    .execute(
+                        "INSERT INTO joint_fit_members (joint_fit_id, position, condition, recording_id, group_id)
+                         VALUES ($1, $2, $3, $4, $5)",
+                        &[&id, &(position as i32), condition, &recording_id, &group_id],
+                    )
+                    .await;
+                match inserted {
+                    Ok(_) => {}
+                    Err(e) if is_foreign_key_violation(&e) => {
+                        return Err(target_not_found(target.clone()))
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+            tx.commit().await?;
+            Ok(StoredJointFit {
+                id,
+                created_at,
+                members: new.members,
+                model: new.model,
+                swayid_version: SWAYID_VERSION.to_string(),
+                request: new.request,
+                report: new.report,
+            })
+        }))
+    }
+
+    fn get_joint_fit(&self, id: String) -> StoreFuture<'_, StoredJointFit> {
+        Box::pin(async move {
+            let mut client = self.client().await?;
+            // One snapshot for the fit and its members.
+            let tx = client
+                .build_transaction()
+                .isolation_level(IsolationLevel::RepeatableRead)
+                .read_only(true)
+                .start()
+                .await?;
+            let Some(row) = tx
+                .query_opt(
+                    "SELECT created_at, model, swayid_version, request, report FROM joint_fits WHERE id = $1",
+                    &[&id],
+                )
+                .await?
+            else {
+                return Err(StoreError::NotFound {
+                    entity: "joint fit",
+                    id,
+                });
+            };
+            let members = tx
+                .query(
+                    "SELECT condition, recording_id, group_id FROM joint_fit_members
+                     WHERE joint_fit_id = $1 ORDER BY position",
+                    &[&id],
+                )
+                .await?
+                .iter()
+                .map(|member| {
+                    let condition: String = member.get(0);
+                    let recording_id: Option<String> = member.get(1);
+                    let group_id: Option<String> = member.get(2);
+                    // The table's CHECK makes exactly one of the two non-null.
+                    match (recording_id, group_id) {
+                        (Some(r), _) => Ok((condition, FitTarget::Recording(r))),
+                        (None, Some(g)) => Ok((condition, FitTarget::Group(g))),
+                        (None, None) => Err(StoreError::Corrupt {
+                            entity: "joint fit",
+                            id: id.clone(),
+                            reason: "a member is neither a recording nor a group".into(),
+                        }),
+                    }
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            tx.commit().await?;
+            Ok(StoredJointFit {
+                id,
+                created_at: row.get(0),
+                members,
+                model: row.get(1),
+                swayid_version: row.get(2),
+                request: row.get(3),
+                report: row.get(4),
+            })
+        })
     }
 
     fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {

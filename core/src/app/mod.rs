@@ -2,13 +2,14 @@
 //! points given directly fitted, group averages and the group-fit rule, a
 //! simulation as callers ask for it, the published PRTS signal document and
 //! the designed-stimulus documents (multisine, sum of sines, stepped sine),
-//! the coordination of a stepped-sine trial, and a study's per-file
-//! settings. Each composes the science modules and adds no science of its
-//! own.
+//! the coordination of a stepped-sine trial, a study's per-file settings,
+//! and a joint fit over several conditions of one subject (`joint`). Each
+//! composes the science modules and adds no science of its own.
 
 pub mod analysis;
 pub mod coordination;
 pub mod frf_points;
+pub mod joint;
 pub mod signal_document;
 pub mod simulation;
 pub mod stimulus;

@@ -16,6 +16,8 @@
 //! ([`vaf`]) and the report's assembly ([`report`] holds its types). A
 //! family that predicts several FRFs at once (`ic-dual`) is fitted to all of
 //! them together by [`fit_outputs`] ([`outputs`]).
+//! A joint fit over several conditions of one subject ([`joint`]) runs the
+//! same search and uncertainty on the stacked residuals.
 
 use crate::anthropometrics::Body;
 use crate::cancel::{Cancel, Cancelled};
@@ -23,6 +25,8 @@ use crate::model::Model;
 use num_complex::Complex64;
 use std::collections::BTreeMap;
 
+pub mod joint;
+pub mod joint_report;
 mod multistart;
 pub mod outputs;
 pub mod report;
@@ -34,6 +38,8 @@ pub mod starts;
 mod uncertainty;
 pub mod vaf;
 
+pub use joint::{fit_joint, JointCondition, JointFitError};
+pub use joint_report::{ConditionFit, JointFitReport, PerCondition};
 use multistart::Optimum;
 pub use outputs::{fit_outputs, OutputFit, OutputsFitReport};
 pub use report::{Correlation, FitReport, FrfPoint, ParameterEstimate, ParameterTable};
@@ -395,7 +401,8 @@ fn fit_points<'a>(
     if problem.weights.iter().all(|&w| w == 0.0) {
         return Err(FitError::ZeroWeights);
     }
-    let optimum = multistart::multi_start(&problem, &setup, options, cancel)?;
+    let optimum =
+        multistart::multi_start(&problem, &setup.initial, &setup.template, options, cancel)?;
     let uncertainty = uncertainty::uncertainty(&problem, &optimum.p)?;
     let instability = multistart::instability(&problem, &optimum.p);
     Ok(Fitted {

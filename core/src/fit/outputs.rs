@@ -108,7 +108,8 @@ pub fn fit_outputs(
     if problem.weights.iter().all(|&w| w == 0.0) {
         return Err(FitError::ZeroWeights);
     }
-    let optimum = multistart::multi_start(&problem, &setup, options, cancel)?;
+    let optimum =
+        multistart::multi_start(&problem, &setup.initial, &setup.template, options, cancel)?;
     let uncertainty = uncertainty::uncertainty(&problem, &optimum.p)?;
     let instability = multistart::instability(&problem, &optimum.p);
     // Each output's share of εᵀε/N, from the stacked residuals at the optimum.
