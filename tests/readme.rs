@@ -27,7 +27,7 @@
 //!   recording the CSV upload stored (also `ID2`), `ID1` the simulated one,
 //!   `ID3` one more simulated recording the test stores first (seed 2);
 //!   `FIT_ID` (also `FIT1`) the recording's fit, `GROUP_ID` the group,
-//!   `FIT2` the group's fit. Requests are sent as curl would send them (POST
+//!   `FIT2` the group's fit, `JOINT_FIT_ID` the joint fit. Requests are sent as curl would send them (POST
 //!   with `-d`/`--data-binary`, `@file` read from the scratch folder, `>`
 //!   writes the body to the file).
 
@@ -267,6 +267,7 @@ pub fn placeholders_from(request: &CurlRequest) -> &'static [&'static str] {
         ("POST", "/v1/simulations") => &["ID1"],
         ("POST", "/v1/recordings") => &["ID", "ID2"],
         ("POST", "/v1/groups") => &["GROUP_ID"],
+        ("POST", "/v1/joint-fits") => &["JOINT_FIT_ID"],
         ("POST", t) if t.starts_with("/v1/recordings/") && t.ends_with("/fits") => {
             &["FIT_ID", "FIT1"]
         }
@@ -341,6 +342,21 @@ fn prepare_inputs(dir: &Path, command: &str) {
     ] {
         if reads(file) {
             bash_ok(dir, &make);
+        }
+    }
+    // The joint fit's four amplitudes: the tour's subject with Wp falling
+    // as the tilt grows (0.95, 0.9, 0.8, 0.7 at 0.5°, 1°, 2°, 4°).
+    for (file, amplitude, wp) in [
+        ("s01_05.csv", 0.5, 0.95),
+        ("s01_1.csv", 1.0, 0.9),
+        ("s01_2.csv", 2.0, 0.8),
+        ("s01_4.csv", 4.0, 0.7),
+    ] {
+        if reads(file) {
+            let simulate = command_of_simulate()
+                .replace("--amplitude-pp 1", &format!("--amplitude-pp {amplitude}"))
+                .replace("--param Kp=950", &format!("--param Kp=950 --param Wp={wp}"));
+            bash_ok(dir, &format!("{simulate} > {file}"));
         }
     }
     if reads("study.toml") {
@@ -548,6 +564,29 @@ fn the_command_line_tour_runs_as_written() {
                 let periods: f64 = (0..12).map(|k| 10.0 / (0.1 + 0.05 * k as f64)).sum();
                 let last: f64 = table.last().unwrap()[0].parse().unwrap();
                 assert!(last >= periods - 0.01, "{last} s < {periods} s");
+            }
+            ("fit-joint", _) => {
+                // Shared Kp within 10 % of the simulated 950 N·m/rad; each
+                // condition's Wp within 0.1 of the one simulated.
+                let value = |condition: &str, id: &str| -> f64 {
+                    let row = stdout
+                        .lines()
+                        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+                        .find(|w| w.len() > 2 && w[0] == condition && w[1] == id)
+                        .unwrap_or_else(|| panic!("no {condition} {id} row: {stdout}"));
+                    row[2].parse().unwrap()
+                };
+                let kp = value("shared", "Kp");
+                assert!((kp - 950.0).abs() < 95.0, "Kp {kp}");
+                for (condition, wp) in [
+                    ("0.5deg", 0.95),
+                    ("1deg", 0.9),
+                    ("2deg", 0.8),
+                    ("4deg", 0.7),
+                ] {
+                    let fitted = value(condition, "Wp");
+                    assert!((fitted - wp).abs() < 0.1, "{condition}: Wp {fitted}");
+                }
             }
             (other, _) => panic!("{command}: no check for `swayid {other}`; add one"),
         }

@@ -141,11 +141,13 @@ async fn a_version_4_database_has_its_signals_moved_to_blobs() {
     let path = dir.path().join("v4.db");
     version_1_database(&path);
     drop(SqliteStore::open(&path).unwrap());
-    // Back to version 4 by hand: the signal columns dropped again, and a
-    // recording document with its arrays as JSON text.
+    // Back to version 4 by hand: the later tables and the signal columns
+    // dropped again, and a recording document with its arrays as JSON text.
     let conn = rusqlite::Connection::open(&path).unwrap();
     conn.execute_batch(
-        "ALTER TABLE recordings DROP COLUMN stimulus;
+        "DROP TABLE joint_fit_members;
+         DROP TABLE joint_fits;
+         ALTER TABLE recordings DROP COLUMN stimulus;
          ALTER TABLE recordings DROP COLUMN response;
          INSERT INTO recordings (id, created_at, label, condition, summary, document)
              VALUES ('r2', '2024-01-03T00:00:00.000Z', NULL, NULL, '{}',
