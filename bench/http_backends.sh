@@ -57,11 +57,10 @@ run() {
     "$target_dir/release/bench_http" "$urls" "$workdir/rec.json" "$seconds" "$clients" \
         | python3 -c '
 import json, sys
-name = sys.argv[1]
 lv = json.load(sys.stdin)["levels"][0]
-print(f"| {name} | {lv[\"clients\"]} | {lv[\"operations_per_s\"]:.1f} | {lv[\"operation\"][\"p50_ms\"]:.2f} / {lv[\"operation\"][\"p99_ms\"]:.2f} ms"
-      f" | {lv[\"post_recording\"][\"p50_ms\"]:.2f} / {lv[\"post_recording\"][\"p99_ms\"]:.2f} ms"
-      f" | {lv[\"post_fit\"][\"p50_ms\"]:.2f} / {lv[\"post_fit\"][\"p99_ms\"]:.2f} ms | {lv[\"errors\"]} |")
+ms = lambda k: "%.2f / %.2f ms" % (lv[k]["p50_ms"], lv[k]["p99_ms"])
+print("| %s | %d | %.1f | %s | %s | %s | %d |" % (sys.argv[1], lv["clients"], lv["operations_per_s"],
+      ms("operation"), ms("post_recording"), ms("post_fit"), lv["errors"]))
 ' "$name"
 }
 
