@@ -1,57 +1,8 @@
-//! Access tokens and `created_by_token` in the SQLite store: round trips,
-//! revocation kept at its first time, typed not-found errors, the scope
-//! constraint refusing what is not a scope (nothing stored), and the size
-//! the store reports against SQLite's own page count.
+//! What is SQLite's own about tokens and `created_by_token`: the size the
+//! store reports against SQLite's own page count (the round trips and
+//! revocation run on every backend in `store_suite`).
 
-use swayid::store::{
-    FitTarget, NewFit, NewGroup, NewRecording, NewToken, Signals, SqliteStore, Store, StoreError,
-};
-
-fn token(id: &str, scope: &str) -> NewToken {
-    NewToken {
-        id: id.into(),
-        label: Some(format!("{scope} token")),
-        scope: scope.into(),
-        salt: "00ff".into(),
-        hash: "abcd".into(),
-    }
-}
-
-#[tokio::test]
-async fn tokens_round_trip_and_revocation_keeps_its_first_time() {
-    let dir = tempfile::tempdir().unwrap();
-    let store = SqliteStore::open(dir.path().join("t.db")).unwrap();
-    let a = store.insert_token(token("a1", "read")).await.unwrap();
-    let b = store.insert_token(token("b2", "admin")).await.unwrap();
-    assert_eq!((a.scope.as_str(), a.revoked_at.as_deref()), ("read", None));
-    assert_eq!(store.get_token("b2".into()).await.unwrap(), b);
-    assert_eq!(
-        store.list_tokens().await.unwrap(),
-        vec![a.clone(), b.clone()]
-    );
-    let revoked = store.revoke_token("a1".into()).await.unwrap();
-    let at = revoked.revoked_at.clone().unwrap();
-    assert!(at.ends_with('Z') && at.len() == 24, "{at}");
-    std::thread::sleep(std::time::Duration::from_millis(5));
-    let again = store.revoke_token("a1".into()).await.unwrap();
-    assert_eq!(again.revoked_at.as_deref(), Some(at.as_str()));
-    assert_eq!(store.get_token("a1".into()).await.unwrap(), again);
-    for result in [
-        store.get_token("zz".into()).await,
-        store.revoke_token("zz".into()).await,
-    ] {
-        assert!(
-            matches!(result, Err(StoreError::NotFound { entity: "token", ref id }) if id == "zz"),
-            "{result:?}"
-        );
-    }
-    // Not a scope: refused by the table, nothing stored.
-    assert!(matches!(
-        store.insert_token(token("c3", "owner")).await,
-        Err(StoreError::Database(_))
-    ));
-    assert_eq!(store.list_tokens().await.unwrap().len(), 2);
-}
+use swayid::store::{FitTarget, NewFit, NewGroup, NewRecording, Signals, SqliteStore, Store};
 
 #[tokio::test]
 async fn what_a_token_stored_names_it_and_the_size_is_sqlites() {

@@ -22,7 +22,6 @@ use std::time::Instant;
 use swayid_core::anthropometrics::{AnthropometricsError, Subject};
 use swayid_core::app::analysis::{fit_frf, fit_recording, AnalysisError};
 use swayid_core::app::frf_points::fit_frf_points;
-use swayid_core::frf_points::{FrfPoints, FrfPointsError};
 use swayid_core::app::signal_document::{
     choose_spec, published_signal, SignalDocument, SignalError,
 };
@@ -30,6 +29,7 @@ use swayid_core::app::simulation::{SimulationRequest, SimulationRequestError};
 use swayid_core::cancel::Cancel;
 use swayid_core::error::InputError;
 use swayid_core::fit::{FitError, FitOptions};
+use swayid_core::frf_points::{FrfPoints, FrfPointsError};
 use swayid_core::model::{model_by_name, UnknownModel};
 use swayid_core::recording::{
     ErrorKind, InputOptions, Recording, RecordingError, RecordingFormat, Samples,
@@ -800,8 +800,9 @@ fn fit_of_frf_points(
     let points = FrfPoints::from_text(text)?;
     let report = py.detach(|| {
         fit_frf_points(&points, model, subject.as_ref(), &options, &Cancel::never())
+            .map_err(Failure::from)
     })?;
-    Ok(PyFitReport { report })
+    Ok(PyFitReport::new(report))
 }
 
 fn report_json(report: &swayid_core::fit::FitReport) -> Result<String, Failure> {
