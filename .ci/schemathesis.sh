@@ -30,12 +30,16 @@ for _ in $(seq 1 100); do
 done
 
 status=0
+# One worker: with two, hypothesis's strategy descriptions parse source with
+# `ast` in two threads at once, which CPython 3.11.7 (this machine's) cannot
+# do (gh-106905, fixed in 3.11.8: "AST constructor recursion depth mismatch",
+# a schemathesis runtime error, not a finding about the API).
 "$venv/bin/schemathesis" run openapi.yaml \
     --url "http://127.0.0.1:$port" \
     --checks not_a_server_error,response_schema_conformance,status_code_conformance,content_type_conformance \
     --max-time "$seconds" \
     --request-timeout 60 \
-    --workers 2 \
+    --workers 1 \
     --seed 1 \
     --suppress-health-check all \
     --no-color || status=$?
