@@ -74,6 +74,21 @@ fn available() -> bool {
     present
 }
 
+/// Waits for the image `id` on the current page and returns its natural
+/// width in pixels (0 while it has not loaded).
+async fn image_width(client: &fantoccini::Client, id: &str) -> f64 {
+    client.wait().for_element(Locator::Id(id)).await.unwrap();
+    client
+        .execute(
+            &format!("return document.getElementById('{id}').naturalWidth"),
+            vec![],
+        )
+        .await
+        .unwrap()
+        .as_f64()
+        .unwrap_or(0.0)
+}
+
 /// A WebDriver session of headless Chromium with its profile in `profile`.
 async fn headless_chromium(driver: &Driver, profile: &Path) -> fantoccini::Client {
     let mut caps = serde_json::Map::new();
@@ -269,14 +284,8 @@ async fn upload_plot_fit_and_field_errors_in_a_real_browser() {
         }
     }
     for img in ["bode-plot", "timeseries-plot"] {
-        let loaded = client
-            .execute(
-                &format!("return document.getElementById('{img}').naturalWidth"),
-                vec![],
-            )
-            .await
-            .unwrap();
-        assert!(loaded.as_f64().unwrap_or(0.0) > 100.0, "{img}: {loaded}");
+        let loaded = image_width(&client, img).await;
+        assert!(loaded > 100.0, "{img}: {loaded}");
     }
     shoot("3-fit.png").await;
 
@@ -291,22 +300,8 @@ async fn upload_plot_fit_and_field_errors_in_a_real_browser() {
         .unwrap();
     fill("g-label", "eyes-open".into()).await;
     submit("Build a group").await;
-    client
-        .wait()
-        .for_element(Locator::Id("group-plot"))
-        .await
-        .unwrap();
-    let loaded = client
-        .execute(
-            "return document.getElementById('group-plot').naturalWidth",
-            vec![],
-        )
-        .await
-        .unwrap();
-    assert!(
-        loaded.as_f64().unwrap_or(0.0) > 100.0,
-        "group plot: {loaded}"
-    );
+    let loaded = image_width(&client, "group-plot").await;
+    assert!(loaded > 100.0, "group plot: {loaded}");
     shoot("4-group.png").await;
 
     // A bad upload (no cycle length): the error sits at the samples-per-cycle field.
@@ -461,22 +456,8 @@ async fn log_in_with_a_token_upload_and_log_out_in_a_real_browser() {
     type_into("f-file", trial.display().to_string()).await;
     type_into("f-label", "S02".into()).await;
     submit("Upload a trial").await;
-    client
-        .wait()
-        .for_element(Locator::Id("frf-plot"))
-        .await
-        .unwrap();
-    let width = client
-        .execute(
-            "return document.getElementById('frf-plot').naturalWidth",
-            vec![],
-        )
-        .await
-        .unwrap();
-    assert!(
-        width.as_f64().unwrap_or(0.0) > 100.0,
-        "plot not loaded: {width}"
-    );
+    let width = image_width(&client, "frf-plot").await;
+    assert!(width > 100.0, "plot not loaded: {width}");
     std::fs::write(
         shots.join("login-2-recording.png"),
         client.screenshot().await.unwrap(),
