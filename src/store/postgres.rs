@@ -274,6 +274,19 @@ impl PgStore {
     }
 }
 
+/// A read-only transaction on one snapshot, for a read whose statements
+/// must agree (a page and its total, a row and its members).
+async fn snapshot(
+    client: &mut deadpool_postgres::Object,
+) -> Result<deadpool_postgres::Transaction<'_>, StoreError> {
+    Ok(client
+        .build_transaction()
+        .isolation_level(IsolationLevel::RepeatableRead)
+        .read_only(true)
+        .start()
+        .await?)
+}
+
 /// Moves the signal arrays of every recording stored as JSON text into the
 /// BYTEA columns, one row at a time.
 async fn split_signals(tx: &deadpool_postgres::Transaction<'_>) -> Result<(), StoreError> {
@@ -582,12 +595,7 @@ impl Store for PgStore {
                 "($1::TEXT IS NULL OR label = $1) AND ($2::TEXT IS NULL OR condition = $2)";
             let mut client = self.client().await?;
             // One snapshot so that the page and the total agree.
-            let tx = client
-                .build_transaction()
-                .isolation_level(IsolationLevel::RepeatableRead)
-                .read_only(true)
-                .start()
-                .await?;
+            let tx = snapshot(&mut client).await?;
             let total: i64 = tx
                 .query_one(
                     &format!("SELECT count(*) FROM recordings WHERE {filter}"),
@@ -710,12 +718,7 @@ impl Store for PgStore {
     fn get_group(&self, id: String) -> StoreFuture<'_, StoredGroup> {
         Box::pin(async move {
             let mut client = self.client().await?;
-            let tx = client
-                .build_transaction()
-                .isolation_level(IsolationLevel::RepeatableRead)
-                .read_only(true)
-                .start()
-                .await?;
+            let tx = snapshot(&mut client).await?;
             let Some(row) = tx
                 .query_opt(
                     "SELECT created_at, label, request, created_by_token FROM groups WHERE id = $1",
@@ -817,12 +820,7 @@ impl Store for PgStore {
         Box::pin(async move {
             let mut client = self.client().await?;
             // One snapshot for the fit and its members.
-            let tx = client
-                .build_transaction()
-                .isolation_level(IsolationLevel::RepeatableRead)
-                .read_only(true)
-                .start()
-                .await?;
+            let tx = snapshot(&mut client).await?;
             let Some(row) = tx
                 .query_opt(
                     "SELECT created_at, model, swayid_version, request, report FROM joint_fits WHERE id = $1",
@@ -988,12 +986,7 @@ impl Store for PgStore {
     fn list_fits(&self, target: FitTarget) -> StoreFuture<'_, Vec<StoredFit>> {
         Box::pin(async move {
             let mut client = self.client().await?;
-            let tx = client
-                .build_transaction()
-                .isolation_level(IsolationLevel::RepeatableRead)
-                .read_only(true)
-                .start()
-                .await?;
+            let tx = snapshot(&mut client).await?;
             if !target_exists(&*tx, &target, false).await? {
                 return Err(target_not_found(target));
             }
