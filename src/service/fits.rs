@@ -152,7 +152,7 @@ pub async fn post_fit(
     content_type(&headers, &[JSON])?;
     let recording = state.recording(recording_id.clone()).await?;
     let metrics = std::sync::Arc::clone(&state.metrics);
-    let mut new = state
+    let new = state
         .heavy(move |cancel| {
             let started = std::time::Instant::now();
             let request = FitRequest::parse(&bytes)?;
@@ -171,8 +171,7 @@ pub async fn post_fit(
             new_fit(target, model, &request, &report)
         })
         .await?;
-    new.0.created_by_token = caller;
-    created_fit(&state, new, wants_csv(&headers)).await
+    created_fit(&state, new, caller, wants_csv(&headers)).await
 }
 
 /// What the store keeps of a fit: its target, model, the request as
@@ -200,14 +199,17 @@ pub(super) fn new_fit(
     Ok((new, object))
 }
 
-/// Stores a fit and answers 201 with it and its Location: the report as
-/// [`fit_value`] gives it for the stored fit; with `csv` (`Accept:
-/// text/csv`) the body is the fit's parameter table instead.
+/// Stores a fit as made by `caller` (the token id, when auth is on) and
+/// answers 201 with it and its Location: the report as [`fit_value`] gives
+/// it for the stored fit; with `csv` (`Accept: text/csv`) the body is the
+/// fit's parameter table instead.
 pub(super) async fn created_fit(
     state: &AppState,
-    (new, report): (NewFit, Map<String, Value>),
+    (mut new, report): (NewFit, Map<String, Value>),
+    caller: Option<String>,
     csv: bool,
 ) -> Result<Response, ApiError> {
+    new.created_by_token = caller;
     let stored_fit = state.store.insert_fit(new).await?;
     let location = format!("/v1/fits/{}", stored_fit.id);
     if csv {

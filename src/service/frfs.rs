@@ -179,7 +179,7 @@ pub async fn post_frf_fit(
     content_type(&headers, &[JSON])?;
     let stored = state.store.get_frf(frf_id.clone()).await?;
     let metrics = std::sync::Arc::clone(&state.metrics);
-    let mut new = state
+    let new = state
         .heavy(move |cancel| {
             let started = std::time::Instant::now();
             let request = FitRequest::parse(&bytes)?;
@@ -206,8 +206,7 @@ pub async fn post_frf_fit(
             new_fit(target, model, &request, &report)
         })
         .await?;
-    new.0.created_by_token = caller;
-    created_fit(&state, new, wants_csv(&headers)).await
+    created_fit(&state, new, caller, wants_csv(&headers)).await
 }
 
 pub async fn list_frf_fits(

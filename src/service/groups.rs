@@ -288,7 +288,7 @@ pub async fn post_group_fit(
     let model = model_by_name(&request.model)?;
     let group = load_group(&state, group_id).await?;
     let metrics = std::sync::Arc::clone(&state.metrics);
-    let mut new = state
+    let new = state
         .heavy(move |cancel| {
             let started = std::time::Instant::now();
             let members: Vec<(&str, Option<&Subject>)> =
@@ -309,8 +309,7 @@ pub async fn post_group_fit(
             new_fit(target, model, &request, &report)
         })
         .await?;
-    new.0.created_by_token = caller;
-    created_fit(&state, new, wants_csv(&headers)).await
+    created_fit(&state, new, caller, wants_csv(&headers)).await
 }
 
 pub async fn list_group_fits(
