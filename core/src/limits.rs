@@ -22,6 +22,7 @@
 //! | [`MAX_GROUP_MEMBERS`] | 1000 recordings | a study's subjects × trials; each member's FRF is held while averaging |
 //! | [`MAX_FRF_POINTS`] | 20 000 points | FRF points fitted directly ([`crate::frf_points`]): every odd harmonic up to Nyquist of a 1 kHz recording with a 40 s cycle; each solver iteration evaluates the model at every point in the band (12 starts × 200 iterations × 20 000 points ≈ 5·10⁷ evaluations, a few seconds) |
 //! | [`MIN_FRF_GAIN`]–[`MAX_FRF_GAIN`], [`MAX_FRF_FREQUENCY_HZ`] | 10⁻⁶–10⁶, 5·10⁵ Hz | an FRF point's \|H\| (sway over tilt is about 0.1–10) and frequency (the Nyquist frequency of the fastest sample rate): the log error stays finite |
+//! | [`MAX_BOOTSTRAP_RESAMPLES`] | 2000 resamples | refits of one cycle bootstrap (`bootstrap`), each one start from the optimum: a 21-point band refits in well under a millisecond, so 2000 are about a second of CPU; percentile 95 % intervals need a few hundred |
 //! | [`MAX_JOINT_MEMBERS`] | 16 conditions | one subject's amplitudes or sensory conditions in one joint fit; the solver's normal equations grow with the square of the free parameters (6 per-condition parameters × 16 is a 96 × 96 system) and the Halton design's dimension with their number |
 //!
 //! Subject sizes (body mass, height, m, h, J) are bounded in
@@ -81,6 +82,8 @@ pub const MAX_FRF_GAIN: f64 = 1e6;
 /// Highest frequency of an FRF point fitted directly, in Hz: the Nyquist
 /// frequency of [`MAX_SAMPLE_RATE_HZ`].
 pub const MAX_FRF_FREQUENCY_HZ: f64 = MAX_SAMPLE_RATE_HZ / 2.0;
+/// Most resamples of one cycle bootstrap ([`crate::fit::bootstrap`]).
+pub const MAX_BOOTSTRAP_RESAMPLES: usize = 2000;
 /// Most conditions (members) in one joint fit.
 pub const MAX_JOINT_MEMBERS: usize = 16;
 

@@ -1,5 +1,6 @@
 //! swayid-core's integration tests, as one binary.
 
+mod bootstrap;
 mod dependencies;
 mod frf_points;
 mod fuzz_replay;

@@ -7,12 +7,13 @@
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
 use crate::cancel::Cancel;
 use crate::error::{nested, ErrorKind, InputError};
+use crate::fit::bootstrap::{Bootstrap, BootstrapError, Resampling};
 use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::{Model, StimulusKind};
 use crate::quality;
 use crate::recording::{Recording, RecordingError};
-use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
+use crate::spectral::{frequency_response, CycleSpectra, Frf, FrfOptions, SpectralError};
 use std::borrow::{Borrow, Cow};
 
 /// The FRF of a recording and the model fitted to it.
@@ -37,6 +38,8 @@ pub enum AnalysisError {
     NoSubject,
     #[error(transparent)]
     Group(#[from] GroupError),
+    #[error(transparent)]
+    Bootstrap(#[from] BootstrapError),
     #[error("subject: recording {member:?} of the group has no subject; the group is fitted with the mean of its members' m, h and J, or give one subject in the request")]
     MemberWithoutSubject { member: String },
 }
@@ -59,6 +62,7 @@ impl InputError for AnalysisError {
                 "subject".into()
             }
             AnalysisError::Group(e) => e.field(),
+            AnalysisError::Bootstrap(e) => e.field(),
         }
     }
 
@@ -132,10 +136,7 @@ pub fn fit_frf(
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
     stimulus_matches(model, frf.stimulus_kind)?;
-    let by_harmonic = FitOptions {
-        band_hz: band_by_harmonic(frf, options.band_hz),
-        ..options.clone()
-    };
+    let by_harmonic = harmonic_band(frf, options);
     let mut fit = fit_with_vaf(
         model,
         &body,
@@ -155,6 +156,54 @@ pub fn fit_frf(
     ];
     fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
     Ok(fit)
+}
+
+/// `options` with the band as [`band_by_harmonic`] gives it for `frf`:
+/// what the fit of a recording's FRF is run with.
+fn harmonic_band(frf: &Frf, options: &FitOptions) -> FitOptions {
+    FitOptions {
+        band_hz: band_by_harmonic(frf, options.band_hz),
+        ..options.clone()
+    }
+}
+
+/// The cycle bootstrap ([`crate::fit::bootstrap`]) of `fit`, the fit of
+/// `model` with `options` to `frf`, the FRF of `recording`: its
+/// `ci95_bootstrap` and `bootstrap` are set. Each resample's FRF is that of
+/// the cycles drawn ([`CycleSpectra`]); the refits run on every core the
+/// process may use.
+pub fn bootstrap_fit(
+    recording: &Recording,
+    frf: &Frf,
+    fit: &mut FitReport,
+    model: &dyn Model,
+    options: &FitOptions,
+    bootstrap: &Bootstrap,
+    cancel: &Cancel,
+) -> Result<(), AnalysisError> {
+    let cycles = frf.cycles.cycles_analysed;
+    if cycles < 2 {
+        return Err(BootstrapError::TooFewCycles { cycles }.into());
+    }
+    let stimulus = recording.stimulus_series()?;
+    let spectra = CycleSpectra::of_frf(recording, &stimulus, frf);
+    let frf_of = |picks: &[usize]| FrfData::from_points(&spectra.frf_points(picks));
+    let resampling = Resampling {
+        cycles,
+        frf_of: &frf_of,
+        threads: std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+    };
+    let (intervals, summary) = crate::fit::bootstrap::bootstrap(
+        model,
+        fit,
+        &harmonic_band(frf, options),
+        &resampling,
+        bootstrap,
+        cancel,
+    )?;
+    fit.ci95_bootstrap = Some(intervals);
+    fit.bootstrap = Some(summary);
+    Ok(())
 }
 
 /// A model predicts the FRF over one kind of stimulus (an angle for the

@@ -200,6 +200,8 @@ impl JointFitReport {
             termination: self.termination.clone(),
             frf_model: fit.frf_model.clone(),
             warnings: fit.warnings.clone(),
+            ci95_bootstrap: None,
+            bootstrap: None,
         })
     }
 

@@ -25,6 +25,7 @@ use crate::model::Model;
 use num_complex::Complex64;
 use std::collections::BTreeMap;
 
+pub mod bootstrap;
 pub mod joint;
 pub mod joint_report;
 mod multistart;
@@ -619,6 +620,8 @@ impl Fitted<'_> {
             termination: optimum.termination,
             frf_model,
             warnings: Vec::new(),
+            ci95_bootstrap: None,
+            bootstrap: None,
         };
         report.warnings = crate::quality::fit_warnings(&[], &report, None);
         report

@@ -140,6 +140,15 @@ pub struct FitReport {
     /// those of the FRF it was fitted to when the caller adds them.
     #[serde(default)]
     pub warnings: Vec<crate::quality::Warning>,
+    /// Percentile 95 % intervals of the free parameters from the cycle
+    /// bootstrap ([`super::bootstrap`]), in each parameter's unit; left out
+    /// unless a bootstrap was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ci95_bootstrap: Option<super::bootstrap::Intervals>,
+    /// The bootstrap's resamples, seed and failed refits; left out with
+    /// `ci95_bootstrap`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bootstrap: Option<super::bootstrap::BootstrapSummary>,
 }
 
 impl FitReport {

@@ -19,10 +19,12 @@
 //! for a periodic stimulus H is the same either way (Peterka 2002).
 
 pub mod binning;
+pub mod cycle_spectra;
 mod error;
 pub mod fft_plans;
 
 pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
+pub use cycle_spectra::CycleSpectra;
 pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 
 use crate::recording::{Cycles, Recording, ValidRecording};
@@ -263,42 +265,51 @@ impl Spectra {
         response: &[f64],
         cycles: &Cycles,
         sample_rate_hz: f64,
-        mut sums: Option<&mut WindowSums>,
+        sums: Option<&mut WindowSums>,
     ) -> Spectra {
         let n = cycles.cycle_samples;
-        let fft = crate::spectral::fft_plans::forward(n);
-        let mut input = fft.make_input_vec();
-        let mut scratch = fft.make_scratch_vec();
-        let mut x = fft.make_output_vec();
-        let mut y = fft.make_output_vec();
-        let bins = x.len();
+        let bins = n / 2 + 1;
         let mut sxx = vec![0.0; bins];
         let mut syy = vec![0.0; bins];
         let mut sxy = vec![Complex64::new(0.0, 0.0); bins];
-        for (&s, &r) in cycles.stimulus_starts.iter().zip(&cycles.response_starts) {
-            let stimulus_sum = sums.as_deref_mut().map(|sums| &mut sums.stimulus[..]);
-            copy_window(&stimulus[s..s + n], &mut input, stimulus_sum);
-            // Lengths come from the same plan, so processing cannot fail.
-            let _ = fft.process_with_scratch(&mut input, &mut x, &mut scratch);
-            let response_sum = sums.as_deref_mut().map(|sums| &mut sums.response[..]);
-            copy_window(&response[r..r + n], &mut input, response_sum);
-            let _ = fft.process_with_scratch(&mut input, &mut y, &mut scratch);
+        for_each_window_dft(stimulus, response, cycles, sums, |x, y| {
             for ((((sxx, syy), sxy), x), y) in
-                sxx.iter_mut().zip(&mut syy).zip(&mut sxy).zip(&x).zip(&y)
+                sxx.iter_mut().zip(&mut syy).zip(&mut sxy).zip(x).zip(y)
             {
                 *sxx += x.norm_sqr();
                 *syy += y.norm_sqr();
                 *sxy += x.conj() * y;
             }
-        }
-        let scale = 2.0 / (sample_rate_hz * n as f64 * cycles.cycles_analysed as f64);
+        });
+        Spectra::scaled(
+            sxx,
+            syy,
+            sxy,
+            sample_rate_hz,
+            n,
+            cycles.cycles_analysed,
+        )
+    }
+
+    /// The spectra from the raw sums Σ|X|², Σ|Y|², Σ conj(X)·Y over
+    /// `cycles` windows of `n` samples: scaled to one-sided densities
+    /// averaged over the cycles (the module docs' 2 / (fs·N) per cycle).
+    fn scaled(
+        mut sxx: Vec<f64>,
+        mut syy: Vec<f64>,
+        mut sxy: Vec<Complex64>,
+        sample_rate_hz: f64,
+        n: usize,
+        cycles: usize,
+    ) -> Spectra {
+        let scale = 2.0 / (sample_rate_hz * n as f64 * cycles as f64);
         sxx.iter_mut()
             .chain(syy.iter_mut())
             .for_each(|v| *v *= scale);
         sxy.iter_mut().for_each(|v| *v *= scale);
         Spectra {
             fundamental_hz: sample_rate_hz / n as f64,
-            cycles: cycles.cycles_analysed,
+            cycles,
             stimulus_psd: sxx,
             response_psd: syy,
             cross_psd: sxy,
@@ -311,6 +322,35 @@ impl Spectra {
         let total: f64 = band.iter().sum();
         let even: f64 = band.iter().skip(1).step_by(2).sum();
         (total > 0.0).then(|| 100.0 * even / total)
+    }
+}
+
+/// Calls `each(X, Y)` with the DFTs (harmonics 0 … N/2) of each analysed
+/// stimulus and response window pair, in the order of `cycles`, adding each
+/// window into `sums` if given. One FFT plan and one set of buffers serve
+/// all windows.
+fn for_each_window_dft(
+    stimulus: &[f64],
+    response: &[f64],
+    cycles: &Cycles,
+    mut sums: Option<&mut WindowSums>,
+    mut each: impl FnMut(&[Complex64], &[Complex64]),
+) {
+    let n = cycles.cycle_samples;
+    let fft = crate::spectral::fft_plans::forward(n);
+    let mut input = fft.make_input_vec();
+    let mut scratch = fft.make_scratch_vec();
+    let mut x = fft.make_output_vec();
+    let mut y = fft.make_output_vec();
+    for (&s, &r) in cycles.stimulus_starts.iter().zip(&cycles.response_starts) {
+        let stimulus_sum = sums.as_deref_mut().map(|sums| &mut sums.stimulus[..]);
+        copy_window(&stimulus[s..s + n], &mut input, stimulus_sum);
+        // Lengths come from the same plan, so processing cannot fail.
+        let _ = fft.process_with_scratch(&mut input, &mut x, &mut scratch);
+        let response_sum = sums.as_deref_mut().map(|sums| &mut sums.response[..]);
+        copy_window(&response[r..r + n], &mut input, response_sum);
+        let _ = fft.process_with_scratch(&mut input, &mut y, &mut scratch);
+        each(&x, &y);
     }
 }
 
@@ -386,14 +426,7 @@ fn analyse(
 ) -> Result<Frf, SpectralError> {
     let fs = recording.sample_rate_hz;
     let n = cycles.cycle_samples;
-    let (response, slope_per_sample) = detrended_response(recording, &cycles, options.detrend);
-    // Over a torque (N·m) the FRF is angle over torque in rad/(N·m): the
-    // response goes to radians here and the torque stays as it is. Over an
-    // angle both stay in `unit`, whose factor cancels in H.
-    let response = match recording.stimulus_kind {
-        StimulusKind::Angle => response,
-        StimulusKind::Torque => std::borrow::Cow::Owned(recording.unit.to_radians(&response)),
-    };
+    let (response, slope_per_sample) = analysed_response(recording, &cycles, options.detrend);
     let mut sums = WindowSums {
         stimulus: vec![0.0; n],
         response: vec![0.0; n],
@@ -568,6 +601,23 @@ fn share_pct(values: &[f64], pick: impl Fn(usize) -> bool) -> f64 {
     } else {
         0.0
     }
+}
+
+/// The response as its spectra are taken ([`detrended_response`]); over a
+/// torque (N·m) the FRF is angle over torque in rad/(N·m), so the response
+/// goes to radians here and the torque stays as it is. Over an angle both
+/// stay in `unit`, whose factor cancels in H.
+fn analysed_response<'a>(
+    recording: &'a Recording,
+    cycles: &Cycles,
+    detrend: Detrend,
+) -> (std::borrow::Cow<'a, [f64]>, Option<f64>) {
+    let (response, slope_per_sample) = detrended_response(recording, cycles, detrend);
+    let response = match recording.stimulus_kind {
+        StimulusKind::Angle => response,
+        StimulusKind::Torque => std::borrow::Cow::Owned(recording.unit.to_radians(&response)),
+    };
+    (response, slope_per_sample)
 }
 
 /// The response the spectra are taken of, and the slope removed (in the

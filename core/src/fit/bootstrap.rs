@@ -1,0 +1,337 @@
+//! The cycle bootstrap: percentile 95 % intervals of the fitted parameters
+//! from refits to resampled FRFs. A resample draws as many cycles as were
+//! analysed, with replacement, from the analysed cycles; its FRF is that of
+//! the cycles drawn (the caller's `frf_of`, e.g.
+//! [`crate::spectral::CycleSpectra::frf_points`]); the model is refitted to
+//! it from the reported optimum (one start: the optimum as initial values,
+//! the request's bounds, fixed values and band). Not in the seed paper:
+//! added because eq. 7 overstates the spread (docs/sem-calibration.md), and
+//! its `sem` is kept as the paper defines it.
+//!
+//! Deterministic for a seed whatever the number of threads: resample i's
+//! draw comes from stream i of a ChaCha8 generator seeded with the seed (as
+//! the simulator's noise does), and each resample's refit depends on
+//! nothing else.
+
+use super::{fit, FitError, FitOptions, FitReport, FrfData};
+use crate::cancel::Cancel;
+use crate::error::{ErrorKind, InputError};
+use crate::model::Model;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::de::{MapAccess, Visitor};
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use std::borrow::Cow;
+use std::fmt;
+
+/// Resamples when `bootstrap` is asked for without a count (`--bootstrap`).
+pub const DEFAULT_RESAMPLES: usize = 200;
+/// Seed when none is given.
+pub const DEFAULT_SEED: u64 = 0;
+/// The intervals' coverage: the 2.5 % and 97.5 % percentiles.
+pub const LEVEL: f64 = 0.95;
+
+/// A bootstrap as asked for: `resamples` refits from the draws of `seed`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bootstrap {
+    /// 1 to [`crate::limits::MAX_BOOTSTRAP_RESAMPLES`].
+    pub resamples: usize,
+    pub seed: u64,
+}
+
+/// The request's `bootstrap` (resamples) and `bootstrap_seed` members, as
+/// the HTTP fit request, the command line and Python give them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BootstrapRequest {
+    pub bootstrap: Option<usize>,
+    pub bootstrap_seed: Option<u64>,
+}
+
+impl BootstrapRequest {
+    /// The bootstrap asked for, checked against its bound; `None` when not
+    /// asked for.
+    pub fn checked(self) -> Result<Option<Bootstrap>, BootstrapError> {
+        let max = crate::limits::MAX_BOOTSTRAP_RESAMPLES;
+        match (self.bootstrap, self.bootstrap_seed) {
+            (None, None) => Ok(None),
+            (None, Some(_)) => Err(BootstrapError::SeedWithoutResamples),
+            (Some(resamples), _) if !(1..=max).contains(&resamples) => {
+                Err(BootstrapError::ResamplesOutOfRange {
+                    value: resamples,
+                    max,
+                })
+            }
+            (Some(resamples), seed) => Ok(Some(Bootstrap {
+                resamples,
+                seed: seed.unwrap_or(DEFAULT_SEED),
+            })),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BootstrapError {
+    #[error("bootstrap: {value} resamples; allowed: 1 to {max}")]
+    ResamplesOutOfRange { value: usize, max: usize },
+    #[error("bootstrap_seed: given without bootstrap (the number of resamples, e.g. 200)")]
+    SeedWithoutResamples,
+    /// The fit has no cycles to resample (FRF points, a group, a joint fit).
+    #[error("bootstrap: resamples the analysed cycles of one recording, and {what} has none; fit a recording, or leave bootstrap out")]
+    NoCycles { what: &'static str },
+    #[error("bootstrap: the recording has {cycles} analysed cycle; resampling needs at least 2 (record more cycles, or skip fewer with skip_cycles)")]
+    TooFewCycles { cycles: usize },
+}
+
+impl InputError for BootstrapError {
+    fn field(&self) -> Cow<'_, str> {
+        match self {
+            BootstrapError::SeedWithoutResamples => "bootstrap_seed".into(),
+            _ => "bootstrap".into(),
+        }
+    }
+
+    fn kind(&self) -> ErrorKind {
+        ErrorKind::Invalid
+    }
+}
+
+/// What the report states of a bootstrap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BootstrapSummary {
+    pub resamples: usize,
+    pub seed: u64,
+    /// Resamples whose refit failed or ended on an unstable loop (when the
+    /// fit keeps to stable optima); the intervals come from the others.
+    pub failed: usize,
+}
+
+/// Percentile 95 % intervals of the free parameters, in model order,
+/// serialised as a map from identifier to `[lower, upper]` in the
+/// parameter's unit (null when no resample succeeded).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Intervals(pub Vec<(String, Option<[f64; 2]>)>);
+
+impl Intervals {
+    pub fn get(&self, id: &str) -> Option<[f64; 2]> {
+        self.0.iter().find(|(i, _)| i == id).and_then(|(_, v)| *v)
+    }
+}
+
+impl Serialize for Intervals {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (id, interval) in &self.0 {
+            map.serialize_entry(id, interval)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Intervals {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct IntervalsVisitor;
+        impl<'de> Visitor<'de> for IntervalsVisitor {
+            type Value = Intervals;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a map from parameter identifier to [lower, upper]")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Intervals, A::Error> {
+                let mut intervals = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Option<[f64; 2]>>()? {
+                    intervals.push(entry);
+                }
+                Ok(Intervals(intervals))
+            }
+        }
+        deserializer.deserialize_map(IntervalsVisitor)
+    }
+}
+
+/// The cycles resample `index` of `seed` draws: `cycles` indices in
+/// 0..`cycles`, with replacement, from stream `index` of a ChaCha8
+/// generator seeded with `seed`.
+pub fn draw(seed: u64, index: usize, cycles: usize) -> Vec<usize> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index as u64);
+    (0..cycles).map(|_| rng.random_range(0..cycles)).collect()
+}
+
+/// The percentile `q` (0 to 1) of `sorted` (ascending, not empty) by linear
+/// interpolation between order statistics: position q·(n − 1) (NumPy's
+/// default, Hyndman & Fan's type 7).
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    let position = q * (sorted.len() - 1) as f64;
+    let below = position.floor() as usize;
+    let above = (below + 1).min(sorted.len() - 1);
+    let t = position - below as f64;
+    sorted[below] + t * (sorted[above] - sorted[below])
+}
+
+/// What is resampled, and on how many threads.
+pub struct Resampling<'a> {
+    /// Analysed cycles, drawn from.
+    pub cycles: usize,
+    /// The FRF of the cycles drawn (indices in 0..`cycles`, repeats allowed).
+    pub frf_of: &'a (dyn Fn(&[usize]) -> FrfData + Sync),
+    /// Threads the refits run on (at least 1 is used).
+    pub threads: usize,
+}
+
+/// The bootstrap of the fit `report` of `model` with `options` over
+/// `resampling`. Each refit starts once from the report's optimum. Errors
+/// only when cancelled.
+pub fn bootstrap(
+    model: &dyn Model,
+    report: &FitReport,
+    options: &FitOptions,
+    resampling: &Resampling,
+    bootstrap: &Bootstrap,
+    cancel: &Cancel,
+) -> Result<(Intervals, BootstrapSummary), FitError> {
+    let Resampling {
+        cycles,
+        frf_of,
+        threads,
+    } = *resampling;
+    let free: Vec<(usize, &str)> = report
+        .parameters
+        .0
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !p.fixed)
+        .map(|(i, p)| (i, p.id.as_str()))
+        .collect();
+    let warm = FitOptions {
+        starts: 1,
+        initial: free
+            .iter()
+            .map(|&(i, id)| (id.to_owned(), report.parameters.0[i].value))
+            .collect(),
+        ..options.clone()
+    };
+    let refit = |index: usize| -> Result<Option<Vec<f64>>, FitError> {
+        cancel.check()?;
+        let data = frf_of(&draw(bootstrap.seed, index, cycles));
+        match fit(model, &report.subject, &data, &warm, cancel) {
+            Ok(fitted) if fitted.stable || options.allow_unstable => Ok(Some(fitted.values())),
+            Ok(_) => Ok(None),
+            Err(e) if e.is_cancelled() => Err(e),
+            Err(_) => Ok(None),
+        }
+    };
+    let resamples = bootstrap.resamples;
+    let threads = threads.clamp(1, resamples.max(1));
+    // Thread t takes resamples t, t + threads, …; the results are put back
+    // in resample order, so the answer does not depend on `threads`.
+    let per_thread: Vec<Vec<Result<Option<Vec<f64>>, FitError>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let refit = &refit;
+                scope.spawn(move || (t..resamples).step_by(threads).map(refit).collect())
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+            .collect()
+    });
+    let mut results = vec![None; resamples];
+    for (t, list) in per_thread.into_iter().enumerate() {
+        for (j, result) in list.into_iter().enumerate() {
+            results[t + j * threads] = Some(result);
+        }
+    }
+    let mut estimates = Vec::with_capacity(resamples);
+    for result in results.into_iter().flatten() {
+        if let Some(values) = result? {
+            estimates.push(values);
+        }
+    }
+    let tail = (1.0 - LEVEL) / 2.0;
+    let intervals = free
+        .iter()
+        .map(|&(i, id)| {
+            let mut values: Vec<f64> = estimates.iter().map(|v| v[i]).collect();
+            values.sort_by(f64::total_cmp);
+            let interval = (!values.is_empty())
+                .then(|| [percentile(&values, tail), percentile(&values, 1.0 - tail)]);
+            (id.to_owned(), interval)
+        })
+        .collect();
+    Ok((
+        Intervals(intervals),
+        BootstrapSummary {
+            resamples,
+            seed: bootstrap.seed,
+            failed: resamples - estimates.len(),
+        },
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentiles_interpolate_between_order_statistics_as_numpy_does() {
+        // numpy.percentile([1, 2, 3, 4, 10], [2.5, 97.5]) = [1.1, 9.4]:
+        // positions 0.1 and 3.9.
+        let sorted = [1.0, 2.0, 3.0, 4.0, 10.0];
+        assert!((percentile(&sorted, 0.025) - 1.1).abs() < 1e-12);
+        assert!((percentile(&sorted, 0.975) - 9.4).abs() < 1e-12);
+        assert_eq!(percentile(&[7.0], 0.025), 7.0);
+    }
+
+    #[test]
+    fn draws_depend_on_seed_and_index_only_and_stay_in_range() {
+        let a = draw(5, 3, 6);
+        assert_eq!(a, draw(5, 3, 6));
+        assert_ne!(a, draw(5, 4, 6));
+        assert_ne!(a, draw(6, 3, 6));
+        assert_eq!(a.len(), 6);
+        assert!(a.iter().all(|&i| i < 6));
+        // Over many draws every cycle is drawn about equally often (1/6 each).
+        let mut counts = [0usize; 6];
+        for index in 0..1000 {
+            for i in draw(1, index, 6) {
+                counts[i] += 1;
+            }
+        }
+        // 6000 draws: 1000 ± 4 SD (SD = sqrt(6000·(1/6)(5/6)) ≈ 29).
+        assert!(counts.iter().all(|&c| (884..=1116).contains(&c)), "{counts:?}");
+    }
+
+    #[test]
+    fn requests_are_checked_against_the_bound() {
+        let ask = |bootstrap, bootstrap_seed| {
+            BootstrapRequest {
+                bootstrap,
+                bootstrap_seed,
+            }
+            .checked()
+        };
+        assert_eq!(ask(None, None), Ok(None));
+        assert_eq!(
+            ask(Some(200), None),
+            Ok(Some(Bootstrap {
+                resamples: 200,
+                seed: DEFAULT_SEED
+            }))
+        );
+        assert_eq!(
+            ask(Some(5), Some(9)),
+            Ok(Some(Bootstrap {
+                resamples: 5,
+                seed: 9
+            }))
+        );
+        let e = ask(Some(0), None).unwrap_err();
+        assert_eq!(e.field(), "bootstrap");
+        assert_eq!(e.to_string(), "bootstrap: 0 resamples; allowed: 1 to 2000");
+        assert!(ask(Some(2001), None).is_err());
+        assert!(ask(Some(2000), None).is_ok());
+        assert_eq!(ask(None, Some(1)).unwrap_err().field(), "bootstrap_seed");
+    }
+}
