@@ -2130,9 +2130,13 @@ components:
         points_per_decade: { type: number, minimum: 1, maximum: 1000, default: 10, description: "With binning=log (alone it selects log)." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency, in Hz." }
         detrend: { type: string, enum: [none, mean, linear], default: mean, description: "What is taken out of the response before its spectra (see GET /v1/recordings/{id}/frf)." }
+        bootstrap: { type: integer, minimum: 1, maximum: 2000, description: "Cycle bootstrap (not in the seed paper): this many resamples (200 is usual, at most 2000) of the analysed cycles, drawn with replacement; each resample's FRF is refitted from the optimum (one start), and the report gains ci95_bootstrap (percentile 95 % intervals) and bootstrap. Deterministic for a bootstrap_seed. Needs at least 2 analysed cycles (else a 422 naming bootstrap). Left out: no bootstrap, and the report is as without it." }
+        bootstrap_seed: { type: integer, minimum: 0, maximum: 18446744073709551615, default: 0, description: "Seed of the bootstrap's draws (resample i draws from stream i of a ChaCha8 generator with this seed); only with bootstrap." }
+      dependentRequired:
+        bootstrap_seed: [bootstrap]
 
     GroupFitRequest:
-      description: "A FitRequest without the FRF options (binning, points_per_decade, f_max_hz), which are the group's."
+      description: "A FitRequest without the FRF options (binning, points_per_decade, f_max_hz, detrend), which are the group's, and without bootstrap (a mean FRF, or FRF points, have no cycles to resample: a 422 naming bootstrap)."
       allOf:
         - { $ref: "#/components/schemas/FitRequest" }
         - not:
@@ -2141,6 +2145,8 @@ components:
               - { required: [points_per_decade] }
               - { required: [f_max_hz] }
               - { required: [detrend] }
+              - { required: [bootstrap] }
+              - { required: [bootstrap_seed] }
 
     GroupRequest:
       type: object
@@ -2234,6 +2240,22 @@ components:
               re: { type: number, description: "Re H of the fitted model (unitless)." }
               im: { type: number, description: "Im H (unitless)." }
         warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks: those of the FRF the fit used, then the fit's own." }
+        ci95_bootstrap:
+          type: object
+          description: "Only with bootstrap in the request: per free parameter (in model order), the percentile 95 % interval [2.5 %, 97.5 %] of the resamples' estimates (linear interpolation between order statistics), in the parameter's unit; null when no resample's refit succeeded. Not in the seed paper (sem stays eq. 7); its coverage is in docs/sem-calibration.md."
+          additionalProperties:
+            type: [array, "null"]
+            items: { type: number }
+            minItems: 2
+            maxItems: 2
+        bootstrap:
+          type: object
+          description: "Only with bootstrap in the request."
+          required: [resamples, seed, failed]
+          properties:
+            resamples: { type: integer, minimum: 1, description: "Resamples drawn." }
+            seed: { type: integer, minimum: 0, description: "Seed of the draws." }
+            failed: { type: integer, minimum: 0, description: "Resamples whose refit failed, or ended at an unstable loop when the fit keeps to stable optima; the intervals come from the others." }
 
     StoredFit:
       allOf:

@@ -153,3 +153,108 @@ fn csv_format_is_the_parameter_table_of_the_json_report() {
     let kf = rows.iter().find(|r| r[0] == "Kf").unwrap();
     assert_eq!((kf[3], kf[7]), ("", "true"));
 }
+
+#[test]
+fn bootstrap_flags_add_intervals_and_nothing_else() {
+    let dir = scratch_dir("cli-fit-bootstrap");
+    let recording = simulate_noisy_subject(&dir, "6", &["--format", "json"]);
+    let text = |extra: &[&str]| -> String {
+        let mut args = vec!["fit", "/dev/stdin", "--starts", "2", "--format", "json"];
+        args.extend(extra);
+        String::from_utf8(run_ok(&dir, &args, &recording).stdout).unwrap()
+    };
+    let json =
+        |extra: &[&str]| -> serde_json::Value { serde_json::from_str(&text(extra)).unwrap() };
+    let plain = json(&[]);
+    let booted_text = text(&["--bootstrap", "12", "--bootstrap-seed", "4"]);
+    let booted: serde_json::Value = serde_json::from_str(&booted_text).unwrap();
+    assert_eq!(
+        booted["bootstrap"],
+        serde_json::json!({"resamples": 12, "seed": 4, "failed": 0})
+    );
+    let intervals = booted["ci95_bootstrap"].as_object().unwrap();
+    assert_eq!(intervals.len(), 6);
+    // In model order (as written: a `Value` sorts its keys), every free
+    // parameter.
+    let section = &booted_text[booted_text.find("\"ci95_bootstrap\"").unwrap()..];
+    let at = |id: &str| section.find(&format!("\"{id}\":")).unwrap();
+    let order = ["Wp", "Kp", "Kd", "tau_d", "tau_f", "Kf"].map(at);
+    assert!(order.windows(2).all(|w| w[0] < w[1]), "{section}");
+    for (id, interval) in intervals {
+        let [lo, hi] = [interval[0].as_f64().unwrap(), interval[1].as_f64().unwrap()];
+        assert!(lo < hi, "{id}: [{lo}, {hi}]");
+    }
+    let mut rest = booted.clone();
+    let object = rest.as_object_mut().unwrap();
+    object.remove("bootstrap");
+    object.remove("ci95_bootstrap");
+    assert_eq!(rest, plain);
+    // The same seed, the same intervals; `--bootstrap` alone is 200 resamples
+    // of seed 0.
+    assert_eq!(
+        json(&["--bootstrap", "12", "--bootstrap-seed", "4"]),
+        booted
+    );
+    let default = json(&["--bootstrap"]);
+    assert_eq!(
+        (
+            &default["bootstrap"]["resamples"],
+            &default["bootstrap"]["seed"]
+        ),
+        (
+            &serde_json::json!(swayid_core::fit::bootstrap::DEFAULT_RESAMPLES),
+            &serde_json::json!(0)
+        )
+    );
+    let table = run_ok(
+        &dir,
+        &["fit", "/dev/stdin", "--starts", "2", "--bootstrap", "12"],
+        &recording,
+    );
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("bootstrap: 12 resamples (seed 0, 0 failed); percentile 95 % intervals:"),
+        "{text}"
+    );
+    // Errors name the flags.
+    for (args, message) in [
+        (
+            &["--bootstrap", "0"][..],
+            "--bootstrap: 0 resamples; allowed: 1 to 2000",
+        ),
+        (
+            &["--bootstrap-seed", "3"][..],
+            "--bootstrap-seed: given without bootstrap",
+        ),
+    ] {
+        let mut all = vec!["fit", "/dev/stdin"];
+        all.extend(args);
+        let out = run(&dir, &all, &recording);
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(message), "{err}");
+    }
+    let points = dir.join("points.csv");
+    std::fs::write(&points, "f_hz,re,im\n0.05,1,0\n0.15,1,0.1\n0.25,0.9,0.2\n0.35,0.8,0.3\n0.45,0.7,0.4\n0.55,0.6,0.5\n").unwrap();
+    let out = run(
+        &dir,
+        &[
+            "fit",
+            "--frf",
+            points.to_str().unwrap(),
+            "--mass",
+            "75",
+            "--height",
+            "1.8",
+            "--bootstrap",
+            "10",
+        ],
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--bootstrap: resamples the analysed cycles of one recording, and a fit of FRF points (--frf) has none"),
+        "{err}"
+    );
+}

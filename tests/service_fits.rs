@@ -223,6 +223,26 @@ async fn bad_fit_and_simulation_requests_are_problems_and_store_nothing() {
             422,
             "binning",
         ),
+        (
+            json!({"subject": subject, "bootstrap": 0}),
+            422,
+            "bootstrap",
+        ),
+        (
+            json!({"subject": subject, "bootstrap": 2001}),
+            422,
+            "bootstrap",
+        ),
+        (
+            json!({"subject": subject, "bootstrap": "many"}),
+            422,
+            "bootstrap",
+        ),
+        (
+            json!({"subject": subject, "bootstrap_seed": 1}),
+            422,
+            "bootstrap_seed",
+        ),
     ];
     for (body, expected, field) in cases {
         let (status, media, problem, _) = post(&server, &fits, &body).await;
@@ -331,4 +351,65 @@ async fn a_torque_recording_has_its_frf_in_rad_per_newton_metre_and_fits_the_imp
     assert!((k * expected - 1.0).abs() < 2e-3, "K = {k}");
     assert_eq!(fit["parameters"]["K"]["unit"], "N·m/rad");
     server.stop().await;
+}
+
+#[tokio::test]
+async fn a_bootstrap_fit_reports_its_intervals_and_only_recordings_take_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    let simulation = json!({
+        "cycles": 4, "sample_rate_hz": 40.0, "amplitude_pp": 1.0, "noise_torque_rms_nm": 2.0,
+        "subject": {"m_kg": 75.0, "h_m": 0.83, "J_kgm2": 66.0},
+        "parameters": truth(), "store": true
+    });
+    let (status, _, stored, _) = post(&server, "/v1/simulations", &simulation).await;
+    assert_eq!(status, 201, "{}", stored["detail"]);
+    let id = stored["id"].as_str().unwrap();
+    let fits = format!("/v1/recordings/{id}/fits");
+    let request = json!({"starts": 2, "bootstrap": 10, "bootstrap_seed": 7});
+    let (status, media, fit, _) = post(&server, &fits, &request).await;
+    assert_eq!(status, 201, "{}", fit["detail"]);
+    spec.check("POST", "/v1/recordings/{id}/fits", status, &media, &fit);
+    assert_eq!(
+        fit["bootstrap"],
+        json!({"resamples": 10, "seed": 7, "failed": 0})
+    );
+    let intervals = fit["ci95_bootstrap"].as_object().unwrap();
+    assert_eq!(intervals.len(), 6);
+    // Stored as computed, and the same seed gives the same intervals.
+    let (status, _, again, _) = post(&server, &fits, &request).await;
+    assert_eq!(status, 201);
+    assert_eq!(again["ci95_bootstrap"], fit["ci95_bootstrap"]);
+    let (status, _, read) = get(
+        &server,
+        &format!("/v1/fits/{}", fit["id"].as_str().unwrap()),
+    )
+    .await;
+    assert_eq!(status, 200);
+    assert_eq!(read["ci95_bootstrap"], fit["ci95_bootstrap"]);
+    // Without bootstrap the report has neither member.
+    let (_, _, plain, _) = post(&server, &fits, &json!({"starts": 2})).await;
+    assert!(plain.get("ci95_bootstrap").is_none() && plain.get("bootstrap").is_none());
+    // A group's mean FRF has no cycles to resample.
+    let (status, _, group, _) = post(
+        &server,
+        "/v1/groups",
+        &json!({"recording_ids": [id], "label": "g"}),
+    )
+    .await;
+    assert_eq!(status, 201, "{}", group["detail"]);
+    let group_fits = format!("/v1/groups/{}/fits", group["id"].as_str().unwrap());
+    let (status, media, problem, _) = post(&server, &group_fits, &json!({"bootstrap": 10})).await;
+    assert_eq!(status, 422);
+    assert_eq!(problem["field"], "bootstrap");
+    assert!(
+        problem["detail"]
+            .as_str()
+            .unwrap()
+            .contains("a group's mean FRF has none"),
+        "{}",
+        problem["detail"]
+    );
+    spec.check("POST", "/v1/groups/{id}/fits", status, &media, &problem);
 }

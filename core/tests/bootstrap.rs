@@ -93,7 +93,10 @@ fn identical_cycles_give_zero_width_intervals_at_the_optimum() {
     )
     .unwrap();
     let summary = fit.bootstrap.unwrap();
-    assert_eq!((summary.resamples, summary.seed, summary.failed), (12, 3, 0));
+    assert_eq!(
+        (summary.resamples, summary.seed, summary.failed),
+        (12, 3, 0)
+    );
     let intervals = fit.ci95_bootstrap.as_ref().unwrap();
     assert_eq!(intervals.0.len(), 6);
     for p in &fit.parameters.0 {
@@ -267,7 +270,11 @@ fn short_coverage_check_bootstrap_intervals_mostly_hold_the_truth() {
     // intervals (2–4× too wide) hold the truth every time.
     let c = coverage(1..=8, 40);
     let well: usize = c.covered[2][..4].iter().sum();
-    assert!(well >= 24, "bootstrap covered {well} of 32: {:?}", c.covered);
+    assert!(
+        well >= 24,
+        "bootstrap covered {well} of 32: {:?}",
+        c.covered
+    );
     assert_eq!(c.covered[0][..4], [8, 8, 8, 8], "eq. 7: {:?}", c.covered[0]);
     assert_eq!(c.missing, [[0; 6]; 3]);
     assert!(c.failed_resamples < 8 * 40 / 10, "{}", c.failed_resamples);

@@ -11,10 +11,11 @@ use clap::{Args, ValueEnum};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use swayid_core::app::analysis::fit_recording;
+use swayid_core::app::analysis::{bootstrap_fit, fit_recording};
 use swayid_core::app::frf_points::fit_frf_points;
 use swayid_core::cancel::Cancel;
 use swayid_core::export::write_parameter_table;
+use swayid_core::fit::bootstrap::{Bootstrap, BootstrapError, BootstrapRequest};
 use swayid_core::fit::FitReport;
 use swayid_core::frf_points::FrfPoints;
 use swayid_core::plot::{bode_svg, timeseries_svg, Bode, BodeSeries, Figure};
@@ -58,6 +59,16 @@ pub struct FitArgs {
     pub subject: SubjectArgs,
     #[command(flatten)]
     pub fit: FitOptionArgs,
+    /// Cycle bootstrap: draw the analysed cycles with replacement N times
+    /// (200 when no N is given), refit each resample's FRF from the optimum
+    /// and report percentile 95 % intervals per parameter
+    /// (`ci95_bootstrap`). A recording only: FRF points have no cycles.
+    #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = DEFAULT_RESAMPLES_TEXT)]
+    pub bootstrap: Option<usize>,
+    /// Seed of the bootstrap's draws (default 0): the same seed gives the
+    /// same intervals.
+    #[arg(long = "bootstrap-seed", value_name = "SEED")]
+    pub bootstrap_seed: Option<u64>,
     #[arg(long, value_enum, default_value_t = FitFormat::Table)]
     pub format: FitFormat,
     /// Also write the Bode plot with the fitted model and its parameters to
@@ -75,6 +86,9 @@ pub struct FitArgs {
     #[arg(long)]
     pub strict: bool,
 }
+
+/// [`swayid_core::fit::bootstrap::DEFAULT_RESAMPLES`] as clap's default text.
+const DEFAULT_RESAMPLES_TEXT: &str = "200";
 
 /// Exit status of `--strict` when a `warning`-severity entry was found.
 pub const STRICT_EXIT_CODE: u8 = 3;
@@ -97,9 +111,20 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
     };
     let model = args.fit.model()?;
     let options = args.fit.options(model)?;
+    let bootstrap = BootstrapRequest {
+        bootstrap: args.bootstrap,
+        bootstrap_seed: args.bootstrap_seed,
+    }
+    .checked()
+    .map_err(flagged)?;
     let subject = args.subject.subject();
     let report = match (&args.frf_points, recording) {
         (Some(path), _) => {
+            if bootstrap.is_some() {
+                return Err(flagged(BootstrapError::NoCycles {
+                    what: "a fit of FRF points (--frf)",
+                }));
+            }
             fit_points_file(&args, path, model, subject.as_ref(), &options, bode_figure)?
         }
         (None, Some((path, recording))) => fit_recording_file(
@@ -108,7 +133,7 @@ pub fn run(args: FitArgs) -> anyhow::Result<ExitCode> {
             &recording,
             model,
             subject.as_ref(),
-            &options,
+            (&options, bootstrap.as_ref()),
             (bode_figure, time_figure),
         )?,
         (None, None) => anyhow::bail!("give a recording file, or --frf FILE"),
@@ -167,10 +192,10 @@ fn fit_recording_file(
     recording: &swayid_core::recording::Recording,
     model: &dyn swayid_core::model::Model,
     subject: Option<&swayid_core::anthropometrics::Subject>,
-    options: &swayid_core::fit::FitOptions,
+    (options, bootstrap): (&swayid_core::fit::FitOptions, Option<&Bootstrap>),
     (bode_figure, time_figure): (Figure, Figure),
 ) -> anyhow::Result<FitReport> {
-    let result = fit_recording(
+    let mut result = fit_recording(
         recording,
         &args.frf.options()?,
         model,
@@ -180,6 +205,19 @@ fn fit_recording_file(
     )
     .map_err(flagged)
     .with_context(|| format!("fitting {}", path.display()))?;
+    if let Some(bootstrap) = bootstrap {
+        bootstrap_fit(
+            recording,
+            &result.frf,
+            &mut result.fit,
+            model,
+            options,
+            bootstrap,
+            &Cancel::never(),
+        )
+        .map_err(flagged)
+        .with_context(|| format!("bootstrapping the fit of {}", path.display()))?;
+    }
     let name = file_label(path);
     if let Some(plot) = &args.plot {
         let bode = Bode {
@@ -239,6 +277,18 @@ fn table(report: &FitReport) -> String {
     }
     if let Some(note) = &report.sem_note {
         let _ = writeln!(out, "sem: {note}");
+    }
+    if let (Some(intervals), Some(b)) = (&report.ci95_bootstrap, &report.bootstrap) {
+        let _ = writeln!(
+            out,
+            "bootstrap: {} resamples (seed {}, {} failed); percentile 95 % intervals:",
+            b.resamples, b.seed, b.failed
+        );
+        for (id, interval) in &intervals.0 {
+            let text =
+                interval.map_or_else(|| "—".to_string(), |[lo, hi]| format!("[{lo:.6}, {hi:.6}]"));
+            let _ = writeln!(out, "  {id:<8} {text}");
+        }
     }
     let _ = writeln!(
         out,

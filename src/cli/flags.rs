@@ -57,6 +57,8 @@ const FIELD_FLAGS: &[(&str, &str)] = &[
     ("f_max_hz", "--f-max"),
     ("band_hz", "--band"),
     ("starts", "--starts"),
+    ("bootstrap", "--bootstrap"),
+    ("bootstrap_seed", "--bootstrap-seed"),
     ("model", "--model"),
     ("preset", "--preset"),
     ("cycles", "--cycles"),

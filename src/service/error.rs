@@ -310,6 +310,7 @@ from_input_errors!(
     swayid_core::frf_points::FrfPointsError,
     swayid_core::app::stimulus::StimulusError,
     swayid_core::app::coordination::CoordinationBodyError,
+    swayid_core::fit::bootstrap::BootstrapError,
 );
 
 /// A subject given in a request sits under `subject`.

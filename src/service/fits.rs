@@ -19,9 +19,10 @@ use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
 use swayid_core::anthropometrics::Subject;
-use swayid_core::app::analysis::fit_recording_with;
+use swayid_core::app::analysis::{bootstrap_fit, fit_recording_with};
 use swayid_core::error::{nested, serde_field};
 use swayid_core::export::write_parameter_table;
+use swayid_core::fit::bootstrap::{Bootstrap, BootstrapError, BootstrapRequest};
 use swayid_core::fit::{FitOptions, FitReport};
 use swayid_core::model::{describe_all, model_by_name, Model, REFERENCE_BODY};
 
@@ -42,13 +43,16 @@ fn member<T: serde::de::DeserializeOwned>(name: &str, value: Value) -> Result<T,
 
 /// A parsed fit request. Its JSON is the fit options of the science core
 /// (`band_hz`, `starts`, `max_iterations`, `fixed`, `bounds`, `initial`) plus
-/// `model`, an optional `subject` (else the recording's) and the FRF options
-/// (`binning`, `points_per_decade`, `f_max_hz`, `detrend`).
+/// `model`, an optional `subject` (else the recording's), the FRF options
+/// (`binning`, `points_per_decade`, `f_max_hz`, `detrend`) and the cycle
+/// bootstrap (`bootstrap` resamples, `bootstrap_seed`).
 pub(super) struct FitRequest {
     pub(super) model: String,
     pub(super) subject: Option<Subject>,
     pub(super) frf: FrfQuery,
     pub(super) options: FitOptions,
+    /// The cycle bootstrap asked for, checked against its bound.
+    pub(super) bootstrap: Option<Bootstrap>,
     /// The request as stored: as posted, with the model filled in.
     pub(super) normalised: Value,
 }
@@ -80,14 +84,32 @@ impl FitRequest {
             }
         }
         let frf = from_value(Value::Object(frf_members))?;
+        let mut bootstrap_members = Map::new();
+        for key in ["bootstrap", "bootstrap_seed"] {
+            if let Some(v) = object.remove(key) {
+                bootstrap_members.insert(key.to_string(), v);
+            }
+        }
+        let bootstrap =
+            from_value::<BootstrapRequest>(Value::Object(bootstrap_members))?.checked()?;
         let options = from_value(Value::Object(object))?;
         Ok(FitRequest {
             model,
             subject,
             frf,
             options,
+            bootstrap,
             normalised,
         })
+    }
+
+    /// Refuses a bootstrap for a fit of `what`, which has no cycles to
+    /// resample (FRF points, a group's mean FRF, a joint fit).
+    pub(super) fn without_bootstrap(&self, what: &'static str) -> Result<(), ApiError> {
+        match self.bootstrap {
+            Some(_) => Err(BootstrapError::NoCycles { what }.into()),
+            None => Ok(()),
+        }
     }
 }
 
@@ -158,7 +180,7 @@ pub async fn post_fit(
             let request = FitRequest::parse(&bytes)?;
             let model = model_by_name(&request.model)?;
             let frf_options = request.frf.options()?;
-            let (_, report) = fit_recording_with(
+            let (frf, mut report) = fit_recording_with(
                 recording.valid.recording(),
                 || recording.frf(&frf_options),
                 model,
@@ -166,6 +188,17 @@ pub async fn post_fit(
                 &request.options,
                 cancel,
             )?;
+            if let Some(bootstrap) = &request.bootstrap {
+                bootstrap_fit(
+                    recording.valid.recording(),
+                    &frf,
+                    &mut report,
+                    model,
+                    &request.options,
+                    bootstrap,
+                    cancel,
+                )?;
+            }
             let target = FitTarget::Recording(recording_id);
             metrics.observe_fit(&target, started);
             new_fit(target, model, &request, &report)

@@ -183,6 +183,7 @@ pub async fn post_frf_fit(
         .heavy(move |cancel| {
             let started = std::time::Instant::now();
             let request = FitRequest::parse(&bytes)?;
+            request.without_bootstrap("a fit of FRF points")?;
             if let Some(key) = RECORDING_ONLY
                 .iter()
                 .find(|key| request.normalised.get(**key).is_some())

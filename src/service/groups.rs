@@ -271,6 +271,7 @@ pub async fn post_group_fit(
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let request = FitRequest::parse(&bytes)?;
+    request.without_bootstrap("a group's mean FRF")?;
     // The grid is the group's: every member was averaged on it.
     for (name, given) in [
         ("binning", request.frf.binning.is_some()),

@@ -111,6 +111,7 @@ impl JointRequest {
             })
             .transpose()?;
         let fit = FitRequest::parse(&to_json(&Value::Object(object))?)?;
+        fit.without_bootstrap("a joint fit")?;
         let mut normalised = match fit.normalised.clone() {
             Value::Object(map) => map,
             _ => Map::new(),

@@ -234,7 +234,10 @@ pub fn bootstrap(
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
             .collect()
     });
     let mut results = vec![None; resamples];
@@ -300,7 +303,10 @@ mod tests {
             }
         }
         // 6000 draws: 1000 ± 4 SD (SD = sqrt(6000·(1/6)(5/6)) ≈ 29).
-        assert!(counts.iter().all(|&c| (884..=1116).contains(&c)), "{counts:?}");
+        assert!(
+            counts.iter().all(|&c| (884..=1116).contains(&c)),
+            "{counts:?}"
+        );
     }
 
     #[test]

@@ -281,14 +281,7 @@ impl Spectra {
                 *sxy += x.conj() * y;
             }
         });
-        Spectra::scaled(
-            sxx,
-            syy,
-            sxy,
-            sample_rate_hz,
-            n,
-            cycles.cycles_analysed,
-        )
+        Spectra::scaled(sxx, syy, sxy, sample_rate_hz, n, cycles.cycles_analysed)
     }
 
     /// The spectra from the raw sums Σ|X|², Σ|Y|², Σ conj(X)·Y over
