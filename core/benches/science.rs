@@ -1,6 +1,7 @@
 //! Benchmarks of the science core: FRF of a 2-minute 1 kHz recording, one IC
 //! fit of 40 frequencies, the default fit of simulated recordings at 100 Hz
-//! and 1 kHz (with SEM and VAF), and model evaluation with its Jacobian.
+//! and 1 kHz (with SEM and VAF), a 200-resample cycle bootstrap, and model
+//! evaluation with its Jacobian.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use num_complex::Complex64;
@@ -69,10 +70,10 @@ fn fit_ic(c: &mut Criterion) {
     });
 }
 
-/// The FRF and cycle average of a simulated 2-minute recording at `fs`:
-/// prts-80 (1° peak to peak, 6 cycles), the IC loop at Pasma et al.'s values
+/// A simulated 2-minute recording at `fs`: prts-80 (1° peak to peak, 6
+/// cycles), the IC loop at Pasma et al.'s values for the reference body,
 /// with seeded pink torque noise.
-fn simulated_frf(fs: f64) -> (FrfData, CycleAverage) {
+fn simulated_recording(fs: f64) -> Recording {
     let spec = prts::PrtsSpec::preset("prts-80").unwrap();
     let signal = spec
         .signal(&prts::SignalOptions::new(fs, 1f64.to_radians(), 6))
@@ -98,8 +99,56 @@ fn simulated_frf(fs: f64) -> (FrfData, CycleAverage) {
     .unwrap();
     let mut recording = Recording::new(fs, run.stimulus_rad, run.response_rad);
     recording.cycle_samples = Some(signal.cycle_samples);
-    let frf = frequency_response(&recording, &FrfOptions::default()).unwrap();
+    recording.subject = Some(swayid_core::anthropometrics::Subject::Body(REFERENCE_BODY));
+    recording
+}
+
+/// The FRF and cycle average of [`simulated_recording`] at `fs`.
+fn simulated_frf(fs: f64) -> (FrfData, CycleAverage) {
+    let frf = frequency_response(&simulated_recording(fs), &FrfOptions::default()).unwrap();
     (FrfData::from_frf(&frf), frf.cycle_average)
+}
+
+/// A 200-resample cycle bootstrap of the default fit of a 2-minute 100 Hz
+/// recording, on every core the process may use (each resample: the re-sum
+/// of the cycles drawn and a one-start refit).
+fn bootstrap_ic(c: &mut Criterion) {
+    use swayid_core::app::analysis::{bootstrap_fit, fit_recording};
+    use swayid_core::fit::bootstrap::Bootstrap;
+    let recording = simulated_recording(100.0);
+    let defaults = FitOptions::default();
+    let fitted = fit_recording(
+        &recording,
+        &FrfOptions::default(),
+        &Ic,
+        None,
+        &defaults,
+        &Cancel::never(),
+    )
+    .unwrap();
+    let asked = Bootstrap {
+        resamples: 200,
+        seed: 0,
+    };
+    let mut group = c.benchmark_group("bootstrap ic, 2-minute 100 Hz recording");
+    group.sample_size(10);
+    group.bench_function("200 resamples", |b| {
+        b.iter(|| {
+            let mut report = fitted.fit.clone();
+            bootstrap_fit(
+                black_box(&recording),
+                &fitted.frf,
+                &mut report,
+                &Ic,
+                &defaults,
+                &asked,
+                &Cancel::never(),
+            )
+            .unwrap();
+            report
+        })
+    });
+    group.finish();
 }
 
 fn fit_recording_ic(c: &mut Criterion) {
@@ -149,6 +198,7 @@ criterion_group!(
     spectral,
     fit_ic,
     fit_recording_ic,
+    bootstrap_ic,
     model_evaluation
 );
 criterion_main!(benches);

@@ -75,7 +75,7 @@ fn identical_cycles_give_zero_width_intervals_at_the_optimum() {
     recording.unit = AngleUnit::Rad;
     recording.cycle_samples = Some(n);
     recording.skip_cycles = 0;
-    recording.subject = simulation.subject.clone();
+    recording.subject = simulation.subject;
     let RecordingFit { frf, mut fit } = fitted(&recording);
     assert_eq!(frf.cycles_analysed, 4);
     let asked = Bootstrap {
@@ -217,6 +217,9 @@ const Z95: f64 = 1.959963984540054;
 fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage {
     let mut c = Coverage::default();
     for seed in seeds {
+        if seed % 25 == 0 {
+            eprintln!("seed {seed}: bootstrap covered {:?}", c.covered[2]);
+        }
         let recording = simulated(Some(&PASMA), true, seed);
         let RecordingFit { frf, mut fit } = fitted(&recording);
         let started = std::time::Instant::now();
@@ -280,14 +283,25 @@ fn short_coverage_check_bootstrap_intervals_mostly_hold_the_truth() {
     assert!(c.failed_resamples < 8 * 40 / 10, "{}", c.failed_resamples);
 }
 
+/// A count from the environment variable `name`, else `default`.
+fn count_from_env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
 #[test]
 #[ignore = "the study behind docs/sem-calibration.md: 200 recordings × 200 resamples (~minutes in release)"]
 fn calibration_study() {
-    let seeds = 1..=200u64;
+    // SWAYID_STUDY_SEEDS and SWAYID_STUDY_RESAMPLES change the size.
+    let last = count_from_env("SWAYID_STUDY_SEEDS", 200);
+    let resamples = count_from_env("SWAYID_STUDY_RESAMPLES", 200) as usize;
+    let seeds = 1..=last;
     let n = seeds.clone().count() as f64;
-    let c = coverage(seeds, 200);
+    let c = coverage(seeds, resamples);
     println!(
-        "{} recordings (seeds 1–200), 200 resamples each; failed resamples: {}",
+        "{} recordings (seeds 1–{last}), {resamples} resamples each; failed resamples: {}",
         c.recordings, c.failed_resamples
     );
     println!(
@@ -325,7 +339,7 @@ fn calibration_study() {
     let mut seconds = c.bootstrap_seconds.clone();
     seconds.sort_by(f64::total_cmp);
     println!(
-        "bootstrap wall time per recording (200 resamples): median {:.3} s, max {:.3} s",
+        "bootstrap wall time per recording : median {:.3} s, max {:.3} s",
         median(&seconds),
         seconds[seconds.len() - 1]
     );
