@@ -119,19 +119,9 @@ fn grid_difference(reference: &Frf, frf: &Frf) -> Option<GridDifference> {
             reference_kind: reference.stimulus_kind,
         });
     }
-    if reference.frequencies.len() != frf.frequencies.len() {
-        return Some(GridDifference::Points {
-            points: frf.frequencies.len(),
-            reference_points: reference.frequencies.len(),
-        });
-    }
-    for (a, b) in reference.frequencies.iter().zip(&frf.frequencies) {
-        if (a.f_hz - b.f_hz).abs() > GRID_TOLERANCE * a.f_hz {
-            return Some(GridDifference::Frequency {
-                f_hz: b.f_hz,
-                reference_f_hz: a.f_hz,
-            });
-        }
+    let f_hz = |frf: &Frf| frf.frequencies.iter().map(|p| p.f_hz).collect::<Vec<_>>();
+    if let Some(difference) = frequency_difference(&f_hz(reference), &f_hz(frf)) {
+        return Some(difference);
     }
     let (ra, rb) = (&reference.cycle_average, &frf.cycle_average);
     if ra.stimulus_rad.len() != rb.stimulus_rad.len() || ra.sample_rate_hz != rb.sample_rate_hz {
@@ -143,6 +133,27 @@ fn grid_difference(reference: &Frf, frf: &Frf) -> Option<GridDifference> {
         });
     }
     None
+}
+
+/// Why the frequencies `f_hz` are not those of `reference` (in Hz), if they
+/// are not: another count, or a frequency more than [`GRID_TOLERANCE`]
+/// (relative) away. Shared with [`crate::frf_stats`], whose sets of FRFs
+/// must share their frequencies as a group's members do.
+pub(crate) fn frequency_difference(reference: &[f64], f_hz: &[f64]) -> Option<GridDifference> {
+    if reference.len() != f_hz.len() {
+        return Some(GridDifference::Points {
+            points: f_hz.len(),
+            reference_points: reference.len(),
+        });
+    }
+    reference
+        .iter()
+        .zip(f_hz)
+        .find(|(a, b)| (*a - *b).abs() > GRID_TOLERANCE * a.abs())
+        .map(|(&a, &b)| GridDifference::Frequency {
+            f_hz: b,
+            reference_f_hz: a,
+        })
 }
 
 /// Sample SD (n − 1); `None` for fewer than two values.

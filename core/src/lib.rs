@@ -20,6 +20,7 @@ pub mod error;
 pub mod export;
 pub mod fit;
 pub mod frf_points;
+pub mod frf_stats;
 pub mod group;
 pub mod limits;
 pub mod model;

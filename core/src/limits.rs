@@ -22,6 +22,9 @@
 //! | [`MAX_GROUP_MEMBERS`] | 1000 recordings | a study's subjects × trials; each member's FRF is held while averaging |
 //! | [`MAX_FRF_POINTS`] | 20 000 points | FRF points fitted directly ([`crate::frf_points`]): every odd harmonic up to Nyquist of a 1 kHz recording with a 40 s cycle; each solver iteration evaluates the model at every point in the band (12 starts × 200 iterations × 20 000 points ≈ 5·10⁷ evaluations, a few seconds) |
 //! | [`MIN_FRF_GAIN`]–[`MAX_FRF_GAIN`], [`MAX_FRF_FREQUENCY_HZ`] | 10⁻⁶–10⁶, 5·10⁵ Hz | an FRF point's \|H\| (sway over tilt is about 0.1–10) and frequency (the Nyquist frequency of the fastest sample rate): the log error stays finite |
+//! | [`MAX_FRF_SET_MEMBERS`] | 1000 FRFs | one set of an FRF comparison ([`crate::frf_stats`]) or a distance's reference group: as a group's members, each FRF is held |
+//! | [`MAX_PERMUTATIONS`] | 100 000 relabellings | a permutation test's p-value to ±0.0007 at 0.05; more buys nothing a report would show |
+//! | [`MAX_PERMUTATION_WORK`] | 10⁹ | relabellings × FRFs × frequencies of one comparison: each relabelling sums one set's log H at every frequency, a few ns per term, so about a second |
 //! | [`MAX_JOINT_MEMBERS`] | 16 conditions | one subject's amplitudes or sensory conditions in one joint fit; the solver's normal equations grow with the square of the free parameters (6 per-condition parameters × 16 is a 96 × 96 system) and the Halton design's dimension with their number |
 //!
 //! Subject sizes (body mass, height, m, h, J) are bounded in
@@ -84,6 +87,15 @@ pub const MAX_FRF_FREQUENCY_HZ: f64 = MAX_SAMPLE_RATE_HZ / 2.0;
 /// Most conditions (members) in one joint fit.
 pub const MAX_JOINT_MEMBERS: usize = 16;
 
+/// Most FRFs in one set of an FRF comparison, or in a distance's reference group.
+pub const MAX_FRF_SET_MEMBERS: usize = 1000;
+
+/// Most relabellings of one permutation test (`permutations`).
+pub const MAX_PERMUTATIONS: usize = 100_000;
+
+/// Most relabellings × FRFs × frequencies of one permutation test.
+pub const MAX_PERMUTATION_WORK: u128 = 1_000_000_000;
+
 /// Something over one of these bounds: which field, its value and the bound.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LimitError {
@@ -109,6 +121,13 @@ pub enum LimitError {
     },
     #[error("metadata: {bytes} bytes of JSON is too large; allowed: at most {max} bytes")]
     MetadataTooLarge { bytes: usize, max: usize },
+    #[error("{field}: {work} ({what}) is too much work; allowed: at most {max}, so fewer permutations, FRFs or frequencies")]
+    TooMuchWork {
+        field: &'static str,
+        work: u128,
+        what: String,
+        max: u128,
+    },
     #[error("{field}: {samples} samples ({what}) is too long; allowed: at most {max} samples")]
     TooManySamples {
         field: &'static str,
@@ -127,6 +146,7 @@ impl crate::error::InputError for LimitError {
             LimitError::TooManyItems { field, .. } => (*field).into(),
             LimitError::OutOfRange { field, .. } => (*field).into(),
             LimitError::TooManySamples { field, .. } => (*field).into(),
+            LimitError::TooMuchWork { field, .. } => (*field).into(),
         }
     }
 }
@@ -210,6 +230,41 @@ pub fn check_label(field: &str, text: &str) -> Result<(), LimitError> {
 pub fn check_count(field: &'static str, count: usize, max: usize) -> Result<(), LimitError> {
     if count > max {
         return Err(LimitError::TooManyItems { field, count, max });
+    }
+    Ok(())
+}
+
+/// A permutation count from 1 to [`MAX_PERMUTATIONS`].
+pub fn check_permutations(permutations: usize) -> Result<(), LimitError> {
+    if !(1..=MAX_PERMUTATIONS).contains(&permutations) {
+        return Err(LimitError::OutOfRange {
+            field: "permutations",
+            value: permutations as f64,
+            min: 1.0,
+            max: MAX_PERMUTATIONS as f64,
+            unit: "relabellings",
+        });
+    }
+    Ok(())
+}
+
+/// Refuses a permutation test over [`MAX_PERMUTATION_WORK`] (relabellings ×
+/// FRFs × frequencies), computed in `u128` before any work.
+pub fn check_permutation_work(
+    permutations: usize,
+    members: usize,
+    frequencies: usize,
+) -> Result<(), LimitError> {
+    let work = permutations as u128 * members as u128 * frequencies as u128;
+    if work > MAX_PERMUTATION_WORK {
+        return Err(LimitError::TooMuchWork {
+            field: "permutations",
+            work,
+            what: format!(
+                "{permutations} relabellings × {members} FRFs × {frequencies} frequencies"
+            ),
+            max: MAX_PERMUTATION_WORK,
+        });
     }
     Ok(())
 }
