@@ -23,11 +23,20 @@
 //!
 //! # The permutation test
 //!
-//! Per frequency k the statistic is T_k = |z̄_A,k − z̄_B,k|², the squared
-//! modulus of the difference of the sets' mean log H (gain and phase
-//! differences squared and added); over the band T = Σ_k T_k. Under the null
-//! hypothesis that both sets come from one population the set labels are
-//! exchangeable (Good 2005, *Permutation, Parametric and Bootstrap Tests of
+//! Per frequency k the statistic is the squared two-sample t of the sets'
+//! mean log H, T_k = |z̄_A,k − z̄_B,k|² / (s²_k·(1/n_A + 1/n_B)), with s²_k
+//! the pooled within-set variance of z (of the log gain plus of the phase:
+//! Σ|z − z̄|² over both sets, each about its own mean, over n_A + n_B − 2);
+//! over the band T = Σ_k T_k. Each frequency counts in units of its own
+//! scatter: the remnant makes log H far noisier where the coherence is low
+//! (above 1 Hz), and an unscaled sum would let those frequencies drown a
+//! difference at the low ones (a Wp shift changes the gain most below
+//! 0.5 Hz). s²_k is recomputed for every relabelling, from the split's
+//! sums and the fixed total of |z|², so the permutation distribution is the
+//! statistic's own. A pooled variance below 10⁻²⁴ (members identical within
+//! their sets) is taken as 10⁻²⁴, so T stays finite.
+//! Under the null hypothesis that both sets come from one population the set labels are
+//! //! exchangeable (Good 2005, *Permutation, Parametric and Bootstrap Tests of
 //! Hypotheses*, ch. 3), so T is compared with T* of relabelled sets of the
 //! same sizes. When the number of distinct relabellings C(n_A + n_B, n_A)
 //! is at most the permutations asked for, every one is enumerated and
@@ -84,6 +93,16 @@ pub struct FrfMember {
     pub data: FrfData,
 }
 
+impl FrfMember {
+    /// A recording's FRF (or a group's mean), as the fit reads it.
+    pub fn from_frf(name: impl Into<String>, frf: &crate::spectral::Frf) -> FrfMember {
+        FrfMember {
+            name: name.into(),
+            data: FrfData::from_frf(frf),
+        }
+    }
+}
+
 /// Which set a member belongs to, as the fields are named: `a`, `b`, or
 /// `reference` and `frf` for a distance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -95,7 +114,7 @@ pub enum SetName {
 }
 
 impl SetName {
-    fn as_str(self) -> &'static str {
+    pub fn as_str(self) -> &'static str {
         match self {
             SetName::A => "a",
             SetName::B => "b",
@@ -133,6 +152,9 @@ const TIE_TOLERANCE: f64 = 1e-12;
 /// below 10⁻²⁰) means anything.
 const TIE_FLOOR: f64 = 1e-20;
 
+/// Smallest pooled variance of z (see the module documentation).
+const VARIANCE_FLOOR: f64 = 1e-24;
+
 /// How to run the permutation test.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComparisonOptions {
@@ -158,8 +180,7 @@ impl Default for ComparisonOptions {
 /// The test over the band.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BandTest {
-    /// T = Σ_k |z̄_A,k − z̄_B,k|² (log gain in nepers and phase in radians,
-    /// squared: unitless).
+    /// T = Σ_k T_k (unitless).
     pub statistic: f64,
     pub p_value: f64,
     /// p ≤ α.
@@ -174,7 +195,8 @@ pub struct FrequencyTest {
     pub gain_ratio: f64,
     /// Mean phase of A minus that of B, in degrees.
     pub phase_difference_deg: f64,
-    /// T_k = |z̄_A,k − z̄_B,k|² (unitless).
+    /// T_k = |z̄_A,k − z̄_B,k|² / (s²_k·(1/n_A + 1/n_B)), the squared
+    /// two-sample t of the mean log H (unitless).
     pub statistic: f64,
     /// Unadjusted permutation p-value.
     pub p_value: f64,
@@ -408,20 +430,45 @@ fn binomial(n: usize, k: usize) -> u128 {
     c
 }
 
+/// Sums over every member at each frequency: of z, and of |z|².
+struct Totals {
+    z: Vec<Complex64>,
+    squares: Vec<f64>,
+}
+
+/// The set means' difference z̄_A − z̄_B and the pooled within-set variance
+/// s² at one frequency, from set A's sum of z.
+fn difference_and_variance(
+    sum_a: Complex64,
+    total: Complex64,
+    squares: f64,
+    n_a: f64,
+    n: f64,
+) -> (Complex64, f64) {
+    let n_b = n - n_a;
+    let (mean_a, mean_b) = (sum_a / n_a, (total - sum_a) / n_b);
+    // Σ|z − z̄_set|² = Σ|z|² − n_A|z̄_A|² − n_B|z̄_B|²: no cancellation to
+    // fear, as z is taken about the pooled complex mean and so is of the
+    // order of its own spread.
+    let within = squares - n_a * mean_a.norm_sqr() - n_b * mean_b.norm_sqr();
+    (mean_a - mean_b, (within / (n - 2.0)).max(VARIANCE_FLOOR))
+}
+
 /// T_k per frequency and their sum for the split whose first set is
 /// `chosen` (indices into `z`), written into `per_frequency`.
 fn split_statistic(
     z: &[Vec<Complex64>],
-    totals: &[Complex64],
+    totals: &Totals,
     chosen: &[usize],
     per_frequency: &mut [f64],
 ) -> f64 {
     let (n, n_a) = (z.len() as f64, chosen.len() as f64);
+    let scale = 1.0 / n_a + 1.0 / (n - n_a);
     let mut band = 0.0;
-    for (k, (t, total)) in per_frequency.iter_mut().zip(totals).enumerate() {
+    for (k, t) in per_frequency.iter_mut().enumerate() {
         let sum_a: Complex64 = chosen.iter().map(|&i| z[i][k]).sum();
-        let d = sum_a / n_a - (total - sum_a) / (n - n_a);
-        *t = d.norm_sqr();
+        let (d, variance) = difference_and_variance(sum_a, totals.z[k], totals.squares[k], n_a, n);
+        *t = d.norm_sqr() / (variance * scale);
         band += *t;
     }
     band
@@ -502,7 +549,12 @@ pub fn compare_frfs(
         }
     }
     let n = z.len();
-    let totals: Vec<Complex64> = (0..k).map(|i| z.iter().map(|m| m[i]).sum()).collect();
+    let totals = Totals {
+        z: (0..k).map(|i| z.iter().map(|m| m[i]).sum()).collect(),
+        squares: (0..k)
+            .map(|i| z.iter().map(|m| m[i].norm_sqr()).sum())
+            .collect(),
+    };
     let observed: Vec<usize> = (0..a.len()).collect();
     let mut t_k = vec![0.0; k];
     let t = split_statistic(&z, &totals, &observed, &mut t_k);
@@ -565,7 +617,7 @@ pub fn compare_frfs(
     let frequencies = (0..k)
         .map(|i| {
             let sum_a: Complex64 = z[..a.len()].iter().map(|m| m[i]).sum();
-            let d = sum_a / n_a - (totals[i] - sum_a) / n_b;
+            let d = sum_a / n_a - (totals.z[i] - sum_a) / n_b;
             FrequencyTest {
                 f_hz: a[0].data.points[i].f_hz,
                 gain_ratio: d.re.exp(),

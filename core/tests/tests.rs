@@ -2,6 +2,7 @@
 
 mod dependencies;
 mod frf_points;
+mod frf_stats;
 mod fuzz_replay;
 mod joint;
 mod model_families;

@@ -88,6 +88,11 @@ const FIELD_FLAGS: &[(&str, &str)] = &[
     ("start_s", "--start"),
     ("ankle", "--ankle-column"),
     ("hip", "--hip-column"),
+    ("a", "--a"),
+    ("b", "--b"),
+    ("reference", "--reference"),
+    ("permutations", "--permutations"),
+    ("alpha", "--alpha"),
 ];
 
 /// Member → repeatable `ID=…` flag, for fields under a map of parameters

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use std::process::ExitCode;
 
 pub mod batch;
+pub mod compare_frfs;
 pub mod convert;
 pub mod coordination;
 pub mod figure;
@@ -12,6 +13,7 @@ pub mod fit;
 pub mod fit_joint;
 pub mod flags;
 pub mod frf;
+pub mod frf_distance;
 pub mod group;
 pub mod input;
 pub mod output;
@@ -55,6 +57,13 @@ pub enum Command {
     /// condition each: some parameters per condition (Wp by default), the
     /// rest shared; SEMs, and cost and VAF per condition.
     FitJoint(Box<fit_joint::FitJointArgs>),
+    /// Compare two sets of FRFs (two conditions or groups): a permutation
+    /// test on log H across subjects, per frequency (Holm-adjusted) and over
+    /// the band.
+    CompareFrfs(Box<compare_frfs::CompareFrfsArgs>),
+    /// The Mahalanobis distance of one FRF to a reference group, per
+    /// frequency on log gain and phase, and over the band.
+    FrfDistance(Box<frf_distance::FrfDistanceArgs>),
     /// Analyse every recording of a study folder (FRF and fit, in parallel):
     /// results.csv, one JSON per recording, plots, group averages.
     Batch(batch::BatchArgs),
@@ -92,6 +101,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Frf(args) => frf::run(*args),
         Command::Fit(args) => fit::run(*args),
         Command::FitJoint(args) => fit_joint::run(*args),
+        Command::CompareFrfs(args) => compare_frfs::run(*args),
+        Command::FrfDistance(args) => frf_distance::run(*args),
         Command::Simulate(args) => simulate::run(args),
         Command::Batch(args) => batch::run(args),
         Command::Group(args) => group::run(*args),

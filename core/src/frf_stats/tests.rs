@@ -47,11 +47,17 @@ fn exact_options() -> ComparisonOptions {
 #[test]
 fn two_plus_two_enumerated_by_hand() {
     // The six splits of {P, Q, R, S} into two pairs, three distinct up to
-    // swapping the sets. Differences of the pair means (log gain at 0.1 Hz,
-    // phase at 0.2 Hz) and T = T₁ + T₂:
-    //   {P,Q}|{R,S}: (0.1 − 1.1, 0.05 − 0.25) = (−1, −0.2) → 1 + 0.04 = 1.04
-    //   {P,R}|{Q,S}: (0.5 − 0.7, 0.15 − 0.15) = (−0.2, 0)  → 0.04 + 0   = 0.04
-    //   {P,S}|{Q,R}: (0.6 − 0.6, 0.1 − 0.2)   = (0, −0.1)  → 0 + 0.01   = 0.01
+    // swapping the sets. With n_A = n_B = 2, 1/n_A + 1/n_B = 1 and the pooled
+    // variance is SS_within/2, so T_k = d²/(SS_within/2):
+    // at 0.1 Hz (log gains 0, 0.2, 1, 1.2)
+    //   {P,Q}|{R,S}: d = 0.1 − 1.1 = −1,  SS = 4·0.01 = 0.04  → T₁ = 1/0.02 = 50
+    //   {P,R}|{Q,S}: d = 0.5 − 0.7 = −0.2, SS = 4·0.25 = 1    → T₁ = 0.04/0.5 = 0.08
+    //   {P,S}|{Q,R}: d = 0.6 − 0.6 = 0                        → T₁ = 0
+    // at 0.2 Hz (phases 0, 0.1, 0.3, 0.2 rad)
+    //   {P,Q}|{R,S}: d = 0.05 − 0.25 = −0.2, SS = 4·0.0025 = 0.01 → T₂ = 0.04/0.005 = 8
+    //   {P,R}|{Q,S}: d = 0.15 − 0.15 = 0                           → T₂ = 0
+    //   {P,S}|{Q,R}: d = 0.1 − 0.2 = −0.1, SS = 4·0.01 = 0.04      → T₂ = 0.01/0.02 = 0.5
+    // and T = T₁ + T₂ = 58, 0.08, 0.5.
     let [p, q, r, s] = subjects();
     let c = compare_frfs(
         &[p.clone(), q.clone()],
@@ -62,12 +68,16 @@ fn two_plus_two_enumerated_by_hand() {
     .unwrap();
     assert!(c.exact);
     assert_eq!(c.permutations, 6);
-    assert!((c.band.statistic - 1.04).abs() < 1e-12);
-    // T* ≥ 1.04 for the split and its mirror: 2/6.
+    assert!(
+        (c.band.statistic - 58.0).abs() < 1e-9,
+        "{}",
+        c.band.statistic
+    );
+    // T* ≥ 58 for the split and its mirror: 2/6.
     assert!((c.band.p_value - 2.0 / 6.0).abs() < 1e-15);
     assert!(!c.band.reject);
     let (f1, f2) = (&c.frequencies[0], &c.frequencies[1]);
-    assert!((f1.statistic - 1.0).abs() < 1e-12 && (f2.statistic - 0.04).abs() < 1e-12);
+    assert!((f1.statistic - 50.0).abs() < 1e-9 && (f2.statistic - 8.0).abs() < 1e-9);
     assert!((f1.p_value - 2.0 / 6.0).abs() < 1e-15);
     assert!((f2.p_value - 2.0 / 6.0).abs() < 1e-15);
     // Gain ratio e^{−1}, phase −0.2 rad = −11.459°.
@@ -76,11 +86,12 @@ fn two_plus_two_enumerated_by_hand() {
     // Holm over two p of 1/3: 2 · 1/3 = 2/3 each.
     assert!((f1.p_holm - 2.0 / 3.0).abs() < 1e-15);
 
-    // {P,R} against {Q,S}: T = 0.04, reached by 1.04 (×2) and 0.04 (×2):
-    // 4/6; at 0.1 Hz T₁ = 0.04 is reached by 1, 1, 0.04, 0.04: 4/6; at
+    // {P,R} against {Q,S}: T = 0.08, reached by all six (58, 58, 0.5, 0.5,
+    // 0.08, 0.08): p = 1; at 0.1 Hz T₁ = 0.08 by 50, 50, 0.08, 0.08: 4/6; at
     // 0.2 Hz T₂ = 0 by all six: 1.
     let c = compare_frfs(&[p, r], &[q, s], &exact_options(), &Cancel::never()).unwrap();
-    assert!((c.band.p_value - 4.0 / 6.0).abs() < 1e-15);
+    assert!((c.band.statistic - 0.08).abs() < 1e-9);
+    assert!((c.band.p_value - 1.0).abs() < 1e-15);
     assert!((c.frequencies[0].p_value - 4.0 / 6.0).abs() < 1e-15);
     assert!((c.frequencies[1].p_value - 1.0).abs() < 1e-15);
 }
@@ -251,7 +262,6 @@ fn phases_either_side_of_180_degrees_are_one_branch() {
     ];
     let c = compare_frfs(&a, &b, &exact_options(), &Cancel::never()).unwrap();
     assert!((c.frequencies[0].phase_difference_deg + 2.0).abs() < 1e-9);
-    assert!((c.band.statistic - deg(2.0).powi(2)).abs() < 1e-12);
 }
 
 #[test]

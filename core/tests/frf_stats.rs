@@ -1,0 +1,144 @@
+//! The permutation test of two sets of FRFs ([`swayid_core::frf_stats`]) on
+//! subjects simulated through the real pipeline: each subject's parameters
+//! drawn from one population, the closed loop simulated with pink torque
+//! and sensor noise (`app::simulation`, the simulator `swayid simulate`
+//! runs), its FRF computed from the recording (`spectral::frequency_response`).
+//! Under the null both sets come from the same population and the test must
+//! reject at about α; with Wp shifted by 0.2 in one set it must detect the
+//! shift. The default run does a few repetitions; the full study (1000
+//! repetitions each, release build) is `#[ignore]`d and its results are in
+//! docs/frf-statistics.md:
+//!
+//! `cargo test --release -p swayid-core --test tests frf_stats -- --ignored --nocapture`
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use swayid_core::anthropometrics::{BodySize, Subject};
+use swayid_core::app::simulation::SimulationRequest;
+use swayid_core::cancel::Cancel;
+use swayid_core::frf_stats::{compare_frfs, ComparisonOptions, FrfMember};
+use swayid_core::spectral::{frequency_response, FrfOptions};
+
+/// Subjects per set.
+const SUBJECTS: usize = 10;
+
+/// Relabellings per comparison: p to about ±0.007 at 0.05.
+const PERMUTATIONS: usize = 1000;
+
+const ALPHA: f64 = 0.05;
+
+/// The population, mean and between-subject SD of each parameter drawn:
+/// about Pasma et al. (2017)'s group values (Kp 944 N·m/rad, Kd
+/// 314 N·m·s/rad, τD 0.097 s; τF 17.4 s and KF 0.0018 rad/(N·m) kept
+/// fixed, as they are poorly identified), with Wp 0.6 so that 0.8 stays
+/// within the usual range, and spreads of about 10 % (Wp ± 0.1, τD ± 10 ms).
+const POPULATION: [(&str, f64, f64); 4] = [
+    ("Wp", 0.6, 0.1),
+    ("Kp", 944.0, 94.0),
+    ("Kd", 314.0, 31.0),
+    ("tau_d", 0.097, 0.01),
+];
+
+/// One simulated subject's FRF: parameters drawn from [`POPULATION`] (Wp
+/// moved by `wp_shift`), prts-80 at 1° peak to peak, 4 cycles at 100 Hz
+/// (the first skipped), pink noise of 3 N·m on the torque and 0.03° on the
+/// sensed angle (as docs/sem-calibration.md's study), every odd harmonic up
+/// to 2.05 Hz (the fit band: 21 points).
+fn subject_frf(rng: &mut ChaCha8Rng, wp_shift: f64, name: String, seed: u64) -> FrfMember {
+    // A draw whose closed loop is unstable (or out of bounds) is drawn
+    // again: such a subject would fall over, not stand in a study.
+    loop {
+        let mut request = SimulationRequest::new(Subject::Size(BodySize {
+            mass_kg: 75.0,
+            height_m: 1.8,
+        }));
+        request.cycles = 4;
+        request.sample_rate_hz = 100.0;
+        request.noise_torque_rms_nm = 3.0;
+        request.noise_sensor_rms = 0.03;
+        request.seed = seed;
+        for (id, mean, sd) in POPULATION {
+            let value = Normal::new(mean, sd).unwrap().sample(rng);
+            let shift = if id == "Wp" { wp_shift } else { 0.0 };
+            request.parameters.insert(id.into(), value + shift);
+        }
+        let Ok(simulated) = request.run(&Cancel::never()) else {
+            continue;
+        };
+        let options = FrfOptions {
+            f_max_hz: Some(2.05),
+            ..FrfOptions::default()
+        };
+        let frf = frequency_response(&simulated.recording, &options).unwrap();
+        return FrfMember::from_frf(name, &frf);
+    }
+}
+
+/// Repetition `rep`: two sets of [`SUBJECTS`], the second with Wp moved by
+/// `wp_shift`; whether the band test rejects at [`ALPHA`]. Its subjects and
+/// relabellings are seeded by `rep` (and the shift), so any repetition can
+/// be rerun on its own.
+fn rejects(rep: u64, wp_shift: f64) -> bool {
+    let stream = if wp_shift == 0.0 { 0 } else { 1 };
+    let mut rng = ChaCha8Rng::seed_from_u64(rep);
+    rng.set_stream(stream);
+    let mut set = |label: &str, shift: f64, first_seed: u64| -> Vec<FrfMember> {
+        (0..SUBJECTS as u64)
+            .map(|i| subject_frf(&mut rng, shift, format!("{label}{i}"), first_seed + i))
+            .collect()
+    };
+    let base = (rep * 2 * SUBJECTS as u64 + 1) * 2 + stream;
+    let a = set("a", 0.0, base);
+    let b = set("b", wp_shift, base + SUBJECTS as u64);
+    let options = ComparisonOptions {
+        permutations: PERMUTATIONS,
+        seed: rep,
+        alpha: ALPHA,
+    };
+    let comparison = compare_frfs(&a, &b, &options, &Cancel::never()).unwrap();
+    // C(20, 10) = 184 756 splits: drawn, not enumerated.
+    assert!(!comparison.exact);
+    comparison.band.reject
+}
+
+/// Rejections over repetitions `reps`.
+fn rejections(reps: std::ops::Range<u64>, wp_shift: f64) -> usize {
+    reps.filter(|&rep| rejects(rep, wp_shift)).count()
+}
+
+#[test]
+fn a_few_repetitions_keep_the_size_and_find_the_shift() {
+    // Four repetitions each (a debug build simulates 80 subjects in about a
+    // minute). Under the null the count of rejections is Binomial(4, 0.05):
+    // P(≥ 2) = 0.014; with the shift, at the full study's power
+    // (docs/frf-statistics.md) fewer than 3 of 4 is as unlikely.
+    let null = rejections(0..4, 0.0);
+    assert!(null <= 1, "{null} of 4 null comparisons rejected");
+    let power = rejections(0..4, 0.2);
+    assert!(power >= 3, "{power} of 4 shifted comparisons rejected");
+}
+
+#[test]
+#[ignore = "the full study: 2 × 1000 comparisons of 20 simulated subjects (release build, minutes)"]
+fn size_and_power_over_1000_repetitions() {
+    let reps = 1000;
+    let started = std::time::Instant::now();
+    let null = rejections(0..reps, 0.0);
+    let power = rejections(0..reps, 0.2);
+    let n = reps as f64;
+    let (size, detected) = (null as f64 / n, power as f64 / n);
+    let se = |p: f64| (p * (1.0 - p) / n).sqrt();
+    println!(
+        "null: {null}/{reps} rejected = {:.2} % ± {:.2} % (binomial SE); Wp + 0.2: {power}/{reps} = {:.2} % ± {:.2} %; {} subjects per set, {PERMUTATIONS} relabellings, α = {ALPHA}, seeds 0..{reps}; {:.0} s",
+        100.0 * size,
+        100.0 * se(size),
+        100.0 * detected,
+        100.0 * se(detected),
+        SUBJECTS,
+        started.elapsed().as_secs_f64()
+    );
+    // 5 ± 2.1 %: three binomial SEs of 1000 tests at α = 0.05.
+    assert!((size - ALPHA).abs() <= 0.021, "size {size}");
+    assert!(detected >= 0.8, "power {detected}");
+}
