@@ -372,6 +372,41 @@ fn cli_cases() -> Vec<CliCase> {
             ],
             files: &[],
         },
+        CliCase {
+            golden: "cli/compare_frfs.json",
+            args: &[
+                "compare-frfs",
+                "--a",
+                "s01.csv",
+                "s02.csv",
+                "--b",
+                "s03.csv",
+                "trial100.csv",
+                "--cycle-samples",
+                "2000",
+                "--f-max",
+                "2.05",
+                "--permutations",
+                "1000",
+            ],
+            files: &[],
+        },
+        CliCase {
+            golden: "cli/frf_distance.json",
+            args: &[
+                "frf-distance",
+                "trial100.csv",
+                "--reference",
+                "s01.csv",
+                "s02.csv",
+                "s03.csv",
+                "--cycle-samples",
+                "2000",
+                "--f-max",
+                "2.05",
+            ],
+            files: &[],
+        },
     ]
 }
 

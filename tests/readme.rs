@@ -588,6 +588,44 @@ fn the_command_line_tour_runs_as_written() {
                     assert!((fitted - wp).abs() < 0.1, "{condition}: Wp {fitted}");
                 }
             }
+            ("compare-frfs", _) => {
+                // 2 + 2 subjects: C(4, 2) = 6 splits, all enumerated; the
+                // observed split and its mirror (the sets swapped) reach T,
+                // so p is 2/6, 4/6 or 1: a multiple of 1/6 from 1/3 on.
+                let c: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+                assert_eq!(c["exact"], true, "{c}");
+                assert_eq!(c["permutations"], 6);
+                let p = c["band"]["p_value"].as_f64().unwrap();
+                assert!(
+                    p >= 2.0 / 6.0 - 1e-12 && ((6.0 * p) - (6.0 * p).round()).abs() < 1e-9,
+                    "{p}"
+                );
+                assert_eq!(c["band"]["reject"], false);
+                // Odd harmonics of 0.05 Hz up to 2.05 Hz: 21 frequencies.
+                let frequencies = c["frequencies"].as_array().unwrap();
+                assert_eq!(frequencies.len(), 21);
+                // A holds the higher proprioceptive weights (0.95, 0.9
+                // against 0.8, 0.7): its sway follows the platform more at
+                // the lowest frequency.
+                assert!(frequencies[0]["gain_ratio"].as_f64().unwrap() > 1.0, "{c}");
+            }
+            ("frf-distance", _) => {
+                let d: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+                assert_eq!(d["reference"].as_array().unwrap().len(), 3);
+                let per: Vec<f64> = d["frequencies"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|f| f["distance"].as_f64().unwrap())
+                    .collect();
+                assert_eq!(per.len(), 21);
+                // The band's distance is the root mean square of the 21.
+                let rms = (per.iter().map(|x| x * x).sum::<f64>() / 21.0).sqrt();
+                assert!(
+                    (d["distance"].as_f64().unwrap() - rms).abs() < 1e-12 * rms.max(1.0),
+                    "{d}"
+                );
+            }
             (other, _) => panic!("{command}: no check for `swayid {other}`; add one"),
         }
     }

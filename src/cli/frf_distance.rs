@@ -26,7 +26,10 @@ pub fn run(args: FrfDistanceArgs) -> anyhow::Result<ExitCode> {
     swayid_core::frf_stats::check_reference_size(args.reference.len()).map_err(flagged)?;
     let frf_options = args.files.frf.options()?;
     let frf_path = std::slice::from_ref(&args.frf);
-    let (frf, reference) = (args.files.load(frf_path)?, args.files.load(&args.reference)?);
+    let (frf, reference) = (
+        args.files.load(frf_path)?,
+        args.files.load(&args.reference)?,
+    );
     let (frf_names, reference_names) = (names(frf_path), names(&args.reference));
     let distance = distance_to_reference(
         &frf.sources(&frf_names)[0],
