@@ -3,6 +3,7 @@
 mod bootstrap;
 mod dependencies;
 mod frf_points;
+mod frf_stats;
 mod fuzz_replay;
 mod joint;
 mod model_families;
