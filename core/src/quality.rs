@@ -343,7 +343,7 @@ fn drift(recording: &Recording, cycles: &Cycles, removed_slope: Option<f64>) -> 
 /// unexplained, 100·(1 − ρ²) with ρ their correlation.
 fn stimulus_not_ideal(recording: &Recording, measured: &[f64]) -> Option<Warning> {
     recording.stimulus.as_ref()?;
-    let spec = recording.prts.as_ref()?;
+    let spec = recording.prts_spec()?;
     let options = prts::SignalOptions::new(recording.sample_rate_hz, 1.0, 1);
     let ideal = spec.signal(&options).ok()?.position;
     if ideal.len() != measured.len() {

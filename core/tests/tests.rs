@@ -7,3 +7,4 @@ mod joint;
 mod model_families;
 mod quality;
 mod spectral;
+mod stimuli;

@@ -7,12 +7,12 @@
 use crate::anthropometrics::{AnthropometricsError, Body, Subject};
 use crate::cancel::Cancel;
 use crate::error::{nested, ErrorKind, InputError};
-use crate::fit::{fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
+use crate::fit::{fit_outputs, fit_with_vaf, FitError, FitOptions, FitReport, FrfData};
 use crate::group::{fit_group, group_average, mean_body, GroupError, GroupFrf};
 use crate::model::{Model, StimulusKind};
 use crate::quality;
 use crate::recording::{Recording, RecordingError};
-use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError};
+use crate::spectral::{frequency_response, Frf, FrfOptions, SpectralError, StimulusFrfs};
 use std::borrow::{Borrow, Cow};
 
 /// The FRF of a recording and the model fitted to it.
@@ -132,6 +132,9 @@ pub fn fit_frf(
 ) -> Result<FitReport, AnalysisError> {
     let body = subject.body()?;
     stimulus_matches(model, frf.stimulus_kind)?;
+    if let (Some(frfs), 2) = (&frf.frfs, model.outputs().len()) {
+        return fit_stimuli(frfs, model, &body, options, cancel);
+    }
     let by_harmonic = FitOptions {
         band_hz: band_by_harmonic(frf, options.band_hz),
         ..options.clone()
@@ -154,6 +157,36 @@ pub fn fit_frf(
         options.band_hz.1,
     ];
     fit.warnings = quality::fit_warnings(&frf.warnings, &fit, Some(frf.sample_rate_hz));
+    Ok(fit)
+}
+
+/// A two-output family (`ic-dual`) fitted to the two FRFs of a trial with
+/// two stimuli at once ([`fit_outputs`]), the support stimulus' FRF for
+/// its first output and the visual one's for its second. The band is taken
+/// as given: the two FRFs lie on different lines, so no one FRF's points
+/// stand for it. No VAF: eq. 6 compares the time series of one stimulus.
+fn fit_stimuli(
+    frfs: &StimulusFrfs,
+    model: &dyn Model,
+    body: &Body,
+    options: &FitOptions,
+    cancel: &Cancel,
+) -> Result<FitReport, AnalysisError> {
+    let data = [
+        FrfData::from_frf(&frfs.support),
+        FrfData::from_frf(&frfs.visual),
+    ];
+    let report = fit_outputs(model, body, &data, options, cancel)?;
+    let mut fit = report.fit;
+    fit.outputs = Some(report.outputs);
+    let inherited: Vec<quality::Warning> = frfs
+        .support
+        .warnings
+        .iter()
+        .chain(&frfs.visual.warnings)
+        .cloned()
+        .collect();
+    fit.warnings = quality::fit_warnings(&inherited, &fit, Some(frfs.support.sample_rate_hz));
     Ok(fit)
 }
 

@@ -7,8 +7,10 @@ use crate::anthropometrics::{AnthropometricsError, Subject};
 use crate::cancel::Cancel;
 use crate::error::{nested, InputError};
 use crate::limits::{self, LimitError, MAX_SIMULATION_SAMPLES};
+use crate::model::Model;
 use crate::model::{model_by_name, UnknownModel};
-use crate::recording::Recording;
+use crate::recording::design::NamedDesign;
+use crate::recording::{Recording, RecordingError, StimulusDesign};
 use crate::simulate::{simulate, LoopParameters, NoiseOptions, SimulationError, Stimulus};
 use crate::units::AngleUnit;
 use prts::{PrtsError, PrtsSpec, SignalOptions};
@@ -30,6 +32,17 @@ pub struct SimulationRequest {
     /// A full PRTS spec instead of a preset.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prts: Option<PrtsSpec>,
+    /// A stimulus design (`{"kind": "multisine", …}` or `{"kind": "prts",
+    /// …}`) instead of `preset` and `prts`; a list of lines has no signal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stimulus_design: Option<StimulusDesign>,
+    /// For `ic-dual`: the visual-scene stimulus' design, on lines disjoint
+    /// from the support stimulus', same period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub visual_design: Option<StimulusDesign>,
+    /// Peak-to-peak visual-scene tilt, in `unit` (default: `amplitude_pp`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub visual_amplitude_pp: Option<f64>,
     /// Complete stimulus periods.
     #[serde(default = "default_cycles")]
     pub cycles: usize,
@@ -112,6 +125,10 @@ pub enum SimulationRequestError {
     Simulation(#[from] SimulationError),
     #[error("{0}")]
     Limit(#[from] LimitError),
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    #[error("visual_design: {0}")]
+    Visual(&'static str),
 }
 
 impl From<AnthropometricsError> for SimulationRequestError {
@@ -150,6 +167,8 @@ impl InputError for SimulationRequestError {
                 }
             }
             SimulationRequestError::Limit(e) => e.field(),
+            SimulationRequestError::Recording(e) => e.field(),
+            SimulationRequestError::Visual(_) => "visual_design".into(),
         }
     }
 }
@@ -167,6 +186,9 @@ impl SimulationRequest {
         SimulationRequest {
             preset: default_preset(),
             prts: None,
+            stimulus_design: None,
+            visual_design: None,
+            visual_amplitude_pp: None,
             cycles: default_cycles(),
             sample_rate_hz: default_sample_rate(),
             amplitude_pp: default_amplitude(),
@@ -221,14 +243,35 @@ impl SimulationRequest {
             })?;
             p[index] = *value;
         }
-        let params = LoopParameters::for_simulation(model, &p, &body)?;
-        let spec = match &self.prts {
-            Some(spec) => spec.clone(),
-            None => PrtsSpec::preset(&self.preset)?,
+        let visual_wv = match (model.parameter_index("Wv"), &self.visual_design) {
+            (Some(index), Some(_)) => Some(p[index]),
+            (Some(_), None) => {
+                return Err(SimulationRequestError::Visual(
+                    "missing; model ic-dual is driven by two stimuli, so give the visual-scene stimulus' design",
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(SimulationRequestError::Visual(
+                    "a visual-scene stimulus needs model ic-dual",
+                ))
+            }
+            (None, None) => None,
+        };
+        let params = match visual_wv {
+            None => LoopParameters::for_simulation(model, &p, &body)?,
+            Some(_) => dual_loop(model, &p, &body)?,
+        };
+        let support = self.support_design()?;
+        let support_named = NamedDesign {
+            field: "stimulus_design",
+            design: support.as_ref(),
         };
         // The length is known from the request: refused before the stimulus
         // or anything else is generated.
-        let cycle_samples = spec.cycle_samples(self.sample_rate_hz)?;
+        let cycle_samples = match &support {
+            StimulusDesign::Prts(spec) => spec.cycle_samples(self.sample_rate_hz)?,
+            _ => support_named.cycle_samples(self.sample_rate_hz)?,
+        };
         limits::check_samples(
             "cycles",
             self.cycles,
@@ -236,32 +279,81 @@ impl SimulationRequest {
             0,
             MAX_SIMULATION_SAMPLES,
         )?;
-        let signal = spec.signal(&SignalOptions::new(
-            self.sample_rate_hz,
-            self.amplitude_pp,
-            self.cycles,
-        ))?;
-        let stimulus_rad = self.unit.to_radians(&signal.position);
+        let support_position = match &support {
+            StimulusDesign::Prts(spec) => {
+                spec.signal(&SignalOptions::new(
+                    self.sample_rate_hz,
+                    self.amplitude_pp,
+                    self.cycles,
+                ))?
+                .position
+            }
+            _ => {
+                if self.cycles == 0 {
+                    return Err(PrtsError::NoCycles.into());
+                }
+                let period = support_named.period(self.sample_rate_hz, self.amplitude_pp)?;
+                repeat(&period, self.cycles)
+            }
+        };
+        let support_rad = self.unit.to_radians(&support_position);
+        let visual_rad = match &self.visual_design {
+            Some(design) => {
+                let named = NamedDesign {
+                    field: "visual_design",
+                    design: design.as_ref(),
+                };
+                let amplitude = self.visual_amplitude_pp.unwrap_or(self.amplitude_pp);
+                limits::check_angle("visual_amplitude_pp", amplitude, self.unit)?;
+                if named.cycle_samples(self.sample_rate_hz)? != cycle_samples {
+                    return Err(SimulationRequestError::Visual(
+                        "its period differs from the support stimulus'; both must share one period",
+                    ));
+                }
+                let period = named.period(self.sample_rate_hz, amplitude)?;
+                Some(self.unit.to_radians(&repeat(&period, self.cycles)))
+            }
+            None => None,
+        };
+        // The sensed error of the dual loop is θ − (Wp·SS + Wv·VS): the
+        // loop with unit weight driven by the weighted sum (`dual_loop`).
+        let driving: Vec<f64> = match (&visual_rad, visual_wv) {
+            (Some(visual), Some(wv)) => {
+                let wp = p[0];
+                support_rad
+                    .iter()
+                    .zip(visual)
+                    .map(|(s, v)| wp * s + wv * v)
+                    .collect()
+            }
+            _ => support_rad.clone(),
+        };
         let noise = NoiseOptions {
             torque_rms_nm: self.noise_torque_rms_nm,
             sensor_rms_rad: self.noise_sensor_rms * self.unit.to_radians_factor(),
             seed: self.seed,
         };
         let stimulus = Stimulus {
-            samples_rad: &stimulus_rad,
+            samples_rad: &driving,
             sample_rate_hz: self.sample_rate_hz,
-            cycle_samples: Some(signal.cycle_samples),
+            cycle_samples: Some(cycle_samples),
         };
         let run = simulate(&stimulus, &params, &body, &noise, cancel)?;
         let mut recording = Recording::new(
             run.sample_rate_hz,
-            self.unit.from_radians(&run.stimulus_rad),
+            self.unit.from_radians(&support_rad),
             self.unit.from_radians(&run.response_rad),
         );
         recording.unit = self.unit;
-        recording.cycle_samples = Some(signal.cycle_samples);
+        recording.cycle_samples = Some(cycle_samples);
         recording.skip_cycles = self.skip_cycles;
-        recording.prts = Some(spec);
+        match support {
+            // A PRTS stays in `prts`, as it always was.
+            StimulusDesign::Prts(spec) => recording.prts = Some(spec),
+            design => recording.stimulus_design = Some(design),
+        }
+        recording.stimulus_visual = visual_rad.map(|v| self.unit.from_radians(&v).into());
+        recording.stimulus_visual_design = self.visual_design.clone();
         recording.subject = Some(self.subject);
         recording.label = self.label.clone();
         recording.condition = self.condition.clone();
@@ -283,6 +375,58 @@ impl SimulationRequest {
             time_s: run.time_s,
         })
     }
+}
+
+impl SimulationRequest {
+    /// The support stimulus: `stimulus_design`, or the PRTS of `prts` or
+    /// `preset`.
+    fn support_design(&self) -> Result<StimulusDesign, SimulationRequestError> {
+        if let Some(design) = &self.stimulus_design {
+            return Ok(design.clone());
+        }
+        Ok(StimulusDesign::Prts(match &self.prts {
+            Some(spec) => spec.clone(),
+            None => PrtsSpec::preset(&self.preset)?,
+        }))
+    }
+}
+
+/// `cycles` copies of one period.
+fn repeat(period: &[f64], cycles: usize) -> Vec<f64> {
+    let mut series = Vec::with_capacity(period.len() * cycles);
+    for _ in 0..cycles {
+        series.extend_from_slice(period);
+    }
+    series
+}
+
+/// The loop of `ic-dual` (whose first six parameters are `ic`'s) as the
+/// simulator runs it: every value within the family's bounds, and unit
+/// weight, the weights going into the driving input instead. The loop
+/// itself does not depend on the weights (their sum is 1, seed paper eq. 3).
+fn dual_loop(
+    model: &dyn Model,
+    p: &[f64],
+    body: &crate::anthropometrics::Body,
+) -> Result<LoopParameters, SimulationRequestError> {
+    for (spec, &value) in model.parameters().iter().zip(p) {
+        let (lower, upper) = spec.bounds_for(body);
+        if !(lower <= value && value <= upper) {
+            return Err(crate::simulate::SimulationError::Invalid {
+                field: spec.id.to_string(),
+                reason: format!(
+                    "{value} {} is outside the {} model's bounds [{lower}, {upper}] for this subject",
+                    spec.unit,
+                    model.name()
+                ),
+            }
+            .into());
+        }
+    }
+    let ic = model_by_name("ic")?;
+    let mut params = LoopParameters::from_model(ic, &p[..ic.parameters().len()])?;
+    params.wp = 1.0;
+    Ok(params)
 }
 
 #[cfg(test)]

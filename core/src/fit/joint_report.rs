@@ -200,6 +200,7 @@ impl JointFitReport {
             termination: self.termination.clone(),
             frf_model: fit.frf_model.clone(),
             warnings: fit.warnings.clone(),
+            outputs: None,
         })
     }
 

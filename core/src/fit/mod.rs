@@ -619,6 +619,7 @@ impl Fitted<'_> {
             termination: optimum.termination,
             frf_model,
             warnings: Vec::new(),
+            outputs: None,
         };
         report.warnings = crate::quality::fit_warnings(&[], &report, None);
         report

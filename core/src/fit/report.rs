@@ -140,6 +140,11 @@ pub struct FitReport {
     /// those of the FRF it was fitted to when the caller adds them.
     #[serde(default)]
     pub warnings: Vec<crate::quality::Warning>,
+    /// For a fit of several FRFs at once (a recording with two stimuli
+    /// fitted with `ic-dual`): each output's share of the cost and its
+    /// fitted FRF; left out otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Vec<super::OutputFit>>,
 }
 
 impl FitReport {

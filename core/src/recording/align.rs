@@ -50,8 +50,7 @@ impl Recording {
             .as_ref()
             .ok_or_else(|| align_error("a recorded stimulus is needed to align to"))?;
         let spec = self
-            .prts
-            .as_ref()
+            .prts_spec()
             .ok_or_else(|| align_error("a PRTS spec (preset) is needed to align to"))?;
         let signal = spec.signal(&SignalOptions::new(self.sample_rate_hz, 1.0, 1))?;
         let ideal = signal.position;

@@ -169,6 +169,37 @@ pub enum RecordingError {
         period_s: f64,
         sample_rate_hz: f64,
     },
+    #[error("{field}.{error}")]
+    Design {
+        field: &'static str,
+        error: prts::StimulusError,
+    },
+    #[error("{field}.{error}")]
+    DesignPrts {
+        field: &'static str,
+        error: prts::PrtsError,
+    },
+    #[error("stimulus_design: given together with prts; give one of them (prts is the same as stimulus_design {{\"kind\": \"prts\", …}})")]
+    PrtsAndDesign,
+    #[error("{field}: a list of lines has no amplitudes or phases, so no ideal stimulus can be generated from it; record the stimulus, or name a prts or multisine design")]
+    LinesWithoutSignal { field: &'static str },
+    #[error("cycle_samples: {cycle_samples} does not match the period of {field}, which is {design_cycle_samples} samples at {sample_rate_hz} Hz; both stimuli and the cycles must share one period")]
+    CycleMismatchDesign {
+        field: &'static str,
+        cycle_samples: usize,
+        design_cycle_samples: usize,
+        sample_rate_hz: f64,
+    },
+    #[error("stimulus_visual_design: missing; a visual stimulus needs its design (the lines it excites, disjoint from the support stimulus' lines)")]
+    VisualWithoutDesign,
+    #[error("stimulus_visual: missing; stimulus_visual_design is given, so record the visual-scene angle series as stimulus_visual")]
+    VisualDesignWithoutSeries,
+    #[error("stimulus_visual: has {visual} samples but response has {response}; the series must be equally long")]
+    VisualLengthMismatch { visual: usize, response: usize },
+    #[error("stimulus_visual: a visual-scene stimulus is an angle; stimulus_kind torque is not allowed with it")]
+    VisualTorque,
+    #[error("stimulus_visual_design: harmonics {} are excited by both stimuli (stimulus_design or prts, and stimulus_visual_design); the two designs must excite disjoint lines, e.g. odd harmonics for one and even for the other", join_lines(lines))]
+    LinesOverlap { lines: Vec<usize> },
     #[error("response: missing or empty; give the body-sway angle series as response, or hip and shoulder marker series as response_from_markers")]
     MissingResponse,
     #[error("response_from_markers: given together with response; give one of them (the markers are converted into the response)")]
@@ -212,6 +243,15 @@ pub enum RecordingError {
         end: i64,
         len: usize,
     },
+}
+
+/// Harmonic numbers as `2, 4, 6` (at most the first ten, then how many more).
+fn join_lines(lines: &[usize]) -> String {
+    let mut text: Vec<String> = lines.iter().take(10).map(usize::to_string).collect();
+    if lines.len() > 10 {
+        text.push(format!("and {} more", lines.len() - 10));
+    }
+    text.join(", ")
 }
 
 impl From<crate::recording::markers::MarkerError> for RecordingError {
@@ -280,6 +320,16 @@ impl InputError for RecordingError {
                 "cycle_samples".into()
             }
             Prts(_) => "prts".into(),
+            Design { field, error } => format!("{field}.{}", error.field()).into(),
+            DesignPrts { field, error } => {
+                format!("{field}.{}", prts::PrtsError::field(error)).into()
+            }
+            PrtsAndDesign => "stimulus_design".into(),
+            LinesWithoutSignal { field } => (*field).into(),
+            CycleMismatchDesign { .. } => "cycle_samples".into(),
+            VisualWithoutDesign | LinesOverlap { .. } => "stimulus_visual_design".into(),
+            VisualDesignWithoutSeries | VisualTorque => "stimulus_visual".into(),
+            VisualLengthMismatch { .. } => "stimulus_visual".into(),
             MissingResponse => "response".into(),
             ResponseTwice => "response_from_markers".into(),
             Markers(e) => format!("response_from_markers.{}", e.field()).into(),

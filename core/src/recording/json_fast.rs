@@ -3,7 +3,7 @@
 //! (`float_roundtrip`) is slower on them than the standard library's
 //! `str::parse::<f64>`, which is also correctly rounded (Eisel–Lemire with
 //! an exact fallback), so both give every number the same bits. The arrays
-//! are taken as raw text and parsed here; everything else goes through
+//! (and a visual stimulus, when there is one) are taken as raw text and parsed here; everything else goes through
 //! serde as before.
 //!
 //! This is only the path of a document that is well-formed: on anything it
@@ -25,6 +25,8 @@ struct Split<'a> {
     stimulus: Option<&'a RawValue>,
     #[serde(borrow, default)]
     response: Option<&'a RawValue>,
+    #[serde(borrow, default)]
+    stimulus_visual: Option<&'a RawValue>,
     #[serde(flatten)]
     rest: UniqueKeys,
 }
@@ -65,6 +67,9 @@ pub(super) fn parse(text: &str) -> Option<Recording> {
     }
     if let Some(raw) = split.response {
         recording.response = numbers(raw.get())?.into();
+    }
+    if let Some(raw) = split.stimulus_visual {
+        recording.stimulus_visual = Some(numbers(raw.get())?.into());
     }
     Some(recording)
 }

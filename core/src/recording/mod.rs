@@ -22,6 +22,7 @@ pub mod align;
 pub mod array;
 pub mod c3d;
 pub(crate) mod csv;
+pub mod design;
 mod error;
 mod json_fast;
 pub mod markers;
@@ -32,6 +33,7 @@ mod samples;
 pub mod table;
 mod valid;
 
+pub use design::{LineDesign, StimulusDesign};
 pub use error::{ErrorKind, RecordingError};
 pub use options::{InputOptions, RecordingFormat};
 pub use samples::{Samples, SharedSamples};
@@ -41,7 +43,8 @@ pub use crate::anthropometrics::{Body, BodySize, Subject};
 use crate::limits;
 use crate::recording::markers::MarkerSway;
 use crate::units::{AngleUnit, StimulusKind};
-use prts::{PrtsSpec, SignalOptions};
+use design::NamedDesign;
+use prts::PrtsSpec;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
@@ -101,10 +104,28 @@ pub struct Recording {
     /// when none was recorded.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prts: Option<PrtsSpec>,
-    /// Peak-to-peak amplitude of the ideal PRTS position signal, in `unit`;
-    /// used only when `stimulus` is left out (swayid extension).
+    /// The stimulus design the platform played, by `kind`: `prts` (a PRTS
+    /// spec, as `prts` alone), `multisine` (a multisine spec) or `lines`
+    /// (`period_s` and the excited `harmonics`). Gives the period, the lines
+    /// the FRF is computed on, and (PRTS, multisine) the ideal stimulus when
+    /// none was recorded. Not together with `prts`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stimulus_design: Option<StimulusDesign>,
+    /// Peak-to-peak amplitude of the ideal position signal (of `prts` or
+    /// `stimulus_design`), in `unit`; used only when `stimulus` is left out
+    /// (swayid extension).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stimulus_amplitude_pp: Option<f64>,
+    /// A second stimulus played in the same trial: the visual-scene angle,
+    /// one value per sample, in `unit`, on lines disjoint from the support
+    /// stimulus' (its design in `stimulus_visual_design`). Each stimulus
+    /// gets its FRF on its own lines.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stimulus_visual: Option<Samples>,
+    /// The design of `stimulus_visual` (same shape as `stimulus_design`),
+    /// with the same period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stimulus_visual_design: Option<StimulusDesign>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subject: Option<Subject>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -217,7 +238,10 @@ impl Recording {
             cycle_starts: None,
             stimulus_lag_samples: 0,
             prts: None,
+            stimulus_design: None,
             stimulus_amplitude_pp: None,
+            stimulus_visual: None,
+            stimulus_visual_design: None,
             subject: None,
             condition: None,
             label: None,
@@ -300,9 +324,17 @@ impl Recording {
     /// parser can before the caller has said how long a cycle is.
     pub fn validate_series(&self) -> Result<(), RecordingError> {
         self.validate_samples()?;
+        if self.prts.is_some() && self.stimulus_design.is_some() {
+            return Err(RecordingError::PrtsAndDesign);
+        }
         if self.stimulus.is_none() {
-            if self.prts.is_none() {
-                return Err(RecordingError::MissingStimulus);
+            let design = self
+                .support_design()
+                .ok_or(RecordingError::MissingStimulus)?;
+            if let design::DesignRef::Lines(_) = design.design {
+                return Err(RecordingError::LinesWithoutSignal {
+                    field: design.field,
+                });
             }
             let amplitude = self
                 .stimulus_amplitude_pp
@@ -318,11 +350,92 @@ impl Recording {
         if let Some(spec) = &self.prts {
             spec.validate()?;
         }
+        if let Some(design) = &self.stimulus_design {
+            NamedDesign {
+                field: "stimulus_design",
+                design: design.as_ref(),
+            }
+            .validate(self.sample_rate_hz)?;
+        }
+        self.validate_visual()?;
         if let Some(subject) = &self.subject {
             subject.body()?;
         }
         self.validate_descriptions()?;
         Ok(())
+    }
+
+    /// The second (visual-scene) stimulus: its series and its design go
+    /// together, an angle as long as the response.
+    fn validate_visual(&self) -> Result<(), RecordingError> {
+        match (&self.stimulus_visual, &self.stimulus_visual_design) {
+            (None, None) => return Ok(()),
+            (Some(_), None) => return Err(RecordingError::VisualWithoutDesign),
+            (None, Some(_)) => return Err(RecordingError::VisualDesignWithoutSeries),
+            (Some(visual), Some(design)) => {
+                if self.stimulus_kind == StimulusKind::Torque {
+                    return Err(RecordingError::VisualTorque);
+                }
+                if visual.len() != self.response.len() {
+                    return Err(RecordingError::VisualLengthMismatch {
+                        visual: visual.len(),
+                        response: self.response.len(),
+                    });
+                }
+                angles("stimulus_visual", visual, self.unit)?;
+                NamedDesign {
+                    field: "stimulus_visual_design",
+                    design: design.as_ref(),
+                }
+                .validate(self.sample_rate_hz)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The support stimulus' design: `prts`, or `stimulus_design`.
+    pub fn support_design(&self) -> Option<NamedDesign<'_>> {
+        match (&self.prts, &self.stimulus_design) {
+            (Some(spec), _) => Some(NamedDesign {
+                field: "prts",
+                design: design::DesignRef::Prts(spec),
+            }),
+            (None, Some(design)) => Some(NamedDesign {
+                field: "stimulus_design",
+                design: design.as_ref(),
+            }),
+            (None, None) => None,
+        }
+    }
+
+    /// The visual stimulus' design, `stimulus_visual_design`.
+    pub fn visual_design(&self) -> Option<NamedDesign<'_>> {
+        self.stimulus_visual_design
+            .as_ref()
+            .map(|design| NamedDesign {
+                field: "stimulus_visual_design",
+                design: design.as_ref(),
+            })
+    }
+
+    /// The PRTS the support stimulus is: `prts`, or a `stimulus_design` of
+    /// kind `prts`.
+    pub fn prts_spec(&self) -> Option<&PrtsSpec> {
+        match (&self.prts, &self.stimulus_design) {
+            (Some(spec), _) => Some(spec),
+            (None, Some(StimulusDesign::Prts(spec))) => Some(spec),
+            _ => None,
+        }
+    }
+
+    /// The harmonics of a cycle of `n` samples the support stimulus
+    /// excites: its design's lines, or else (no design) the odd harmonics
+    /// of the seed method.
+    pub fn support_lines(&self, n: usize) -> Result<Vec<usize>, RecordingError> {
+        match self.support_design() {
+            Some(design) => design.lines(self.sample_rate_hz),
+            None => Ok((1..n.div_ceil(2)).step_by(2).collect()),
+        }
     }
 
     /// The free text kept with the recording, within its
@@ -366,12 +479,12 @@ impl Recording {
     /// Samples per cycle: `cycle_samples`, checked against the PRTS period
     /// when both are given, or the PRTS period alone.
     pub fn resolved_cycle_samples(&self) -> Result<usize, RecordingError> {
-        let from_prts = match &self.prts {
-            Some(spec) => Some(spec.cycle_samples(self.sample_rate_hz)?),
+        let from_design = match self.support_design() {
+            Some(design) => Some((design.field, design.cycle_samples(self.sample_rate_hz)?)),
             None => None,
         };
-        let cycle = match (self.cycle_samples, from_prts) {
-            (Some(given), Some(prts_cycle)) if given != prts_cycle => {
+        let cycle = match (self.cycle_samples, from_design) {
+            (Some(given), Some(("prts", prts_cycle))) if given != prts_cycle => {
                 return Err(RecordingError::CycleMismatchPrts {
                     cycle_samples: given,
                     prts_cycle_samples: prts_cycle,
@@ -379,10 +492,38 @@ impl Recording {
                     sample_rate_hz: self.sample_rate_hz,
                 })
             }
+            (Some(given), Some((field, design_cycle))) if given != design_cycle => {
+                return Err(RecordingError::CycleMismatchDesign {
+                    field,
+                    cycle_samples: given,
+                    design_cycle_samples: design_cycle,
+                    sample_rate_hz: self.sample_rate_hz,
+                })
+            }
             (Some(given), _) => given,
-            (None, Some(prts_cycle)) => prts_cycle,
+            (None, Some((_, design_cycle))) => design_cycle,
             (None, None) => return Err(RecordingError::MissingCycleLength),
         };
+        if let Some(visual) = self.visual_design() {
+            let visual_cycle = visual.cycle_samples(self.sample_rate_hz)?;
+            if visual_cycle != cycle {
+                return Err(RecordingError::CycleMismatchDesign {
+                    field: visual.field,
+                    cycle_samples: cycle,
+                    design_cycle_samples: visual_cycle,
+                    sample_rate_hz: self.sample_rate_hz,
+                });
+            }
+            let support = self.support_lines(cycle)?;
+            let shared: Vec<usize> = visual
+                .lines(self.sample_rate_hz)?
+                .into_iter()
+                .filter(|k| support.binary_search(k).is_ok())
+                .collect();
+            if !shared.is_empty() {
+                return Err(RecordingError::LinesOverlap { lines: shared });
+            }
+        }
         if cycle < MIN_CYCLE_SAMPLES {
             return Err(RecordingError::CycleTooShort {
                 value: cycle,
@@ -469,21 +610,22 @@ impl Recording {
         })
     }
 
-    /// The stimulus series: the recorded one, or the ideal PRTS position
-    /// signal (as Peterka's lab code uses when only the sway was recorded),
+    /// The stimulus series: the recorded one, or the ideal position signal
+    /// of the design (as Peterka's lab code uses the PRTS when only the sway
+    /// was recorded),
     /// repeated periodically over the whole recording with a period starting
     /// at the first cycle (`start_sample`, or the first of `cycle_starts`).
     pub fn stimulus_series(&self) -> Result<Cow<'_, [f64]>, RecordingError> {
         if let Some(stimulus) = &self.stimulus {
             return Ok(Cow::Borrowed(stimulus));
         }
-        let spec = self.prts.as_ref().ok_or(RecordingError::MissingStimulus)?;
+        let design = self
+            .support_design()
+            .ok_or(RecordingError::MissingStimulus)?;
         let amplitude = self
             .stimulus_amplitude_pp
             .ok_or(RecordingError::MissingStimulusAmplitude)?;
-        let period = spec
-            .signal(&SignalOptions::new(self.sample_rate_hz, amplitude, 1))?
-            .position;
+        let period = design.period(self.sample_rate_hz, amplitude)?;
         let origin = match &self.cycle_starts {
             Some(starts) => starts.first().copied().unwrap_or(0),
             None => self.start_sample,

@@ -3,6 +3,7 @@
 use super::options::{GapPolicy, TimeUnit};
 use super::*;
 use crate::error::{ErrorKind, InputError};
+use prts::SignalOptions;
 
 /// A square wave over `n` samples (odd harmonics only), `cycles` times.
 fn square(n: usize, cycles: usize) -> Vec<f64> {

@@ -21,11 +21,11 @@ pub struct ValidRecording {
     cycles: Cycles,
     /// The ideal PRTS stimulus when the recording has none.
     generated_stimulus: Option<Vec<f64>>,
-    /// Which harmonics of one cycle the recording's ideal PRTS excites,
-    /// computed by the spectral analysis the first time it asks
-    /// (`crate::spectral`), then kept: it depends on the PRTS and the
-    /// sample rate only.
-    pub(crate) ideal_excited: OnceLock<Option<Vec<bool>>>,
+    /// Which harmonics of one cycle the recording's stimuli excite (for a
+    /// PRTS from its ideal signal's spectrum), computed by the spectral
+    /// analysis the first time it asks (`crate::spectral`), then kept: it
+    /// depends on the designs and the sample rate only.
+    pub(crate) excitation: OnceLock<Result<crate::spectral::Excitation, RecordingError>>,
 }
 
 impl ValidRecording {
@@ -40,7 +40,7 @@ impl ValidRecording {
             recording,
             cycles,
             generated_stimulus,
-            ideal_excited: OnceLock::new(),
+            excitation: OnceLock::new(),
         })
     }
 
@@ -75,6 +75,11 @@ impl ValidRecording {
     pub fn heap_bytes(&self) -> usize {
         let f64s = self.recording.response.len()
             + self.recording.stimulus.as_ref().map_or(0, |s| s.len())
+            + self
+                .recording
+                .stimulus_visual
+                .as_ref()
+                .map_or(0, |s| s.len())
             + self.generated_stimulus.as_ref().map_or(0, Vec::len);
         let indices = self.cycles.response_starts.len()
             + self.cycles.stimulus_starts.len()

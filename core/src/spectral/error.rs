@@ -27,6 +27,14 @@ pub enum SpectralError {
         limit_pct: f64,
         top_hz: f64,
     },
+    /// The same check for a designed stimulus: more than `limit_pct` of the
+    /// stimulus power up to `top_hz` lies off the design's lines.
+    #[error("stimulus: {off_design_power_pct:.3} % of the stimulus power on the harmonics up to {top_hz} Hz lies off the lines of its design (limit {limit_pct} %); check stimulus_design (the period and lines), start_sample or cycle_starts (where cycles begin), stimulus_lag_samples, or f_max_hz (the band checked)")]
+    OffDesignLines {
+        off_design_power_pct: f64,
+        limit_pct: f64,
+        top_hz: f64,
+    },
     #[error("stimulus: has no power on the harmonics of the cycle (it is constant over each analysed window); a periodic perturbation is needed")]
     StimulusWithoutPower,
     #[error("f_max_hz: {f_max_hz} Hz is below the lowest excited harmonic {lowest_hz} Hz; allowed: at least {lowest_hz} Hz (Nyquist is {nyquist_hz} Hz)")]
@@ -51,7 +59,9 @@ impl InputError for SpectralError {
         match self {
             Recording(e) => e.field(),
             FMaxNotPositive { .. } | NoFrequencies { .. } => "f_max_hz".into(),
-            NotOddHarmonic { .. } | StimulusWithoutPower => "stimulus".into(),
+            NotOddHarmonic { .. } | OffDesignLines { .. } | StimulusWithoutPower => {
+                "stimulus".into()
+            }
             PointsPerDecade { .. } => "points_per_decade".into(),
             UnknownBinning { .. } | PeterkaEmpty { .. } => "binning".into(),
         }

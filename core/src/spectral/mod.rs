@@ -25,7 +25,8 @@ pub mod fft_plans;
 pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
 pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 
-use crate::recording::{Cycles, Recording, ValidRecording};
+use crate::recording::design::{line_mask, NamedDesign};
+use crate::recording::{Cycles, Recording, RecordingError, ValidRecording};
 use crate::units::StimulusKind;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -156,8 +157,23 @@ pub struct Frf {
     /// What reading the file changed (gaps filled, resampling), if anything.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub input: Option<crate::recording::InputReport>,
+    /// For a recording with two stimuli (`stimulus_visual`): each
+    /// stimulus' FRF on its own lines, with its coherence; the document's
+    /// own points are the support stimulus'. Left out otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frfs: Option<Box<StimulusFrfs>>,
     #[serde(skip)]
     pub cycle_average: CycleAverage,
+}
+
+/// The FRFs of a trial with two stimuli on disjoint lines.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StimulusFrfs {
+    /// Body sway over the support-surface stimulus, on its lines.
+    pub support: Frf,
+    /// Body sway over the visual-scene stimulus (`stimulus_visual`), on its
+    /// lines.
+    pub visual: Frf,
 }
 
 impl Frf {
@@ -338,13 +354,13 @@ pub fn frequency_response(
     check_options(options)?;
     let cycles = recording.cycles()?;
     let stimulus = recording.stimulus_series()?;
-    let ideal = ideal_excited(recording, cycles.cycle_samples);
-    analyse(recording, cycles, &stimulus, ideal.as_deref(), options)
+    let excitation = excitation(recording, cycles.cycle_samples)?;
+    analyse_all(recording, cycles, &stimulus, &excitation, options)
 }
 
 /// [`frequency_response`] of a recording validated once: its cycles and
-/// stimulus as resolved then, and the ideal PRTS's harmonics computed on
-/// the first call and kept with it.
+/// stimulus as resolved then, and its excited lines (for a PRTS, from the
+/// ideal signal's spectrum) computed on the first call and kept with it.
 pub fn frequency_response_valid(
     valid: &ValidRecording,
     options: &FrfOptions,
@@ -352,16 +368,124 @@ pub fn frequency_response_valid(
     check_options(options)?;
     let recording = valid.recording();
     let cycles = valid.cycles();
-    let ideal = valid
-        .ideal_excited
-        .get_or_init(|| ideal_excited(recording, cycles.cycle_samples));
-    analyse(
+    let excitation = valid
+        .excitation
+        .get_or_init(|| excitation(recording, cycles.cycle_samples))
+        .as_ref()
+        .map_err(|e| SpectralError::Recording(e.clone()))?;
+    analyse_all(
         recording,
         cycles.clone(),
         valid.stimulus(),
-        ideal.as_deref(),
+        excitation,
         options,
     )
+}
+
+/// Which harmonics of the cycle carry one stimulus' power.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Excited {
+    /// The seed method's rule for a PRTS or an undeclared stimulus: the odd
+    /// harmonics with measured stimulus power; `ideal` is the PRTS's own
+    /// mask (which odd ones its ideal signal excites), when known.
+    Odd { ideal: Option<Vec<bool>> },
+    /// A designed stimulus' lines, as a mask over harmonics 0 … N/2.
+    Lines(Vec<bool>),
+}
+
+/// The excited lines of a recording's stimuli: the support stimulus', and
+/// for a second (visual) stimulus its own and both nominal line masks, each
+/// left out of the other's non-excited share.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Excitation {
+    support: Excited,
+    visual: Option<VisualExcitation>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct VisualExcitation {
+    excited: Excited,
+    support_lines: Vec<bool>,
+    visual_lines: Vec<bool>,
+}
+
+/// The excitation of `recording`'s stimuli for a cycle of `n` samples.
+pub(crate) fn excitation(recording: &Recording, n: usize) -> Result<Excitation, RecordingError> {
+    let fs = recording.sample_rate_hz;
+    let excited = |design: Option<NamedDesign>| -> Result<Excited, RecordingError> {
+        Ok(match design {
+            Some(design) if !design.is_prts() => Excited::Lines(line_mask(&design.lines(fs)?, n)),
+            Some(design) => Excited::Odd {
+                ideal: design
+                    .period(fs, 1.0)
+                    .ok()
+                    .and_then(|period| ideal_excited(period, n)),
+            },
+            None => Excited::Odd { ideal: None },
+        })
+    };
+    let support = excited(recording.support_design())?;
+    let visual = match recording.visual_design() {
+        Some(design) => Some(VisualExcitation {
+            excited: excited(Some(design))?,
+            support_lines: line_mask(&recording.support_lines(n)?, n),
+            visual_lines: line_mask(&design.lines(fs)?, n),
+        }),
+        None => None,
+    };
+    Ok(Excitation { support, visual })
+}
+
+/// The FRF of the support stimulus and, for a recording with a visual
+/// stimulus too, each stimulus' FRF on its own lines in `frfs`.
+fn analyse_all(
+    recording: &Recording,
+    cycles: Cycles,
+    stimulus: &[f64],
+    excitation: &Excitation,
+    options: &FrfOptions,
+) -> Result<Frf, SpectralError> {
+    let Some(visual) = &excitation.visual else {
+        return analyse(
+            recording,
+            cycles,
+            stimulus,
+            &excitation.support,
+            None,
+            options,
+        );
+    };
+    let visual_series = recording
+        .stimulus_visual
+        .as_deref()
+        .ok_or(RecordingError::VisualDesignWithoutSeries)?;
+    let support = analyse(
+        recording,
+        cycles.clone(),
+        stimulus,
+        &excitation.support,
+        Some(&visual.visual_lines),
+        options,
+    )?;
+    let mut visual_frf = analyse(
+        recording,
+        cycles,
+        visual_series,
+        &visual.excited,
+        Some(&visual.support_lines),
+        options,
+    )?;
+    // That check compares the cycle-averaged stimulus with the support
+    // stimulus' ideal PRTS; the visual stimulus is another signal.
+    visual_frf
+        .warnings
+        .retain(|w| w.code != crate::quality::Code::StimulusNotIdeal);
+    let mut frf = support.clone();
+    frf.frfs = Some(Box::new(StimulusFrfs {
+        support,
+        visual: visual_frf,
+    }));
+    Ok(frf)
 }
 
 /// The FRF options' own checks, made before the recording's.
@@ -376,12 +500,14 @@ fn check_options(options: &FrfOptions) -> Result<(), SpectralError> {
 }
 
 /// The analysis of a validated recording with its resolved `cycles` and
-/// `stimulus`; `ideal` as [`ideal_excited`] gives it.
+/// one `stimulus` series with its `excited` lines; `other` marks the lines
+/// of a second stimulus, which are left out of the non-excited share.
 fn analyse(
     recording: &Recording,
     cycles: Cycles,
     stimulus: &[f64],
-    ideal: Option<&[bool]>,
+    excited: &Excited,
+    other: Option<&[bool]>,
     options: &FrfOptions,
 ) -> Result<Frf, SpectralError> {
     let fs = recording.sample_rate_hz;
@@ -423,27 +549,68 @@ fn analyse(
         return Err(SpectralError::StimulusWithoutPower);
     }
     let k_check = odd_check_top(k_top, f0, options.f_max_hz);
-    let stimulus_even_pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, ideal)
-        .ok_or(SpectralError::StimulusWithoutPower)?;
-    if stimulus_even_pct > MAX_STIMULUS_EVEN_POWER_PCT {
-        return Err(SpectralError::NotOddHarmonic {
-            even_power_pct: stimulus_even_pct,
-            limit_pct: MAX_STIMULUS_EVEN_POWER_PCT,
-            top_hz: k_check as f64 * f0,
-        });
-    }
+    let (candidates, stimulus_even_pct) = match excited {
+        Excited::Odd { ideal } => {
+            let pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, ideal.as_deref())
+                .ok_or(SpectralError::StimulusWithoutPower)?;
+            if pct > MAX_STIMULUS_EVEN_POWER_PCT {
+                return Err(SpectralError::NotOddHarmonic {
+                    even_power_pct: pct,
+                    limit_pct: MAX_STIMULUS_EVEN_POWER_PCT,
+                    top_hz: k_check as f64 * f0,
+                });
+            }
+            ((1..=k_top).step_by(2).collect::<Vec<usize>>(), pct)
+        }
+        Excited::Lines(mask) => {
+            // The same check for any design: power off its lines (for a
+            // PRTS the even harmonics) is a wrong period or window.
+            let pct = share_pct(&spectra.stimulus_psd[1..=k_check], |i| !mask[i + 1]);
+            if pct > MAX_STIMULUS_EVEN_POWER_PCT {
+                return Err(SpectralError::OffDesignLines {
+                    off_design_power_pct: pct,
+                    limit_pct: MAX_STIMULUS_EVEN_POWER_PCT,
+                    top_hz: k_check as f64 * f0,
+                });
+            }
+            let lines: Vec<usize> = (1..=k_top).filter(|&k| mask[k]).collect();
+            if lines.is_empty() {
+                return Err(SpectralError::NoFrequencies {
+                    f_max_hz: options.f_max_hz.unwrap_or(0.0),
+                    lowest_hz: mask.iter().position(|&m| m).unwrap_or(1) as f64 * f0,
+                    nyquist_hz: fs / 2.0,
+                });
+            }
+            (lines, pct)
+        }
+    };
     let even_harmonic_power_pct =
         Spectra::even_share_pct(&spectra.response_psd, k_top).unwrap_or(0.0);
 
-    let odd: Vec<usize> = (1..=k_top).step_by(2).collect();
-    let strongest = odd
+    let strongest = candidates
         .iter()
         .map(|&k| spectra.stimulus_psd[k])
         .fold(0.0, f64::max);
+    let is_candidate = |k: usize| match excited {
+        Excited::Odd { .. } => k % 2 == 1,
+        Excited::Lines(mask) => mask[k],
+    };
     let excited =
-        |k: usize| k % 2 == 1 && spectra.stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest;
-    let nonexcited_power_pct = share_pct(&spectra.response_psd[1..=k_top], |i| !excited(i + 1));
-    let groups = options.binning.groups(&odd, f0);
+        |k: usize| is_candidate(k) && spectra.stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest;
+    // Power on the other stimulus' lines is that stimulus' response, not
+    // distortion.
+    let other_line = |k: usize| other.is_some_and(|mask| mask.get(k).copied().unwrap_or(false));
+    let own: Vec<f64> = (1..=k_top)
+        .map(|k| {
+            if other_line(k) {
+                0.0
+            } else {
+                spectra.response_psd[k]
+            }
+        })
+        .collect();
+    let nonexcited_power_pct = share_pct(&own, |i| !excited(i + 1));
+    let groups = options.binning.groups(&candidates, f0);
     if groups.is_empty() {
         return Err(SpectralError::PeterkaEmpty {
             f_max_hz: k_top as f64 * f0,
@@ -495,6 +662,7 @@ fn analyse(
         stimulus_even_harmonic_power_pct: stimulus_even_pct,
         cycles,
         input: recording.input.clone(),
+        frfs: None,
         cycle_average,
     };
     frf.warnings = crate::quality::frf_warnings(recording, &frf, options.f_max_hz);
@@ -513,13 +681,10 @@ fn odd_check_top(k_top: usize, f0: f64, f_max_hz: Option<f64>) -> usize {
     k.max(2).min(k_top)
 }
 
-/// For each harmonic of a cycle of `n` samples, whether the ideal PRTS of
-/// `recording.prts` has power there (beyond rounding); `None` when the
-/// recording names no PRTS or its period is not `n` samples.
-fn ideal_excited(recording: &Recording, n: usize) -> Option<Vec<bool>> {
-    let spec = recording.prts.as_ref()?;
-    let options = prts::SignalOptions::new(recording.sample_rate_hz, 1.0, 1);
-    let mut period = spec.signal(&options).ok()?.position;
+/// For each harmonic of a cycle of `n` samples, whether the ideal signal
+/// `period` (one period of a PRTS) has power there (beyond rounding); `None`
+/// when its period is not `n` samples.
+fn ideal_excited(mut period: Vec<f64>, n: usize) -> Option<Vec<bool>> {
     if period.len() != n {
         return None;
     }
