@@ -364,6 +364,9 @@ paths:
         - { name: stimulus_kind, in: query, schema: { type: string, enum: [angle, torque], default: angle }, description: "Input option: the stimulus column holds an angle (in unit) or a joint torque in N·m (never converted; magnitudes up to 10⁵ N·m; fitted with model impedance, FRF in rad/(N·m))." }
         - { name: time_column, in: query, schema: { type: string, default: time }, description: "Input option: the time column, by header name or 1-based position (an all-digit value)." }
         - { name: stimulus_column, in: query, schema: { type: string, default: stimulus }, description: "Input option: the support-surface angle column, by name or 1-based position. A name that is not there is 422 listing the columns found." }
+        - { name: visual_stimulus_column, in: query, schema: { type: string }, description: "Input option: a second stimulus' column, the visual-scene angle (CSV, MAT and array files), by name or 1-based position; with stimulus_visual_design." }
+        - { name: stimulus_design, in: query, schema: { type: string }, description: "Input option: the stimulus design as JSON text (a StimulusDesign), instead of preset." }
+        - { name: stimulus_visual_design, in: query, schema: { type: string }, description: "Input option: the visual stimulus' design as JSON text (a StimulusDesign)." }
         - { name: response_column, in: query, schema: { type: string, default: response }, description: "Input option: the body-sway angle column, by name or 1-based position." }
         - { name: hip_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: compute the response from hip and shoulder marker columns (AP displacement, in marker_unit) instead of reading it (Winter's segment table; body height from marker_body_height_m, else height_m); height of the hip marker above the ankle axis, in m (with shoulder_height_m)." }
         - { name: shoulder_height_m, in: query, schema: { type: number, exclusiveMinimum: 0 }, description: "Input option: height of the shoulder marker above the ankle axis, in m (with hip_height_m)." }
@@ -1946,7 +1949,10 @@ components:
         cycle_starts: { type: array, items: { type: integer, minimum: 0 }, minItems: 1, description: "Explicit first samples of the analysed cycles, strictly increasing (a repeat or a smaller value is 422 naming cycle_starts[k]; overlapping windows are allowed)." }
         stimulus_lag_samples: { type: integer, default: 0, description: "Stimulus window k starts at response window k's start plus this many samples (may be negative)." }
         prts: { $ref: "#/components/schemas/PrtsSpec" }
-        stimulus_amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, description: "Peak-to-peak amplitude of the ideal PRTS stimulus used when stimulus is omitted, in unit (at most 10⁶ deg)." }
+        stimulus_design: { $ref: "#/components/schemas/StimulusDesign" }
+        stimulus_amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, description: "Peak-to-peak amplitude of the ideal stimulus (of prts or stimulus_design) used when stimulus is omitted, in unit (at most 10⁶ deg)." }
+        stimulus_visual: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "A second stimulus in the same trial: the visual-scene angle, in unit, one value per sample, on lines disjoint from the support stimulus' (with stimulus_visual_design; an angle stimulus only). Each stimulus gets its FRF (Frf.frfs); model ic-dual fits both." }
+        stimulus_visual_design: { $ref: "#/components/schemas/StimulusDesign" }
         subject: { $ref: "#/components/schemas/Subject" }
         condition: { type: string, maxLength: 256 }
         label: { type: string, maxLength: 256 }
@@ -1958,12 +1964,33 @@ components:
           description: "Simulated recordings: what they were simulated with (not used by the analysis)."
           required: [model, parameters, subject, noise_torque_rms_nm, noise_sensor_rms, seed]
           properties:
-            model: { type: string, description: "Model family (ic, ic-passive, ic-pid, ic-activation; ic-dual and impedance have no time-domain loop and are a 422 naming model)." }
+            model: { type: string, description: "Model family (ic, ic-passive, ic-pid, ic-activation, ic-dual with a visual design; impedance has no time-domain loop and is a 422 naming model)." }
             parameters: { type: object, additionalProperties: { type: number }, description: "Every model parameter by id, in its SI unit (Kp N·m/rad, tau_d s, …)." }
             subject: { $ref: "#/components/schemas/Subject" }
             noise_torque_rms_nm: { type: number, description: "RMS of the pink torque noise, in N·m." }
             noise_sensor_rms: { type: number, description: "RMS of the pink sensor noise, in unit." }
             seed: { type: integer, minimum: 0 }
+
+    StimulusDesign:
+      type: object
+      description: |
+        A periodic stimulus design, by kind: prts (the PrtsSpec members; the same as the recording's prts field, which it may not accompany: 422 naming stimulus_design), multisine (a multisine spec as GET /v1/stimuli/multisine takes it: period_s, f_min_hz, f_max_hz, lines (a grid name all, odd, odd-odd, random-odd, or {list: [harmonics]}), amplitude_exponent, phases, seed) or lines (period_s and the excited harmonics, strictly increasing, below Nyquist; no ideal signal, so stimulus must be recorded). It gives the period (cycle_samples) and the lines the FRF is computed on; power on the other lines up to f_max_hz is nonexcited_power_pct. Errors name the member under the field (stimulus_design.f_max_hz).
+      required: [kind]
+      properties:
+        kind: { type: string, enum: [prts, multisine, lines] }
+        period_s: { type: number, exclusiveMinimum: 0, description: "multisine, lines: the period, in s (a whole number of samples)." }
+        harmonics: { type: array, items: { type: integer, minimum: 1 }, minItems: 1, description: "lines: the excited harmonic numbers of 1/period_s." }
+        f_min_hz: { type: number, minimum: 0, description: "multisine: lowest excited frequency, in Hz." }
+        f_max_hz: { type: number, exclusiveMinimum: 0, description: "multisine: highest excited frequency, in Hz, below Nyquist." }
+        lines: { description: "multisine: a grid name (all, odd, odd-odd, random-odd) or {list: [harmonics]}." }
+        amplitude_exponent: { type: number, minimum: -4, maximum: 4, description: "multisine: line amplitudes ∝ f^−k." }
+        phases: { type: string, enum: [schroeder, optimised, optimized] }
+        seed: { type: integer, minimum: 0 }
+        order: { type: integer, description: "prts: as PrtsSpec." }
+        state_duration_s: { type: number, description: "prts: as PrtsSpec, in s." }
+        feedback: { type: array, items: { type: integer } }
+        start_state: { type: integer, minimum: 0 }
+        invert: { type: boolean }
 
     InputReport:
       type: object
@@ -2073,9 +2100,16 @@ components:
         cycle_samples: { type: integer }
         fundamental_hz: { type: number, description: "In Hz." }
         f_max_hz: { type: number, description: "Highest harmonic analysed, in Hz." }
-        stimulus_even_harmonic_power_pct: { type: number, description: "The odd-harmonic check, in %: share of the stimulus power on even harmonics, over the harmonics up to f_max_hz (2.05 Hz by default), out of the even ones and the odd ones where the ideal PRTS has power (at most 1 %)." }
+        stimulus_even_harmonic_power_pct: { type: number, description: "The odd-harmonic check, in %: share of the stimulus power on even harmonics, over the harmonics up to f_max_hz (2.05 Hz by default), out of the even ones and the odd ones where the ideal PRTS has power (at most 1 %). For a multisine or lines stimulus_design: the share of the stimulus power on the lines its design does not excite (at most 1 %)." }
+        frfs:
+          type: object
+          description: "Only for a recording with two stimuli (stimulus_visual): each stimulus' FRF on its own lines, with its coherence, bands and checks (support: the support-surface stimulus, the same as this document's own points; visual: the visual-scene stimulus). Each nonexcited_power_pct leaves the other stimulus' lines out."
+          required: [support, visual]
+          properties:
+            support: { $ref: "#/components/schemas/Frf" }
+            visual: { $ref: "#/components/schemas/Frf" }
         cycles: { type: object, description: "The analysed windows (sample indices) and how they were found." }
-        nonexcited_power_pct: { type: number, description: "Share of the response power on the harmonics up to f_max_hz that the stimulus does not excite, in % (the even ones, and any odd one without stimulus power); the high_nonexcited_power check." }
+        nonexcited_power_pct: { type: number, description: "Share of the response power on the harmonics up to f_max_hz that the stimulus does not excite, in % (for a PRTS the even ones, and any odd one without stimulus power; for a designed stimulus the lines off its design): nonlinear distortion, non-stationarity or a wrong period; the high_nonexcited_power check." }
         detrend: { type: string, enum: [none, mean, linear], description: "What was taken out of the response." }
         detrend_slope_per_s: { type: [number, "null"], description: "Slope removed by detrend=linear, in the recording's unit per second; null otherwise." }
         warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks of the recording and its spectra." }
@@ -2234,6 +2268,19 @@ components:
               re: { type: number, description: "Re H of the fitted model (unitless)." }
               im: { type: number, description: "Im H (unitless)." }
         warnings: { type: array, items: { $ref: "#/components/schemas/Warning" }, description: "Quality checks: those of the FRF the fit used, then the fit's own." }
+        outputs:
+          type: array
+          description: "Only for a fit of two FRFs at once (a recording with stimulus_visual, fitted with model ic-dual): per model output (surface, visual), its points used, its share of the cost and its fitted FRF. The VAF is not computed for such a fit (vaf_note says why)."
+          items:
+            type: object
+            additionalProperties: false
+            required: [id, unit, frequencies_used, cost, frf_model]
+            properties:
+              id: { type: string, enum: [surface, visual] }
+              unit: { type: string }
+              frequencies_used: { type: integer, minimum: 0 }
+              cost: { type: number, description: "This output's part of the cost E (eq. 5)." }
+              frf_model: { $ref: "#/components/schemas/FitReport/properties/frf_model" }
 
     StoredFit:
       allOf:
@@ -2480,6 +2527,9 @@ components:
       properties:
         preset: { type: string, enum: [prts-80, prts-242], default: prts-80 }
         prts: { $ref: "#/components/schemas/PrtsSpec" }
+        stimulus_design: { $ref: "#/components/schemas/StimulusDesign" }
+        visual_design: { $ref: "#/components/schemas/StimulusDesign" }
+        visual_amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, description: "Peak-to-peak visual-scene tilt, in unit (default amplitude_pp); with visual_design and model ic-dual." }
         cycles: { type: integer, minimum: 1, default: 6, description: "Complete periods; cycles × samples per period is at most 1000000 (refused with 422 before anything is simulated)." }
         sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, default: 100, description: "In Hz (0.001 to 10⁶)." }
         amplitude_pp: { type: number, exclusiveMinimum: 0, maximum: 1000000, default: 1, description: "Peak-to-peak tilt, in unit (at most 10⁶ deg)." }

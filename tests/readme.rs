@@ -455,6 +455,31 @@ fn the_command_line_tour_runs_as_written() {
                 assert_eq!(document["states_in_period"], 80, "{stdout}");
                 assert_eq!(document["cycle_samples"], 20_000);
             }
+            ("simulate", _) if has("--visual-design") => {
+                // Both stimuli and the sway, 6 cycles of 20 s at 100 Hz; the
+                // visual multisine 4° peak to peak.
+                let table = rows(&dir.join("dual.csv"));
+                assert_eq!(
+                    table[0],
+                    ["time", "stimulus", "stimulus_visual", "response"]
+                );
+                assert_eq!(table.len(), 1 + 12_000);
+                let visual = column(&table, "stimulus_visual");
+                let max = visual.iter().copied().fold(f64::MIN, f64::max);
+                let min = visual.iter().copied().fold(f64::MAX, f64::min);
+                assert!((max - min - 4.0).abs() < 1e-9, "{min}..{max}");
+            }
+            ("fit", _) if has("ic-dual") => {
+                // The simulated Kp = 950 N·m/rad and visual weight Wv = 0.2.
+                let table: Vec<Vec<&str>> =
+                    stdout.lines().map(|l| l.split(',').collect()).collect();
+                let value = |id: &str| -> f64 {
+                    let row = table.iter().find(|r| r[0] == id).unwrap();
+                    row[1].parse().unwrap()
+                };
+                assert!((value("Kp") - 950.0).abs() < 95.0, "Kp {}", value("Kp"));
+                assert!((value("Wv") - 0.2).abs() < 0.02, "Wv {}", value("Wv"));
+            }
             ("simulate", _) => {
                 let table = rows(&dir.join("trial.csv"));
                 assert_eq!(table[0], ["time", "stimulus", "response"]);

@@ -1,4 +1,5 @@
-//! Benchmarks of the science core: FRF of a 2-minute 1 kHz recording, one IC
+//! Benchmarks of the science core: FRF of a 2-minute 1 kHz recording (and
+//! of the same with a PRTS or a multisine design named), one IC
 //! fit of 40 frequencies, the default fit of simulated recordings at 100 Hz
 //! and 1 kHz (with SEM and VAF), and model evaluation with its Jacobian.
 
@@ -9,8 +10,9 @@ use swayid_core::cancel::Cancel;
 mod synthetic;
 
 use std::hint::black_box;
+use swayid_core::recording::StimulusDesign;
 use swayid_core::spectral::{frequency_response, Binning, FrfOptions};
-use synthetic::{damped_response_recording, noisy_ic_frf, PASMA};
+use synthetic::{damped_response_recording, damped_response_to, noisy_ic_frf, PASMA};
 
 fn spectral(c: &mut Criterion) {
     // 2 minutes at 1 kHz: six 20 s cycles of 20 000 samples.
@@ -24,6 +26,45 @@ fn spectral(c: &mut Criterion) {
         };
         group.bench_function(binning.name(), |b| {
             b.iter(|| frequency_response(black_box(&recording), &options).unwrap())
+        });
+    }
+    group.finish();
+
+    // The same recursion driven by a stimulus named by its design: prts-80
+    // (`prts`) against a 20 s multisine on every odd line below Nyquist
+    // (`stimulus_design`), the same number of FRF points.
+    let mut group = c.benchmark_group("frequency_response 2 min at 1 kHz by design");
+    let spec = prts::PrtsSpec::preset("prts-80").unwrap();
+    let mut by_prts = damped_response_recording(1000.0, 6);
+    by_prts.prts = Some(spec);
+    let multisine = prts::MultisineSpec {
+        period_s: 20.0,
+        f_min_hz: 0.0,
+        f_max_hz: 499.0,
+        lines: prts::LineGrid::Odd,
+        amplitude_exponent: 0.0,
+        phases: prts::PhaseRule::Schroeder,
+        seed: 0,
+    };
+    let position = multisine
+        .signal(&prts::MultisineOptions {
+            sample_rate_hz: 1000.0,
+            amplitude_pp: 2.0,
+            cycles: 6,
+        })
+        .unwrap()
+        .0
+        .position;
+    let mut by_multisine = damped_response_to(1000.0, position);
+    by_multisine.stimulus_design = Some(StimulusDesign::Multisine(multisine));
+    let options = FrfOptions {
+        binning: Binning::None,
+        f_max_hz: None,
+        ..FrfOptions::default()
+    };
+    for (name, recording) in [("prts", &by_prts), ("multisine", &by_multisine)] {
+        group.bench_function(name, |b| {
+            b.iter(|| frequency_response(black_box(recording), &options).unwrap())
         });
     }
     group.finish();

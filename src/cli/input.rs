@@ -86,9 +86,28 @@ pub struct RecordingFieldArgs {
     /// --unit (only used when the file has no stimulus).
     #[arg(long = "stimulus-amplitude-pp", value_name = "ANGLE")]
     pub stimulus_amplitude_pp: Option<f64>,
+    /// The stimulus design the platform played, as JSON, instead of
+    /// --preset: {"kind":"multisine",…} (a multisine spec), {"kind":"prts",…}
+    /// or {"kind":"lines","period_s":…,"harmonics":[…]}; gives the cycle
+    /// length and the lines the FRF is computed on.
+    #[arg(long = "stimulus-design", value_name = "JSON")]
+    pub stimulus_design: Option<String>,
     /// Column holding the stimulus: a name or a 1-based position [stimulus].
     #[arg(long = "stimulus-column", value_name = "NAME|N")]
     pub stimulus_column: Option<String>,
+    /// Column holding a second stimulus, the visual-scene angle (in --unit),
+    /// on lines disjoint from the support stimulus' (with
+    /// --visual-stimulus-design): each stimulus gets its FRF, and --model
+    /// ic-dual fits both.
+    #[arg(
+        long = "visual-stimulus-column",
+        value_name = "NAME|N",
+        requires = "visual_stimulus_design"
+    )]
+    pub visual_stimulus_column: Option<String>,
+    /// The visual stimulus' design, as JSON (as --stimulus-design).
+    #[arg(long = "visual-stimulus-design", value_name = "JSON")]
+    pub visual_stimulus_design: Option<String>,
     /// Column holding the response: a name or a 1-based position [response].
     #[arg(long = "response-column", value_name = "NAME|N")]
     pub response_column: Option<String>,
@@ -190,6 +209,9 @@ impl RecordingFieldArgs {
             stimulus_kind: self.stimulus_kind,
             preset: self.preset.clone(),
             stimulus_amplitude_pp: self.stimulus_amplitude_pp,
+            stimulus_design: self.stimulus_design.clone(),
+            stimulus_visual_design: self.visual_stimulus_design.clone(),
+            visual_stimulus_column: self.visual_stimulus_column.clone(),
             stimulus_column: self.stimulus_column.clone(),
             response_column: self.response_column.clone(),
             time_column: self.time_column.clone(),

@@ -1,5 +1,6 @@
 //! `swayid simulate`: simulate the independent-channel loop driven by a PRTS
-//! and write the recording (stimulus and body sway) to stdout.
+//! or another stimulus design (and, for `ic-dual`, a visual-scene stimulus
+//! too) and write the recording (stimuli and body sway) to stdout.
 
 use super::flags::flagged;
 use super::input::{parameter_value, SubjectArgs};
@@ -10,6 +11,7 @@ use std::process::ExitCode;
 use swayid_core::app::simulation::{SimulatedRecording, SimulationRequest};
 use swayid_core::cancel::Cancel;
 use swayid_core::model::model_by_name;
+use swayid_core::recording::design::parse_design;
 use swayid_core::units::AngleUnit;
 
 #[derive(Debug, Args)]
@@ -17,6 +19,17 @@ pub struct SimulateArgs {
     /// Named PRTS perturbation: prts-80 (20 s period) or prts-242 (60.5 s).
     #[arg(long, default_value = "prts-80")]
     pub preset: String,
+    /// A stimulus design as JSON instead of --preset, e.g.
+    /// {"kind":"multisine","period_s":20,"f_max_hz":2.05,"lines":"odd"}.
+    #[arg(long = "stimulus-design", value_name = "JSON")]
+    pub stimulus_design: Option<String>,
+    /// With --model ic-dual: the visual-scene stimulus' design as JSON, on
+    /// lines disjoint from the support stimulus' and with its period.
+    #[arg(long = "visual-design", value_name = "JSON")]
+    pub visual_design: Option<String>,
+    /// Peak-to-peak visual-scene tilt, in the unit of --unit [--amplitude-pp].
+    #[arg(long = "visual-amplitude-pp", value_name = "ANGLE")]
+    pub visual_amplitude_pp: Option<f64>,
     /// Number of complete stimulus periods.
     #[arg(long, default_value_t = 6)]
     pub cycles: usize,
@@ -31,8 +44,9 @@ pub struct SimulateArgs {
     pub unit: AngleUnit,
     #[command(flatten)]
     pub subject: SubjectArgs,
-    /// Model family: ic, ic-passive, ic-pid or ic-activation (ic-dual and
-    /// impedance have no time-domain loop here and are refused).
+    /// Model family: ic, ic-passive, ic-pid, ic-activation, or ic-dual with
+    /// --visual-design (impedance has no time-domain loop here and is
+    /// refused).
     #[arg(long, default_value = "ic")]
     pub model: String,
     /// A model parameter in its SI unit, e.g. Kp=950 (N·m/rad) or tau_d=0.1 (s);
@@ -76,6 +90,19 @@ impl SimulateArgs {
         request.noise_sensor_rms = self.noise_sensor;
         request.seed = self.seed;
         request.skip_cycles = self.skip_cycles;
+        request.stimulus_design = self
+            .stimulus_design
+            .as_deref()
+            .map(|text| parse_design("stimulus_design", text))
+            .transpose()
+            .map_err(flagged)?;
+        request.visual_design = self
+            .visual_design
+            .as_deref()
+            .map(|text| parse_design("visual_design", text))
+            .transpose()
+            .map_err(flagged)?;
+        request.visual_amplitude_pp = self.visual_amplitude_pp;
         let model = model_by_name(&self.model).map_err(flagged)?;
         for assignment in &self.params {
             let (id, value) = parameter_value(model, "--param", assignment)?;
@@ -94,10 +121,16 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     match args.format {
         Format::Csv => {
             let stimulus = recording.stimulus.as_deref().unwrap_or_default();
-            write_csv_columns(
-                &["time", "stimulus", "response"],
-                &[&time_s, stimulus, &recording.response],
-            )?
+            match recording.stimulus_visual.as_deref() {
+                Some(visual) => write_csv_columns(
+                    &["time", "stimulus", "stimulus_visual", "response"],
+                    &[&time_s, stimulus, visual, &recording.response],
+                )?,
+                None => write_csv_columns(
+                    &["time", "stimulus", "response"],
+                    &[&time_s, stimulus, &recording.response],
+                )?,
+            }
         }
         Format::Json => write_json(&recording)?,
     }

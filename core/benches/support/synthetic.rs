@@ -24,7 +24,14 @@ pub fn damped_response_recording(fs: f64, cycles: usize) -> Recording {
     let signal = spec
         .signal(&prts::SignalOptions::new(fs, 2.0, cycles))
         .expect("a whole number of samples per state");
-    let x = &signal.position;
+    let mut recording = damped_response_to(fs, signal.position);
+    recording.cycle_samples = Some(signal.cycle_samples);
+    recording
+}
+
+/// The recording of [`damped_response_recording`]'s damped recursion driven
+/// by the stimulus `x`, sampled at `fs`; the cycle still to be set.
+pub fn damped_response_to(fs: f64, x: Vec<f64>) -> Recording {
     let mut y = vec![0.0; x.len()];
     for n in 2..x.len() {
         y[n] = 0.002 * x[n] + 1.99 * y[n - 1] - 0.9902 * y[n - 2];
@@ -32,9 +39,7 @@ pub fn damped_response_recording(fs: f64, cycles: usize) -> Recording {
     for (n, v) in y.iter_mut().enumerate() {
         *v += 0.01 * ((n as f64 * 0.7).sin() * (n as f64 * 0.013).cos());
     }
-    let mut recording = Recording::new(fs, signal.position.clone(), y);
-    recording.cycle_samples = Some(signal.cycle_samples);
-    recording
+    Recording::new(fs, x, y)
 }
 
 /// The IC model at [`PASMA`] at each (frequency in Hz, coherence), times

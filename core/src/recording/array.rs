@@ -125,6 +125,10 @@ fn into_recording(
     let table = Table {
         time: pick(&choices.time)?,
         stimulus: pick(&choices.stimulus)?,
+        visual: match &choices.visual {
+            Some(choice) => pick(choice)?,
+            None => None,
+        },
         response,
         stated: StatedUnits::default(),
         locator: Locator::Rows { what: what.into() },

@@ -284,9 +284,16 @@ impl Recording {
                 _ => None,
             },
         };
+        if options.visual_stimulus_column.is_some() {
+            return Err(RecordingError::C3d {
+                what: "visual_stimulus_column".into(),
+                message: "a C3D file is read without a visual stimulus; give it in a CSV, MAT or array file".into(),
+            });
+        }
         let table = Table {
             time: None,
             stimulus,
+            visual: None,
             response,
             stated,
             locator: Locator::Rows {

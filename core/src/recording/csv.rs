@@ -50,6 +50,10 @@ fn read_table(text: &str, options: &InputOptions) -> Result<Table, RecordingErro
     };
     let time_col = resolve(&choices.time)?;
     let stimulus_col = resolve(&choices.stimulus)?;
+    let visual_col = match &choices.visual {
+        Some(choice) => resolve(choice)?,
+        None => None,
+    };
     let mut response_cols = Vec::with_capacity(choices.response.len());
     for choice in &choices.response {
         // Required choices resolve to Some or fail.
@@ -71,6 +75,7 @@ fn read_table(text: &str, options: &InputOptions) -> Result<Table, RecordingErro
     let mut lines = Vec::new();
     let mut time = time_col.as_ref().map(|_| Vec::new());
     let mut stimulus = stimulus_col.as_ref().map(|_| Vec::new());
+    let mut visual = visual_col.as_ref().map(|_| Vec::new());
     let mut response: Vec<Vec<f64>> = vec![Vec::new(); response_cols.len()];
     while reader.read_record(&mut record).map_err(syntax)? {
         let line = record.position().map_or(0, |p| p.line()) + line_offset;
@@ -90,6 +95,9 @@ fn read_table(text: &str, options: &InputOptions) -> Result<Table, RecordingErro
         if let (Some(col), Some(values)) = (&stimulus_col, stimulus.as_mut()) {
             values.push(cell(col)?);
         }
+        if let (Some(col), Some(values)) = (&visual_col, visual.as_mut()) {
+            values.push(cell(col)?);
+        }
         if let (Some(col), Some(values)) = (&time_col, time.as_mut()) {
             values.push(cell(col)?);
         }
@@ -102,6 +110,7 @@ fn read_table(text: &str, options: &InputOptions) -> Result<Table, RecordingErro
     Ok(Table {
         time: series(time_col, time),
         stimulus: series(stimulus_col, stimulus),
+        visual: series(visual_col, visual),
         response: response_cols
             .into_iter()
             .zip(response)

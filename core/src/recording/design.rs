@@ -171,6 +171,15 @@ impl NamedDesign<'_> {
     }
 }
 
+/// A stimulus design given as JSON text in option `field` (a query
+/// parameter, a flag, a study setting).
+pub fn parse_design(field: &'static str, text: &str) -> Result<StimulusDesign, RecordingError> {
+    serde_json::from_str(text).map_err(|e| RecordingError::JsonShape {
+        field: field.into(),
+        message: format!("{e}; allowed: a JSON object such as {{\"kind\": \"multisine\", \"period_s\": 20, \"f_max_hz\": 2, \"lines\": \"odd\"}}, {{\"kind\": \"prts\", \"order\": 5, \"state_duration_s\": 0.25}} or {{\"kind\": \"lines\", \"period_s\": 20, \"harmonics\": [1, 3]}}"),
+    })
+}
+
 /// `mask[k]` for k = 0 … n/2: whether harmonic k is one of `lines`.
 pub(crate) fn line_mask(lines: &[usize], n: usize) -> Vec<bool> {
     let mut mask = vec![false; n / 2 + 1];

@@ -504,6 +504,10 @@ impl Recording {
         let table = Table {
             time: pick(&choices.time)?,
             stimulus: pick(&choices.stimulus)?,
+            visual: match &choices.visual {
+                Some(choice) => pick(choice)?,
+                None => None,
+            },
             response,
             stated: StatedUnits::default(),
             locator: Locator::Rows { what },

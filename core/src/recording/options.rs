@@ -51,6 +51,16 @@ pub struct InputOptions {
     pub state_duration_s: Option<f64>,
     /// In `unit`; for the ideal PRTS stimulus when the file has none.
     pub stimulus_amplitude_pp: Option<f64>,
+    /// The stimulus design as JSON text (`{"kind": "multisine", …}`, see
+    /// [`crate::recording::StimulusDesign`]), instead of a PRTS preset.
+    pub stimulus_design: Option<String>,
+    /// The visual stimulus' design as JSON text, with
+    /// `visual_stimulus_column`.
+    pub stimulus_visual_design: Option<String>,
+    /// Column of the visual-scene angle, a second stimulus on lines
+    /// disjoint from the support stimulus' (a name or a 1-based position;
+    /// no default: read only when given). CSV, MAT and array files.
+    pub visual_stimulus_column: Option<String>,
 
     /// Column of the support-surface angle: a name or a 1-based position
     /// (default `stimulus`; optional in the file when it is the default).
@@ -294,6 +304,8 @@ pub struct ColumnChoices {
     pub stimulus: ColumnChoice,
     /// The response column, or the hip and shoulder columns with markers.
     pub response: Vec<ColumnChoice>,
+    /// The visual-scene stimulus column, when one is asked for.
+    pub visual: Option<ColumnChoice>,
 }
 
 impl InputOptions {
@@ -317,6 +329,9 @@ impl InputOptions {
             order,
             state_duration_s,
             stimulus_amplitude_pp,
+            stimulus_design,
+            stimulus_visual_design,
+            visual_stimulus_column,
             stimulus_column,
             response_column,
             time_column,
@@ -390,6 +405,14 @@ impl InputOptions {
                 "stimulus",
                 false,
             ),
+            visual: self.visual_stimulus_column.as_ref().map(|_| {
+                ColumnChoice::new(
+                    "visual_stimulus_column",
+                    &self.visual_stimulus_column,
+                    "stimulus_visual",
+                    true,
+                )
+            }),
             response: if markers {
                 vec![
                     ColumnChoice::new("hip_column", &self.hip_column, "hip", true),
@@ -456,6 +479,18 @@ impl InputOptions {
         }
         if let Some(v) = self.stimulus_amplitude_pp {
             recording.stimulus_amplitude_pp = Some(v);
+        }
+        if let Some(text) = &self.stimulus_design {
+            recording.stimulus_design = Some(crate::recording::design::parse_design(
+                "stimulus_design",
+                text,
+            )?);
+        }
+        if let Some(text) = &self.stimulus_visual_design {
+            recording.stimulus_visual_design = Some(crate::recording::design::parse_design(
+                "stimulus_visual_design",
+                text,
+            )?);
         }
         if self.align == Some(Align::Auto) {
             self.align_auto(recording)?;

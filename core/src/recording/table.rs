@@ -56,6 +56,8 @@ impl Locator {
 pub struct Table {
     pub time: Option<Series>,
     pub stimulus: Option<Series>,
+    /// The visual-scene stimulus, when a column was chosen for it.
+    pub visual: Option<Series>,
     /// The response, or the hip and shoulder markers.
     pub response: Vec<Series>,
     /// Units the file states (a units row), used where the options give none.
@@ -122,6 +124,7 @@ impl Table {
         };
         let mut recording = Recording::new(sample_rate_hz, Vec::new(), Vec::new());
         recording.stimulus = self.stimulus.map(|s| s.values.into());
+        recording.stimulus_visual = self.visual.map(|s| s.values.into());
         recording.unit = options.unit.or(self.stated.angle).unwrap_or_default();
         match markers {
             None => recording.response = self.response.swap_remove(0).values.into(),
@@ -153,6 +156,7 @@ impl Table {
             .time
             .iter_mut()
             .chain(self.stimulus.iter_mut())
+            .chain(self.visual.iter_mut())
             .chain(self.response.iter_mut());
         for series in columns {
             let limit = match policy {
@@ -219,7 +223,12 @@ impl Table {
             });
         }
         let n = samples as usize;
-        for series in self.stimulus.iter_mut().chain(self.response.iter_mut()) {
+        for series in self
+            .stimulus
+            .iter_mut()
+            .chain(self.visual.iter_mut())
+            .chain(self.response.iter_mut())
+        {
             series.values = resample_linear(time, &series.values, first, rate_hz, n);
         }
         Ok(Resampling {

@@ -953,3 +953,46 @@ fn broken_c3d_files_are_refused_without_panicking() {
         let _ = Recording::from_bytes(&bytes[..end], RecordingFormat::C3d, &options);
     }
 }
+
+#[test]
+fn csv_visual_stimulus_column_and_designs_as_options() {
+    // Two 4-sample cycles of a 1 Hz fundamental at 4 Hz: the support on
+    // harmonic 1 (a square wave), the scene on nothing but its listed
+    // lines' names; the column, gaps and designs read as options say.
+    let text = "time,ss,vs,bs\n0,1,0.5,0\n0.25,1,,0\n0.5,-1,0.5,0\n0.75,-1,0,0\n";
+    let options = InputOptions {
+        stimulus_column: Some("ss".into()),
+        response_column: Some("bs".into()),
+        visual_stimulus_column: Some("vs".into()),
+        gaps: Some(GapPolicy::Interpolate),
+        stimulus_design: Some(r#"{"kind":"lines","period_s":1,"harmonics":[1]}"#.into()),
+        stimulus_visual_design: Some(r#"{"kind":"lines","period_s":1,"harmonics":[2]}"#.into()),
+        ..InputOptions::default()
+    };
+    let mut r = Recording::from_csv_str(text, &options).unwrap();
+    options.apply(&mut r).unwrap();
+    assert_eq!(
+        r.stimulus_visual.clone().map(Vec::from),
+        Some(vec![0.5, 0.5, 0.5, 0.0])
+    );
+    assert_eq!(r.resolved_cycle_samples().unwrap(), 4);
+    assert!(matches!(
+        r.stimulus_visual_design,
+        Some(StimulusDesign::Lines(LineDesign { ref harmonics, .. })) if harmonics == &[2]
+    ));
+    // A column that is not there is named by its option; a design that is
+    // not JSON by its own.
+    let missing = InputOptions {
+        visual_stimulus_column: Some("scene".into()),
+        ..options.clone()
+    };
+    let e = Recording::from_csv_str(text, &missing).unwrap_err();
+    assert_eq!(e.field(), "visual_stimulus_column");
+    let bad = InputOptions {
+        stimulus_design: Some("{\"kind\":\"square\"}".into()),
+        ..options
+    };
+    let e = bad.apply(&mut r).unwrap_err();
+    assert_eq!(e.field(), "stimulus_design");
+    assert!(e.to_string().contains("unknown variant"), "{e}");
+}

@@ -187,10 +187,15 @@ impl Frf {
             .sum();
         let series = self.cycle_average.stimulus_rad.len() + self.cycle_average.response_rad.len();
         let starts = self.cycles.response_starts.len() + self.cycles.stimulus_starts.len();
+        let stimuli = self
+            .frfs
+            .as_ref()
+            .map_or(0, |f| f.support.heap_bytes() + f.visual.heap_bytes());
         points
             + series * size_of::<f64>()
             + starts * size_of::<usize>()
             + self.warnings.len() * size_of::<crate::quality::Warning>()
+            + stimuli
     }
 }
 
