@@ -202,6 +202,7 @@ impl JointFitReport {
             warnings: fit.warnings.clone(),
             ci95_bootstrap: None,
             bootstrap: None,
+            outputs: None,
         })
     }
 

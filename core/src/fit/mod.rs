@@ -622,6 +622,7 @@ impl Fitted<'_> {
             warnings: Vec::new(),
             ci95_bootstrap: None,
             bootstrap: None,
+            outputs: None,
         };
         report.warnings = crate::quality::fit_warnings(&[], &report, None);
         report

@@ -149,6 +149,11 @@ pub struct FitReport {
     /// `ci95_bootstrap`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bootstrap: Option<super::bootstrap::BootstrapSummary>,
+    /// For a fit of several FRFs at once (a recording with two stimuli
+    /// fitted with `ic-dual`): each output's share of the cost and its
+    /// fitted FRF; left out otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outputs: Option<Vec<super::OutputFit>>,
 }
 
 impl FitReport {
