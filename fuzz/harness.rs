@@ -155,9 +155,31 @@ pub fn array_options(columns: Option<usize>) -> Vec<InputOptions> {
         .collect()
 }
 
-/// Parses a canonical JSON recording and analyses it.
+/// Parses a canonical JSON recording and analyses it. The reader's fast
+/// path (the number arrays parsed where they stand) must read exactly
+/// what serde reads: the same values bit for bit, and an error wherever
+/// serde has one.
 pub fn json_recording(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
+    // A recording is only ever an object (serde also reads a struct from an
+    // array of its fields).
+    if !text.trim_start().starts_with('[') {
+        let parsed = Recording::parse_json_str(&text);
+        match serde_json::from_str::<Recording>(&text) {
+            Err(_) => assert!(parsed.is_err(), "serde refuses what was read: {text:?}"),
+            Ok(slow) if slow.response_from_markers.is_none() && !slow.response.is_empty() => {
+                let fast = parsed.expect("serde reads it");
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fast.response), bits(&slow.response));
+                assert_eq!(
+                    fast.stimulus.as_deref().map(bits),
+                    slow.stimulus.as_deref().map(bits)
+                );
+                assert_eq!(fast, slow);
+            }
+            Ok(_) => {}
+        }
+    }
     if let Ok(recording) = Recording::from_json_str(&text) {
         analyse(&recording);
     }

@@ -2,9 +2,17 @@
 //! text is its two number arrays, and serde_json's exact float parser
 //! (`float_roundtrip`) is slower on them than the standard library's
 //! `str::parse::<f64>`, which is also correctly rounded (Eisel–Lemire with
-//! an exact fallback), so both give every number the same bits. The arrays
-//! are taken as raw text and parsed here; everything else goes through
-//! serde as before.
+//! an exact fallback), so both give every number the same bits.
+//!
+//! The document's top level is walked here, once: the keys by their text,
+//! the values of every other member skipped by serde's own lexer, and the
+//! arrays of `stimulus` and `response` parsed where they stand, their end
+//! found while parsing (so the 2 × 120 000 numbers of a 2-minute 1 kHz
+//! trial are lexed once, not once by serde to find the array's end and
+//! again here). The rest of the document, the same text with those two
+//! arrays replaced by `[]`, is then read by serde as before, which checks
+//! everything else (fields, types, repeated keys, nesting, trailing text)
+//! exactly as the ordinary path does.
 //!
 //! This is only the path of a document that is well-formed: on anything it
 //! does not accept (a token that is not a plain JSON number, a number out of
@@ -13,75 +21,117 @@
 //! its field and position) exactly as before.
 
 use super::Recording;
-use serde::de::{Deserializer, MapAccess, Visitor};
-use serde::Deserialize;
-use serde_json::value::RawValue;
-use serde_json::{Map, Value};
-
-/// The document split into its two series, as text, and the rest.
-#[derive(Deserialize)]
-struct Split<'a> {
-    #[serde(borrow, default)]
-    stimulus: Option<&'a RawValue>,
-    #[serde(borrow, default)]
-    response: Option<&'a RawValue>,
-    #[serde(flatten)]
-    rest: UniqueKeys,
-}
-
-/// The other members, a repeated key refused (as the derived
-/// deserializer of [`Recording`] refuses a repeated field).
-struct UniqueKeys(Map<String, Value>);
-
-impl<'de> Deserialize<'de> for UniqueKeys {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Members;
-        impl<'de> Visitor<'de> for Members {
-            type Value = UniqueKeys;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("an object")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut access: A) -> Result<UniqueKeys, A::Error> {
-                let mut map = Map::new();
-                while let Some((key, value)) = access.next_entry::<String, Value>()? {
-                    if map.insert(key, value).is_some() {
-                        return Err(serde::de::Error::custom("repeated key"));
-                    }
-                }
-                Ok(UniqueKeys(map))
-            }
-        }
-        deserializer.deserialize_map(Members)
-    }
-}
+use serde::de::IgnoredAny;
 
 /// The recording in `text`, or `None` when the fast path does not accept
 /// it (the ordinary path then decides).
 pub(super) fn parse(text: &str) -> Option<Recording> {
-    let split: Split = serde_json::from_str(text).ok()?;
-    let mut recording: Recording = serde_json::from_value(Value::Object(split.rest.0)).ok()?;
-    if let Some(raw) = split.stimulus {
-        recording.stimulus = Some(numbers(raw.get())?.into());
+    let bytes = text.as_bytes();
+    // The two series found at the top level, with the byte range of each
+    // array in `text`, in the order they appear.
+    let mut stimulus: Option<Vec<f64>> = None;
+    let mut response: Option<Vec<f64>> = None;
+    let mut cuts: Vec<(usize, usize)> = Vec::with_capacity(2);
+    let mut at = skip_space(bytes, 0);
+    if bytes.get(at) != Some(&b'{') {
+        return None;
     }
-    if let Some(raw) = split.response {
-        recording.response = numbers(raw.get())?.into();
+    at = skip_space(bytes, at + 1);
+    if bytes.get(at) != Some(&b'}') {
+        loop {
+            let (key, end) = plain_key(bytes, at)?;
+            at = skip_space(bytes, end);
+            if bytes.get(at) != Some(&b':') {
+                return None;
+            }
+            at = skip_space(bytes, at + 1);
+            let slot = match key {
+                b"stimulus" => Some(&mut stimulus),
+                b"response" => Some(&mut response),
+                _ => None,
+            };
+            match slot {
+                // A repeated series is left to serde, which names it.
+                Some(slot) if slot.is_none() && bytes.get(at) == Some(&b'[') => {
+                    let (values, end) = numbers(text, at)?;
+                    *slot = Some(values);
+                    cuts.push((at, end));
+                    at = end;
+                }
+                _ => at = skip_value(text, at)?,
+            }
+            at = skip_space(bytes, at);
+            match bytes.get(at) {
+                Some(b',') => at = skip_space(bytes, at + 1),
+                Some(b'}') => break,
+                _ => return None,
+            }
+        }
+    }
+    if cuts.is_empty() {
+        return None;
+    }
+    // The document without the two arrays: everything else, as posted.
+    let mut rest =
+        String::with_capacity(text.len() - cuts.iter().map(|(a, b)| b - a).sum::<usize>() + 4);
+    let mut from = 0;
+    for (start, end) in cuts {
+        rest.push_str(&text[from..start]);
+        rest.push_str("[]");
+        from = end;
+    }
+    rest.push_str(&text[from..]);
+    let mut recording: Recording = serde_json::from_str(&rest).ok()?;
+    if let Some(values) = stimulus {
+        recording.stimulus = Some(values.into());
+    }
+    if let Some(values) = response {
+        recording.response = values.into();
     }
     Some(recording)
 }
 
-/// A JSON array of finite numbers, each by the JSON number grammar
-/// (`-? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?`).
-fn numbers(text: &str) -> Option<Vec<f64>> {
-    let bytes = text.as_bytes();
-    let mut at = skip_space(bytes, 0);
-    if bytes.get(at) != Some(&b'[') {
+/// The text of the object key starting at `at` and where it ends, when it
+/// is a string without escapes (`stimulus` and `response` are compared by
+/// their text; a key written with escapes is left to serde, the value
+/// skipped here and read there).
+fn plain_key(bytes: &[u8], at: usize) -> Option<(&[u8], usize)> {
+    if bytes.get(at) != Some(&b'"') {
         return None;
     }
-    // About 20 bytes per number in shortest round-trip text.
-    let mut values = Vec::with_capacity(bytes.len() / 16);
-    at = skip_space(bytes, at + 1);
+    let mut end = at + 1;
+    loop {
+        match bytes.get(end)? {
+            b'"' => return Some((&bytes[at + 1..end], end + 1)),
+            // An escape: the key is not one of the two series by its
+            // text; its next byte cannot end it.
+            b'\\' => end += 2,
+            _ => end += 1,
+        }
+    }
+}
+
+/// Where the JSON value starting at `at` ends, by serde's lexer (which
+/// allocates nothing for a skipped value).
+fn skip_value(text: &str, at: usize) -> Option<usize> {
+    let mut values = serde_json::Deserializer::from_str(text.get(at..)?).into_iter::<IgnoredAny>();
+    values.next()?.ok()?;
+    Some(at + values.byte_offset())
+}
+
+/// The JSON array of finite numbers starting at `at` (each by the JSON
+/// number grammar, `-? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?`)
+/// and the position just after its `]`.
+fn numbers(text: &str, at: usize) -> Option<(Vec<f64>, usize)> {
+    let bytes = text.as_bytes();
+    // The first `]` ends the array if it is one of numbers: about 20 bytes
+    // per number in shortest round-trip text, so its length bounds the
+    // count well enough to allocate once (the excess is given back below).
+    let span = text.get(at..)?.find(']')?;
+    let mut values = Vec::with_capacity(span / 16 + 1);
+    let mut at = skip_space(bytes, at + 1);
     if bytes.get(at) == Some(&b']') {
-        return (skip_space(bytes, at + 1) == bytes.len()).then_some(values);
+        return Some((values, at + 1));
     }
     loop {
         let end = number_end(bytes, at)?;
@@ -98,7 +148,8 @@ fn numbers(text: &str) -> Option<Vec<f64>> {
             _ => return None,
         }
     }
-    (skip_space(bytes, at + 1) == bytes.len()).then_some(values)
+    values.shrink_to_fit();
+    Some((values, at + 1))
 }
 
 fn skip_space(bytes: &[u8], mut at: usize) -> usize {
@@ -149,6 +200,7 @@ fn number_end(bytes: &[u8], mut at: usize) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::recording::RecordingError;
 
     /// The ordinary serde path, for comparison.
     fn by_serde(text: &str) -> Option<Recording> {
@@ -216,6 +268,26 @@ mod tests {
             r#"{"sample_rate_hz": 1, "label": "a", "label": "b", "response": [1]}"#,
             r#"{"sample_rate_hz": 1, "response": [1], "sway": 2}"#,
             r#"{"sample_rate_hz": 1, "response": [1]"#,
+            // Cut off inside the array, a member without its comma, text
+            // after the object, an unterminated key, a key that is no
+            // string, a missing colon.
+            r#"{"sample_rate_hz": 1, "response": [1, 2"#,
+            r#"{"sample_rate_hz": 1, "response": [1] "label": "x"}"#,
+            r#"{"sample_rate_hz": 1, "response": [1]} x"#,
+            r#"{"sample_rate_hz": 1, "response": [1]}}"#,
+            r#"{"sample_rate_hz": 1, "response": [1], "label"#,
+            r#"{"sample_rate_hz": 1, 7: 2, "response": [1]}"#,
+            r#"{"sample_rate_hz": 1, "response" [1]}"#,
+            // Repeated, once written with an escape.
+            r#"{"sample_rate_hz": 1, "response": [1], "respon\u0073e": [2]}"#,
+            r#"{"stimulus": [1], "sample_rate_hz": 1, "response": [1], "stimulus": [3]}"#,
+            // Nested arrays are not numbers; an array closes too early.
+            r#"{"sample_rate_hz": 1, "response": [[1], 2]}"#,
+            r#"{"sample_rate_hz": 1, "response": [1]], "label": "x"}"#,
+            // Wrong things elsewhere are still serde's to refuse.
+            r#"{"sample_rate_hz": "fast", "response": [1]}"#,
+            r#"{"sample_rate_hz": 1, "response": [1], "metadata": [1, 2]}"#,
+            r#"{"sample_rate_hz": 1, "response": [1], "label": "\x"}"#,
         ] {
             assert!(parse(bad).is_none(), "{bad}");
             // Nothing the fast path refuses is accepted by serde with a
@@ -228,5 +300,80 @@ mod tests {
         // An empty array and a missing stimulus are as serde reads them.
         let empty = r#"{"sample_rate_hz": 1, "response": [ ]}"#;
         assert_eq!(parse(empty), by_serde(empty));
+    }
+
+    /// What the top-level walk must get right: series anywhere among the
+    /// members, nested arrays and objects elsewhere (even holding a
+    /// `response` of their own), keys written with escapes, numbers with
+    /// exponents and whitespace everywhere JSON allows it.
+    #[test]
+    fn the_series_are_found_at_the_top_level_only() {
+        let text =
+            "\n { \"cycle_starts\" : [ 0 , 4 ] ,\r\n \"response\"\t:\t[ 1.5e2 , -2E-3,\n3 ] ,"
+                .to_string()
+                + r#" "metadata": {"response": [9, [8, {"stimulus": [7]}]], "note": "] [ \" ,"},"#
+                + r#" "label": "a \"response\": [1]", "sample_rate_hz": 1e2, "#
+                + r#""stimulus": [4e-1, 5.25, -6], "cycle_samples": 2, "subj\u0065ct": {"m_kg": 70, "h_m": 1, "J_kgm2": 80}} "#;
+        let fast = parse(&text).expect("the fast path takes it");
+        let slow = by_serde(&text).unwrap();
+        assert_eq!(fast, slow);
+        assert_eq!(&*fast.response, &[150.0, -0.002, 3.0]);
+        assert_eq!(fast.stimulus.as_deref(), Some(&[0.4, 5.25, -6.0][..]));
+        assert_eq!(fast.cycle_starts, Some(vec![0, 4]));
+        assert_eq!(fast.label.as_deref(), Some(r#"a "response": [1]"#));
+        let metadata = fast.metadata.as_ref().unwrap();
+        assert_eq!(
+            metadata["response"],
+            serde_json::json!([9, [8, {"stimulus": [7]}]])
+        );
+        assert!(fast.subject.is_some());
+        // A series written under an escaped key is serde's to read, with
+        // the same value.
+        let escaped = r#"{"sample_rate_hz": 1, "respon\u0073e": [1, 2e0]}"#;
+        assert!(parse(escaped).is_none());
+        let read = Recording::parse_json_str(escaped).unwrap();
+        assert_eq!(&*read.response, &[1.0, 2.0]);
+    }
+
+    /// A malformed document reads as it did before this path existed:
+    /// the ordinary reader's error (serde with the field's path), with its
+    /// field and position.
+    #[test]
+    fn malformed_documents_give_the_ordinary_errors() {
+        let ordinary = |text: &str| {
+            let mut deserializer = serde_json::Deserializer::from_str(text);
+            let read: Result<Recording, _> = serde_path_to_error::deserialize(&mut deserializer);
+            read.map_err(|e| RecordingError::from_json(e.path().to_string(), e.inner()))
+                .map(drop)
+                .unwrap_err()
+                .to_string()
+        };
+        for (text, shown) in [
+            (
+                r#"{"sample_rate_hz": 1, "response": [1, 2,]}"#,
+                "response: malformed JSON: trailing comma at line 1 column 41",
+            ),
+            (
+                r#"{"sample_rate_hz": 1, "response": [1, "2"]}"#,
+                "response[1]: invalid type: string \"2\", expected f64 at line 1 column 41",
+            ),
+            (
+                r#"{"sample_rate_hz": 1, "response": [1e999]}"#,
+                "response[0]: malformed JSON: number out of range at line 1 column 40",
+            ),
+            (
+                r#"{"sample_rate_hz": 1, "response": [1], "response": [2]}"#,
+                "recording: duplicate field `response` at line 1 column 49",
+            ),
+            (
+                r#"{"sample_rate_hz": 1, "response": [1] "label": "x"}"#,
+                "?: malformed JSON: expected `,` or `}` at line 1 column 39",
+            ),
+        ] {
+            assert!(parse(text).is_none(), "{text}");
+            let error = Recording::parse_json_str(text).unwrap_err().to_string();
+            assert_eq!(error, ordinary(text), "{text}");
+            assert_eq!(error, shown, "{text}");
+        }
     }
 }
