@@ -112,7 +112,7 @@ pub fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
         document: r#"{"sample_rate_hz":100.0}"#.into(),
         signals: Signals {
             stimulus: None,
-            response: vec![0.1, n as f64],
+            response: vec![0.1, n as f64].into(),
         },
         created_by_token: None,
     }
@@ -152,7 +152,7 @@ async fn recordings_and_fits_round_trip_and_survive_reopening(backend: Backend) 
     let got = store.get_recording(b.id.clone()).await.unwrap();
     assert_eq!(got.meta, b);
     assert_eq!(got.document, r#"{"sample_rate_hz":100.0}"#);
-    assert_eq!(got.signals.response, [0.1, 2.0]);
+    assert_eq!(*got.signals.response, [0.1, 2.0]);
     assert_eq!(got.signals.stimulus, None);
     assert_eq!(got.meta.summary, r#"{"samples":2}"#);
 
@@ -265,16 +265,16 @@ async fn signals_come_back_bit_for_bit(backend: Backend) {
     let long: Vec<f64> = (0..100_000).map(|k| (k as f64 * 0.001).sin()).collect();
     let cases = [
         Signals {
-            stimulus: Some(awkward.clone()),
+            stimulus: Some(awkward.clone().into()),
             response: awkward.iter().rev().copied().collect(),
         },
         Signals {
             stimulus: None,
-            response: long.clone(),
+            response: long.clone().into(),
         },
         Signals {
-            stimulus: Some(Vec::new()),
-            response: vec![1.0],
+            stimulus: Some(Vec::new().into()),
+            response: vec![1.0].into(),
         },
     ];
     for signals in cases {
@@ -371,7 +371,7 @@ async fn concurrent_writers_on_two_handles_lose_and_duplicate_nothing(backend: B
                     // Reads interleave with the writes.
                     let got = store.get_recording(meta.id.clone()).await.unwrap();
                     assert_eq!(got.meta, meta);
-                    assert_eq!(got.signals.response, [0.1, k as f64]);
+                    assert_eq!(*got.signals.response, [0.1, k as f64]);
                     ids.push(meta.id);
                 }
                 ids
@@ -687,8 +687,8 @@ async fn what_a_token_stored_names_it_and_the_size_grows_with_the_signals(backen
             summary: "{}".into(),
             document: "{}".into(),
             signals: Signals {
-                stimulus: Some(stimulus),
-                response,
+                stimulus: Some(stimulus.into()),
+                response: response.into(),
             },
             created_by_token: Some("0123456789abcdef".into()),
         })

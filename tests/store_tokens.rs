@@ -17,7 +17,7 @@ async fn the_size_is_sqlites_page_count_and_wal() {
             document: "{}".into(),
             signals: Signals {
                 stimulus: None,
-                response: vec![0.25; 10_000],
+                response: vec![0.25; 10_000].into(),
             },
             created_by_token: Some("0123456789abcdef".into()),
         })

@@ -16,13 +16,15 @@ use crate::store::{FitTarget, NewFit, StoredFit};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
+use serde_json::value::RawValue;
 use serde_json::{Map, Value};
+use std::collections::BTreeMap;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::analysis::fit_recording_with;
 use swayid_core::error::{nested, serde_field};
 use swayid_core::export::write_parameter_table;
-use swayid_core::fit::{FitOptions, FitReport};
+use swayid_core::fit::{FitOptions, FitReport, FrfPoint};
 use swayid_core::model::{describe_all, model_by_name, Model, REFERENCE_BODY};
 
 /// The model fitted when a request names none.
@@ -99,19 +101,92 @@ pub(super) fn stored_report(fit: &StoredFit) -> Result<swayid_core::fit::FitRepo
 /// A stored document as the API returns it: the science core's JSON object
 /// with the stored id, creation time and request (kept as JSON text)
 /// alongside.
-pub(super) fn with_stored_fields(
-    mut object: Map<String, Value>,
+pub(super) fn with_stored_fields<M: Extend<(String, Value)>>(
+    mut object: M,
     entity: &'static str,
     id: &str,
     created_at: &str,
     request: &str,
-) -> Result<Map<String, Value>, ApiError> {
+) -> Result<M, ApiError> {
     let request: Value =
         serde_json::from_str(request).map_err(|e| ApiError::corrupt(entity, id, e))?;
-    object.insert("id".into(), Value::String(id.to_string()));
-    object.insert("created_at".into(), Value::String(created_at.to_string()));
-    object.insert("request".into(), request);
+    object.extend([
+        ("id".into(), Value::String(id.to_string())),
+        ("created_at".into(), Value::String(created_at.to_string())),
+        ("request".into(), request),
+    ]);
     Ok(object)
+}
+
+/// A fit report's members, written in the order a `serde_json::Map`
+/// writes them (by key, at every level), which is the order of every fit
+/// document the API has answered with. The bulky member, the model FRF
+/// (5 000 points of a 1 kHz recording), is written as JSON text once, in
+/// that order, instead of being built as 5 000 JSON objects and written
+/// from them; the rest (parameters, notes, warnings) is small and goes
+/// through `Value`, which sorts it.
+#[derive(Default)]
+pub(super) struct ReportMembers(BTreeMap<String, Member>);
+
+/// One member of [`ReportMembers`].
+#[derive(Serialize)]
+#[serde(untagged)]
+enum Member {
+    Value(Value),
+    Text(Box<RawValue>),
+}
+
+impl Extend<(String, Value)> for ReportMembers {
+    fn extend<I: IntoIterator<Item = (String, Value)>>(&mut self, members: I) {
+        self.0.extend(
+            members
+                .into_iter()
+                .map(|(key, value)| (key, Member::Value(value))),
+        );
+    }
+}
+
+impl Serialize for ReportMembers {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.0.serialize(serializer)
+    }
+}
+
+impl ReportMembers {
+    /// `report` as the API writes it (see the type's documentation).
+    fn new(mut report: FitReport) -> Result<Self, ApiError> {
+        let writing = |e: serde_json::Error| ApiError::internal(format!("writing JSON: {e}"));
+        /// A model FRF point with its members in key order.
+        #[derive(Serialize)]
+        struct Point {
+            f_hz: f64,
+            im: f64,
+            re: f64,
+        }
+        struct Points(Vec<FrfPoint>);
+        impl Serialize for Points {
+            fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+                serializer.collect_seq(self.0.iter().map(|p| Point {
+                    f_hz: p.f_hz,
+                    im: p.im,
+                    re: p.re,
+                }))
+            }
+        }
+        let frf_model = Points(std::mem::take(&mut report.frf_model));
+        let Value::Object(object) = serde_json::to_value(&report).map_err(writing)? else {
+            return Err(ApiError::internal(
+                "a fit report did not serialise as an object",
+            ));
+        };
+        let mut members = ReportMembers::default();
+        members.extend(object);
+        members.0.insert(
+            "frf_model".into(),
+            Member::Text(serde_json::value::to_raw_value(&frf_model).map_err(writing)?),
+        );
+        Ok(members)
+    }
 }
 
 /// A stored fit as the API returns it: the fit report (the science core's
@@ -120,26 +195,28 @@ pub(super) fn with_stored_fields(
 pub(super) fn fit_value(fit: &StoredFit) -> Result<Value, ApiError> {
     let report: Map<String, Value> =
         serde_json::from_str(&fit.report).map_err(|e| ApiError::corrupt("fit", &fit.id, e))?;
-    stored_fit_value(fit, report)
+    stored_fit_value(fit, report).map(Value::Object)
 }
 
 /// [`fit_value`] with the report already read as `report`.
-fn stored_fit_value(fit: &StoredFit, report: Map<String, Value>) -> Result<Value, ApiError> {
+fn stored_fit_value<M: Extend<(String, Value)>>(fit: &StoredFit, report: M) -> Result<M, ApiError> {
     let mut report = with_stored_fields(report, "fit", &fit.id, &fit.created_at, &fit.request)?;
     if let Some(token) = &fit.created_by_token {
-        report.insert("created_by_token".into(), Value::String(token.clone()));
+        report.extend([("created_by_token".into(), Value::String(token.clone()))]);
     }
     let (key, target) = match &fit.target {
         FitTarget::Recording(id) => ("recording_id", id),
         FitTarget::Group(id) => ("group_id", id),
         FitTarget::Frf(id) => ("frf_id", id),
     };
-    report.insert(key.into(), Value::String(target.clone()));
-    report.insert(
-        "swayid_version".into(),
-        Value::String(fit.swayid_version.clone()),
-    );
-    Ok(Value::Object(report))
+    report.extend([
+        (key.into(), Value::String(target.clone())),
+        (
+            "swayid_version".into(),
+            Value::String(fit.swayid_version.clone()),
+        ),
+    ]);
+    Ok(report)
 }
 
 pub async fn post_fit(
@@ -168,35 +245,32 @@ pub async fn post_fit(
             )?;
             let target = FitTarget::Recording(recording_id);
             metrics.observe_fit(&target, started);
-            new_fit(target, model, &request, &report)
+            new_fit(target, model, &request, report)
         })
         .await?;
     created_fit(&state, new, caller, wants_csv(&headers)).await
 }
 
 /// What the store keeps of a fit: its target, model, the request as
-/// normalised and the report's canonical JSON; and the report as a JSON
-/// object, for the answer (so that the stored text is not parsed back).
+/// normalised and the report's canonical JSON (its members in key order,
+/// [`ReportMembers`], as the API answers with them); and those members,
+/// for the answer (so that the stored text is not parsed back).
 pub(super) fn new_fit(
     target: FitTarget,
     model: &dyn Model,
     request: &FitRequest,
-    report: &FitReport,
-) -> Result<(NewFit, Map<String, Value>), ApiError> {
-    let writing = |e: serde_json::Error| ApiError::internal(format!("writing JSON: {e}"));
-    let Value::Object(object) = serde_json::to_value(report).map_err(writing)? else {
-        return Err(ApiError::internal(
-            "a fit report did not serialise as an object",
-        ));
-    };
+    report: FitReport,
+) -> Result<(NewFit, ReportMembers), ApiError> {
+    let members = ReportMembers::new(report)?;
     let new = NewFit {
         target,
         model: model.name().to_string(),
         request: request.normalised.to_string(),
-        report: serde_json::to_string(report).map_err(writing)?,
+        report: serde_json::to_string(&members)
+            .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
         created_by_token: None,
     };
-    Ok((new, object))
+    Ok((new, members))
 }
 
 /// Stores a fit as made by `caller` (the token id, when auth is on) and
@@ -205,7 +279,7 @@ pub(super) fn new_fit(
 /// fit's parameter table instead.
 pub(super) async fn created_fit(
     state: &AppState,
-    (mut new, report): (NewFit, Map<String, Value>),
+    (mut new, report): (NewFit, ReportMembers),
     caller: Option<String>,
     csv: bool,
 ) -> Result<Response, ApiError> {

@@ -203,7 +203,7 @@ pub async fn post_frf_fit(
             )?;
             let target = FitTarget::Frf(frf_id);
             metrics.observe_fit(&target, started);
-            new_fit(target, model, &request, &report)
+            new_fit(target, model, &request, report)
         })
         .await?;
     created_fit(&state, new, caller, wants_csv(&headers)).await

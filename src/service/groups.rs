@@ -306,7 +306,7 @@ pub async fn post_group_fit(
             )?;
             let target = FitTarget::Group(group.stored.id);
             metrics.observe_fit(&target, started);
-            new_fit(target, model, &request, &report)
+            new_fit(target, model, &request, report)
         })
         .await?;
     created_fit(&state, new, caller, wants_csv(&headers)).await

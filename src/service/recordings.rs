@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::export::write_frf_table;
-use swayid_core::recording::{InputOptions, Recording, RecordingFormat, ValidRecording};
+use swayid_core::recording::{InputOptions, Recording, RecordingFormat, Samples, ValidRecording};
 use swayid_core::spectral::{frequency_response_valid, Binning, Detrend, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
@@ -290,6 +290,11 @@ fn prepare(
         Recording::parse_json_str(text)?
     };
     drop(bytes);
+    // The series shared, so that the store is handed the ones the cache
+    // keeps rather than copies (16 bytes per sample each).
+    let mut recording = recording;
+    recording.response = recording.response.into_shared();
+    recording.stimulus = recording.stimulus.map(Samples::into_shared);
     let valid = ValidRecording::new(recording)?;
     let (new, frf) = new_recording(&valid)?;
     Ok((new, CachedRecording::new(valid, Some(frf))))
@@ -305,10 +310,11 @@ pub(super) fn new_recording(valid: &ValidRecording) -> Result<(NewRecording, Frf
     let recording = valid.recording();
     let frf = frequency_response_valid(valid, &FrfOptions::default())?;
     let summary = RecordingSummary::new(recording, &frf);
+    // A clone of shared series ([`prepare`]) shares them.
     let mut rest = recording.clone();
     let signals = Signals {
-        stimulus: rest.stimulus.take().map(Vec::from),
-        response: std::mem::take(&mut rest.response).into_vec(),
+        stimulus: rest.stimulus.take(),
+        response: std::mem::take(&mut rest.response),
     };
     let new = NewRecording {
         label: recording.label.clone(),
@@ -461,12 +467,12 @@ pub fn stored_recording(stored: StoredRecording) -> Result<Recording, ApiError> 
     let mut recording: Recording = serde_json::from_str(&stored.document)
         .map_err(|e| ApiError::corrupt("recording", &id, e))?;
     if let Some(stimulus) = stored.signals.stimulus {
-        recording.stimulus = Some(stimulus.into());
+        recording.stimulus = Some(stimulus);
     }
     // Empty only for a document stored before signals were BLOBs whose
     // response was not an array of numbers: it stayed in the document.
     if !stored.signals.response.is_empty() {
-        recording.response = stored.signals.response.into();
+        recording.response = stored.signals.response;
     }
     Ok(recording)
 }

@@ -9,6 +9,7 @@
 
 use super::Signals;
 use serde_json::Value;
+use swayid_core::recording::Samples;
 
 /// One step of the schema.
 pub struct Migration {
@@ -307,7 +308,13 @@ pub fn split_document(document: &str) -> Option<(String, Signals)> {
     let stimulus = take("stimulus");
     let response = take("response").unwrap_or_default();
     let rest = serde_json::to_string(&Value::Object(object)).ok()?;
-    Some((rest, Signals { stimulus, response }))
+    Some((
+        rest,
+        Signals {
+            stimulus: stimulus.map(Samples::from),
+            response: response.into(),
+        },
+    ))
 }
 
 #[cfg(test)]
@@ -321,7 +328,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(rest, r#"{"sample_rate_hz":100.0,"unit":"deg"}"#);
-        assert_eq!(signals.stimulus, Some(vec![0.1, -0.002, 5.0]));
+        assert_eq!(signals.stimulus.as_deref(), Some(&[0.1, -0.002, 5.0][..]));
         assert_eq!(signals.response, vec![1.5e300]);
         let (rest, signals) = split_document(r#"{"response":["a"],"x":1}"#).unwrap();
         assert_eq!(rest, r#"{"response":["a"],"x":1}"#);

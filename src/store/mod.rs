@@ -12,8 +12,10 @@
 //! them back copies bytes instead of writing and parsing decimal text, and
 //! every value comes back with the same bits.
 
+use std::borrow::Cow;
 use std::future::Future;
 use std::pin::Pin;
+use swayid_core::recording::Samples;
 
 pub mod migrations;
 pub mod postgres;
@@ -89,21 +91,28 @@ pub struct NewRecording {
 
 /// A recording's signal arrays, stored as little-endian float64 BLOBs
 /// ([`f64_bytes`]), so they read back bit for bit without parsing text.
+/// Held as [`Samples`], so that the service can hand the store the series
+/// its cache keeps (shared, [`Samples::into_shared`]) without a copy.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Signals {
     /// The recorded support-surface angle, if one was recorded.
-    pub stimulus: Option<Vec<f64>>,
+    pub stimulus: Option<Samples>,
     /// The body-sway angle.
-    pub response: Vec<f64>,
+    pub response: Samples,
 }
 
-/// The BLOB form of a signal: each value's 8 bytes, little-endian.
-pub fn f64_bytes(values: &[f64]) -> Vec<u8> {
+/// The BLOB form of a signal: each value's 8 bytes, little-endian. On a
+/// little-endian machine that is the values' own memory, lent without a
+/// copy (the database copies it into its pages anyway).
+pub fn f64_bytes(values: &[f64]) -> Cow<'_, [u8]> {
+    if cfg!(target_endian = "little") {
+        return Cow::Borrowed(bytemuck::cast_slice(values));
+    }
     let mut bytes = Vec::with_capacity(values.len() * 8);
     for value in values {
         bytes.extend_from_slice(&value.to_le_bytes());
     }
-    bytes
+    Cow::Owned(bytes)
 }
 
 /// A signal from its BLOB form; `Corrupt` when the length is not a whole
@@ -113,7 +122,7 @@ pub fn f64_values(
     entity: &'static str,
     id: &str,
     column: &str,
-) -> Result<Vec<f64>, StoreError> {
+) -> Result<Samples, StoreError> {
     if bytes.len() % 8 != 0 {
         return Err(StoreError::Corrupt {
             entity,

@@ -34,6 +34,17 @@ impl Samples {
         Samples(Repr::Shared(buffer))
     }
 
+    /// The same samples made shareable: an owned vector is moved (not
+    /// copied) behind an `Arc`, so that clones of the series (the service
+    /// hands its store the series its cache keeps) share one buffer
+    /// instead of copying 8 bytes per sample each.
+    pub fn into_shared(self) -> Self {
+        match self.0 {
+            Repr::Owned(values) => Samples(Repr::Shared(Arc::new(values))),
+            shared @ Repr::Shared(_) => Samples(shared),
+        }
+    }
+
     /// The samples as an owned vector, copying a shared buffer first.
     pub fn to_mut(&mut self) -> &mut Vec<f64> {
         if let Repr::Shared(buffer) = &self.0 {
@@ -162,6 +173,15 @@ mod tests {
         assert!(!samples.is_shared());
         assert_eq!(&samples[..], &[7.0, 2.5, -3.0]);
         assert_eq!(&buffer[..], &[1.0, 2.5, -3.0]);
+
+        // Made shareable in place: the same memory, and clones share it.
+        let owned = Samples::from(vec![0.25, -1.0]);
+        let at = owned.as_ptr();
+        let shared = owned.into_shared();
+        assert!(shared.is_shared());
+        assert_eq!(shared.as_ptr(), at);
+        assert_eq!(shared.clone().as_ptr(), at);
+        assert_eq!(&shared[..], &[0.25, -1.0]);
 
         let parsed: Samples = serde_json::from_str("[0.5, 4]").unwrap();
         assert_eq!(parsed.into_vec(), vec![0.5, 4.0]);
