@@ -18,6 +18,7 @@ use std::pin::Pin;
 pub mod migrations;
 pub mod postgres;
 pub mod sqlite;
+mod sqlite_writer;
 
 pub use postgres::PgStore;
 pub use sqlite::SqliteStore;
@@ -35,7 +36,7 @@ pub type StoreFuture<'a, T> = Pin<Box<dyn Future<Output = Result<T, StoreError>>
 
 /// Everything a store can report. `NotFound` is the caller's mistake; the rest
 /// are the server's.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum StoreError {
     #[error("{entity} {id:?} does not exist")]
     NotFound { entity: &'static str, id: String },

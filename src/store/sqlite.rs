@@ -1,15 +1,17 @@
 //! The embedded default [`Store`]: one SQLite file in WAL mode.
 //!
 //! WAL lets readers run while a write commits; SQLite allows one writer at a
-//! time anyway, so writes go through a single connection behind a mutex
-//! instead of contending for the file lock, and reads through a few
-//! connections of their own. All database calls run on tokio's blocking pool,
-//! never on the async executor. `synchronous=FULL` makes every commit durable
-//! before it is acknowledged (the WAL is fsynced at commit), so neither a
-//! killed process nor a power loss drops an acknowledged write. Every write
-//! is an explicit transaction whose `COMMIT` is checked: a write the disk
-//! could not take (`SQLITE_FULL`) is [`StoreError::Full`], one the database
-//! could not take now (locked, read-only, I/O error) is
+//! time anyway, so writes go to a single connection owned by one writer
+//! thread (`sqlite_writer.rs`) instead of contending for the file lock, and
+//! reads through a few connections of their own on tokio's blocking pool,
+//! never on the async executor. `synchronous=FULL` makes every commit
+//! durable before it is acknowledged (the WAL is fsynced at commit), so
+//! neither a killed process nor a power loss drops an acknowledged write.
+//! The writer commits the writes waiting at once in one transaction, each in
+//! a savepoint of its own (group commit: one fsync for the batch, answers
+//! after it). Every commit is checked: a write the disk could not take
+//! (`SQLITE_FULL`) is [`StoreError::Full`], one the database could not take
+//! now (locked, read-only, I/O error, the writer's queue full) is
 //! [`StoreError::Unavailable`], and in both cases nothing was kept.
 //!
 //! The WAL stays bounded by a limit ([`DEFAULT_WAL_LIMIT_BYTES`], or the one
@@ -27,6 +29,8 @@ use super::{
     StoredFit, StoredFrf, StoredGroup, StoredJointFit, StoredRecording, StoredToken,
     MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
+use super::sqlite_writer::{Answered, Writer};
+pub use super::sqlite_writer::WriteLimits;
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -75,13 +79,12 @@ pub struct SqliteStore {
 
 struct Inner {
     path: PathBuf,
-    writer: Mutex<Connection>,
+    writer: Writer,
     readers: Vec<Mutex<Connection>>,
     next_reader: AtomicUsize,
-    wal_limit_bytes: u64,
     /// The last write failed for want of space or access; readiness probes
     /// with a real write until one succeeds.
-    write_failed: AtomicBool,
+    write_failed: Arc<AtomicBool>,
 }
 
 impl From<rusqlite::Error> for StoreError {
@@ -128,6 +131,16 @@ impl SqliteStore {
         path: impl AsRef<Path>,
         wal_limit_bytes: u64,
     ) -> Result<Self, StoreError> {
+        Self::open_with_limits(path, wal_limit_bytes, WriteLimits::default())
+    }
+
+    /// [`SqliteStore::open_with_wal_limit`] with the writer's queue and
+    /// batches bounded by `limits`.
+    pub fn open_with_limits(
+        path: impl AsRef<Path>,
+        wal_limit_bytes: u64,
+        limits: WriteLimits,
+    ) -> Result<Self, StoreError> {
         let wal_limit_bytes = wal_limit_bytes.max(PAGE_BYTES);
         let path = path.as_ref().to_path_buf();
         let started = std::time::Instant::now();
@@ -145,16 +158,42 @@ impl SqliteStore {
         let readers = (0..READERS)
             .map(|_| connect(&path, wal_limit_bytes).map(Mutex::new))
             .collect::<Result<Vec<_>, _>>()?;
+        let write_failed = Arc::new(AtomicBool::new(false));
+        let after_batch = {
+            let write_failed = Arc::clone(&write_failed);
+            let wal = wal_file(&path);
+            Box::new(move |conn: &Connection, answers: &[Answered], committed: bool| {
+                // Readiness follows the last answer, as if the writes had
+                // been committed one by one.
+                for answer in answers {
+                    match answer {
+                        Answered::Stored => write_failed.store(false, Ordering::Relaxed),
+                        Answered::Refused => write_failed.store(true, Ordering::Relaxed),
+                        Answered::Failed => {}
+                    }
+                }
+                if committed {
+                    bound_wal(conn, &wal, wal_limit_bytes);
+                }
+            })
+        };
+        let writer = Writer::start(writer, limits, after_batch)?;
         Ok(SqliteStore {
             inner: Arc::new(Inner {
                 path,
-                writer: Mutex::new(writer),
+                writer,
                 readers,
                 next_reader: AtomicUsize::new(0),
-                wal_limit_bytes,
-                write_failed: AtomicBool::new(false),
+                write_failed,
             }),
         })
+    }
+
+    /// Write batches the writer has committed or tried to commit since the
+    /// store was opened: each is one transaction (one fsync) holding every
+    /// write that was waiting when it began.
+    pub fn write_batches(&self) -> u64 {
+        self.inner.writer.batches()
     }
 
     /// The WAL file (`<db>-wal`).
@@ -186,28 +225,15 @@ impl SqliteStore {
         })
     }
 
-    /// Runs a write on the writer connection: records whether the store
-    /// takes writes (for readiness) and keeps the WAL bounded.
-    fn write<T, F>(&self, work: F) -> StoreFuture<'static, T>
+    /// Queues a write of about `bytes` (what it stores) for the writer,
+    /// which runs it inside its own savepoint of the next batch's
+    /// transaction; resolves once that transaction has committed.
+    fn write<T, F>(&self, bytes: usize, work: F) -> StoreFuture<'static, T>
     where
         T: Send + 'static,
-        F: FnOnce(&mut Connection) -> Result<T, StoreError> + Send + 'static,
+        F: FnOnce(&Connection) -> Result<T, StoreError> + Send + 'static,
     {
-        self.run(move |inner| {
-            let mut conn = inner.writer();
-            let result = work(&mut conn);
-            match &result {
-                Err(StoreError::Full(_) | StoreError::Unavailable(_)) => {
-                    inner.write_failed.store(true, Ordering::Relaxed);
-                }
-                Err(_) => {}
-                Ok(_) => {
-                    inner.write_failed.store(false, Ordering::Relaxed);
-                    inner.bound_wal(&conn);
-                }
-            }
-            result
-        })
+        self.inner.writer.submit(bytes, work)
     }
 }
 
@@ -248,46 +274,38 @@ fn open_writer(path: &Path, wal_limit_bytes: u64) -> Result<Connection, OpenFail
     Ok(writer)
 }
 
+/// Checkpoints with `TRUNCATE` once the WAL file is above the limit. Best
+/// effort: a checkpoint that cannot finish now (readers on old snapshots, a
+/// full disk) is retried after the next batch.
+fn bound_wal(conn: &Connection, wal: &Path, wal_limit_bytes: u64) {
+    let size = std::fs::metadata(wal).map(|m| m.len()).unwrap_or(0);
+    if size <= wal_limit_bytes {
+        return;
+    }
+    let checkpoint = conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |r| {
+        Ok((
+            r.get::<_, i64>(0)?,
+            r.get::<_, i64>(1)?,
+            r.get::<_, i64>(2)?,
+        ))
+    });
+    match checkpoint {
+        Ok((0, _, _)) => {}
+        Ok((busy, log, done)) => {
+            tracing::warn!(
+                busy,
+                log,
+                done,
+                "WAL checkpoint could not finish; retrying after the next write"
+            )
+        }
+        Err(e) => {
+            tracing::warn!(error = %e, "WAL checkpoint failed; retrying after the next write")
+        }
+    }
+}
+
 impl Inner {
-    fn writer(&self) -> MutexGuard<'_, Connection> {
-        // A panic while holding the lock left no open transaction behind
-        // (rusqlite rolls back on drop), so the connection is still usable.
-        self.writer.lock().unwrap_or_else(|p| p.into_inner())
-    }
-
-    /// Checkpoints with `TRUNCATE` once the WAL file is above the limit. Best effort: a checkpoint that cannot finish
-    /// now (readers on old snapshots, a full disk) is retried after the next
-    /// write.
-    fn bound_wal(&self, conn: &Connection) {
-        let size = std::fs::metadata(wal_file(&self.path))
-            .map(|m| m.len())
-            .unwrap_or(0);
-        if size <= self.wal_limit_bytes {
-            return;
-        }
-        let checkpoint = conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |r| {
-            Ok((
-                r.get::<_, i64>(0)?,
-                r.get::<_, i64>(1)?,
-                r.get::<_, i64>(2)?,
-            ))
-        });
-        match checkpoint {
-            Ok((0, _, _)) => {}
-            Ok((busy, log, done)) => {
-                tracing::warn!(
-                    busy,
-                    log,
-                    done,
-                    "WAL checkpoint could not finish; retrying after the next write"
-                )
-            }
-            Err(e) => {
-                tracing::warn!(error = %e, "WAL checkpoint failed; retrying after the next write")
-            }
-        }
-    }
-
     fn reader(&self) -> MutexGuard<'_, Connection> {
         let start = self.next_reader.fetch_add(1, Ordering::Relaxed);
         for k in 0..self.readers.len() {
@@ -504,17 +522,14 @@ fn recording_not_found(id: String) -> StoreError {
 impl Store for SqliteStore {
     fn check_writable(&self) -> StoreFuture<'_, ()> {
         let probe = self.inner.write_failed.load(Ordering::Relaxed);
-        self.write(move |conn| {
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        // The batch's BEGIN IMMEDIATE shows that the write lock can be had.
+        self.write(0, move |conn| {
             if probe {
                 // The last write failed: only a real commit shows whether
                 // space or access is back. Rewriting the schema cookie with
                 // its own value writes one page and changes nothing.
-                let version: i64 = tx.query_row("PRAGMA user_version", [], |r| r.get(0))?;
-                tx.pragma_update(None, "user_version", version)?;
-                tx.commit()?;
-            } else {
-                tx.rollback()?;
+                let version: i64 = conn.query_row("PRAGMA user_version", [], |r| r.get(0))?;
+                conn.pragma_update(None, "user_version", version)?;
             }
             Ok(())
         })
@@ -525,13 +540,11 @@ impl Store for SqliteStore {
     }
 
     fn insert_recording(&self, new: NewRecording) -> StoreFuture<'_, RecordingMeta> {
-        self.write(move |conn| {
+        let samples = new.signals.response.len() + new.signals.stimulus.as_ref().map_or(0, Vec::len);
+        let bytes = new.document.len() + new.summary.len() + 8 * samples;
+        self.write(bytes, move |conn| {
             let id = new_id();
-            // An explicit transaction: the commit's own error (a full disk)
-            // is checked here, instead of surfacing, and being dropped, when
-            // an autocommit statement is reset.
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-            let created_at: String = tx.query_row(
+            let created_at: String = conn.query_row(
                 &format!(
                     "INSERT INTO recordings
                          (id, created_at, label, condition, summary, document, stimulus, response,
@@ -550,7 +563,6 @@ impl Store for SqliteStore {
                 ],
                 |r| r.get(0),
             )?;
-            tx.commit()?;
             Ok(RecordingMeta {
                 id,
                 created_at,
@@ -631,10 +643,9 @@ impl Store for SqliteStore {
     }
 
     fn delete_recording(&self, id: String) -> StoreFuture<'_, ()> {
-        self.write(move |conn| {
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        self.write(id.len(), move |conn| {
             let groups = {
-                let mut statement = tx.prepare(
+                let mut statement = conn.prepare(
                     "SELECT g.id FROM group_members m JOIN groups g ON g.id = m.group_id
                      WHERE m.recording_id = ?1 ORDER BY g.seq",
                 )?;
@@ -649,27 +660,25 @@ impl Store for SqliteStore {
                     by: groups,
                 });
             }
-            delete_joint_fits_of(&tx, "recording_id", &id)?;
+            delete_joint_fits_of(conn, "recording_id", &id)?;
             // Fits go with it: ON DELETE CASCADE.
-            let deleted = tx.execute("DELETE FROM recordings WHERE id = ?1", [&id])?;
+            let deleted = conn.execute("DELETE FROM recordings WHERE id = ?1", [&id])?;
             if deleted == 0 {
                 return Err(recording_not_found(id));
             }
-            tx.commit()?;
             Ok(())
         })
     }
 
     fn insert_group(&self, new: NewGroup) -> StoreFuture<'_, StoredGroup> {
-        self.write(move |conn| {
+        self.write(new.request.len() + new.label.len() + 64 * new.recording_ids.len(), move |conn| {
             let id = new_id();
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             for recording_id in &new.recording_ids {
-                if !recording_exists(&tx, recording_id)? {
+                if !recording_exists(conn, recording_id)? {
                     return Err(recording_not_found(recording_id.clone()));
                 }
             }
-            let created_at: String = tx.query_row(
+            let created_at: String = conn.query_row(
                 &format!(
                     "INSERT INTO groups (id, created_at, label, request, created_by_token)
                      VALUES (?1, {NOW}, ?2, ?3, ?4) RETURNING created_at"
@@ -678,7 +687,7 @@ impl Store for SqliteStore {
                 |r| r.get(0),
             )?;
             {
-                let mut statement = tx.prepare(
+                let mut statement = conn.prepare(
                     "INSERT INTO group_members (group_id, position, recording_id)
                      VALUES (?1, ?2, ?3)",
                 )?;
@@ -686,7 +695,6 @@ impl Store for SqliteStore {
                     statement.execute(params![id, position as i64, recording_id])?;
                 }
             }
-            tx.commit()?;
             Ok(StoredGroup {
                 id,
                 created_at,
@@ -732,24 +740,21 @@ impl Store for SqliteStore {
     }
 
     fn delete_group(&self, id: String) -> StoreFuture<'_, ()> {
-        self.write(move |conn| {
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-            delete_joint_fits_of(&tx, "group_id", &id)?;
+        self.write(id.len(), move |conn| {
+            delete_joint_fits_of(conn, "group_id", &id)?;
             // Members and fits go with it: ON DELETE CASCADE.
-            let deleted = tx.execute("DELETE FROM groups WHERE id = ?1", [&id])?;
+            let deleted = conn.execute("DELETE FROM groups WHERE id = ?1", [&id])?;
             if deleted == 0 {
                 return Err(group_not_found(id));
             }
-            tx.commit()?;
             Ok(())
         })
     }
 
     fn insert_frf(&self, new: NewFrf) -> StoreFuture<'_, FrfMeta> {
-        self.write(move |conn| {
+        self.write(new.document.len() + new.summary.len(), move |conn| {
             let id = new_id();
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-            let created_at: String = tx.query_row(
+            let created_at: String = conn.query_row(
                 &format!(
                     "INSERT INTO frfs (id, created_at, label, summary, document)
                      VALUES (?1, {NOW}, ?2, ?3, ?4) RETURNING created_at"
@@ -757,7 +762,6 @@ impl Store for SqliteStore {
                 params![id, new.label, new.summary, new.document],
                 |r| r.get(0),
             )?;
-            tx.commit()?;
             Ok(FrfMeta {
                 id,
                 created_at,
@@ -791,27 +795,24 @@ impl Store for SqliteStore {
     }
 
     fn delete_frf(&self, id: String) -> StoreFuture<'_, ()> {
-        self.write(move |conn| {
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
+        self.write(id.len(), move |conn| {
             // Fits go with it: ON DELETE CASCADE.
-            let deleted = tx.execute("DELETE FROM frfs WHERE id = ?1", [&id])?;
+            let deleted = conn.execute("DELETE FROM frfs WHERE id = ?1", [&id])?;
             if deleted == 0 {
                 return Err(frf_not_found(id));
             }
-            tx.commit()?;
             Ok(())
         })
     }
 
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit> {
-        self.write(move |conn| {
+        self.write(new.request.len() + new.report.len(), move |conn| {
             let id = new_id();
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-            if !target_exists(&tx, &new.target)? {
+            if !target_exists(conn, &new.target)? {
                 return Err(target_not_found(new.target));
             }
             let (recording_id, group_id, frf_id) = target_columns(&new.target);
-            let created_at: String = tx.query_row(
+            let created_at: String = conn.query_row(
                 &format!(
                     "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token)
                      VALUES (?1, ?2, ?3, ?4, {NOW}, ?5, ?6, ?7, ?8, ?9) RETURNING created_at"
@@ -819,7 +820,6 @@ impl Store for SqliteStore {
                 params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, new.report, new.created_by_token],
                 |r| r.get(0),
             )?;
-            tx.commit()?;
             Ok(StoredFit {
                 id,
                 target: new.target,
@@ -871,9 +871,8 @@ impl Store for SqliteStore {
     }
 
     fn insert_token(&self, new: NewToken) -> StoreFuture<'_, StoredToken> {
-        self.write(move |conn| {
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-            let created_at: String = tx.query_row(
+        self.write(new.hash.len() + new.salt.len(), move |conn| {
+            let created_at: String = conn.query_row(
                 &format!(
                     "INSERT INTO tokens (id, created_at, label, scope, salt, hash)
                      VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
@@ -881,7 +880,6 @@ impl Store for SqliteStore {
                 params![new.id, new.label, new.scope, new.salt, new.hash],
                 |r| r.get(0),
             )?;
-            tx.commit()?;
             Ok(StoredToken {
                 id: new.id,
                 created_at,
@@ -895,15 +893,14 @@ impl Store for SqliteStore {
     }
 
     fn insert_joint_fit(&self, new: NewJointFit) -> StoreFuture<'_, StoredJointFit> {
-        self.write(move |conn| {
+        self.write(new.request.len() + new.report.len() + 64 * new.members.len(), move |conn| {
             let id = new_id();
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
             for (_, target) in &new.members {
-                if !target_exists(&tx, target)? {
+                if !target_exists(conn, target)? {
                     return Err(target_not_found(target.clone()));
                 }
             }
-            let created_at: String = tx.query_row(
+            let created_at: String = conn.query_row(
                 &format!(
                     "INSERT INTO joint_fits (id, created_at, model, swayid_version, request, report)
                      VALUES (?1, {NOW}, ?2, ?3, ?4, ?5) RETURNING created_at"
@@ -912,7 +909,7 @@ impl Store for SqliteStore {
                 |r| r.get(0),
             )?;
             {
-                let mut statement = tx.prepare(
+                let mut statement = conn.prepare(
                     "INSERT INTO joint_fit_members (joint_fit_id, position, condition, recording_id, group_id)
                      VALUES (?1, ?2, ?3, ?4, ?5)",
                 )?;
@@ -921,7 +918,6 @@ impl Store for SqliteStore {
                     statement.execute(params![id, position as i64, condition, recording_id, group_id])?;
                 }
             }
-            tx.commit()?;
             Ok(StoredJointFit {
                 id,
                 created_at,
@@ -959,9 +955,8 @@ impl Store for SqliteStore {
     }
 
     fn revoke_token(&self, id: String) -> StoreFuture<'_, StoredToken> {
-        self.write(move |conn| {
-            let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-            let token = tx
+        self.write(id.len(), move |conn| {
+            let token = conn
                 .query_row(
                     &format!(
                         "UPDATE tokens SET revoked_at = coalesce(revoked_at, {NOW})
@@ -972,7 +967,6 @@ impl Store for SqliteStore {
                 )
                 .optional()?
                 .ok_or_else(|| token_not_found(id))?;
-            tx.commit()?;
             Ok(token)
         })
     }
