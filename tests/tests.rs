@@ -40,6 +40,7 @@ mod service_recordings;
 mod service_reliability;
 mod service_stimuli;
 mod store_durability;
+mod store_group_commit;
 mod store_sqlite;
 mod store_suite;
 mod store_tokens;
