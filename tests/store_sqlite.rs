@@ -10,12 +10,12 @@ fn a_database_from_a_newer_swayid_is_refused() {
     let path = dir.path().join("s.db");
     drop(SqliteStore::open(&path).unwrap());
     let conn = rusqlite::Connection::open(&path).unwrap();
-    conn.pragma_update(None, "user_version", 7).unwrap();
+    conn.pragma_update(None, "user_version", 99).unwrap();
     drop(conn);
     assert!(matches!(
         SqliteStore::open(&path),
         Err(StoreError::SchemaTooNew {
-            found: 7,
+            found: 99,
             supported
         }) if supported == swayid::store::migrations::latest_version()
     ));
@@ -147,6 +147,7 @@ async fn a_version_4_database_has_its_signals_moved_to_blobs() {
     conn.execute_batch(
         "DROP TABLE joint_fit_members;
          DROP TABLE joint_fits;
+         ALTER TABLE fits DROP COLUMN frf_model;
          ALTER TABLE recordings DROP COLUMN stimulus;
          ALTER TABLE recordings DROP COLUMN response;
          INSERT INTO recordings (id, created_at, label, condition, summary, document)
@@ -250,4 +251,54 @@ async fn frf_points_keep_their_document_and_fits_and_take_them_along() {
             Err(StoreError::NotFound { entity: "frf", .. })
         ));
     }
+}
+
+/// A version-6 database (as released before a fit's model FRF was kept as
+/// bytes) holding a fit whose report has its model FRF as JSON text.
+#[tokio::test]
+async fn a_version_6_database_has_its_fit_models_moved_to_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v6.db");
+    version_1_database(&path);
+    drop(SqliteStore::open(&path).unwrap());
+    let report = r#"{"cost":0.25,"frf_model":[{"f_hz":0.05,"re":0.1,"im":-0.30000000000000004},{"f_hz":0.15,"re":-2.5e-310,"im":1e+300}],"warnings":[]}"#;
+    let conn = rusqlite::Connection::open(&path).unwrap();
+    conn.execute_batch("ALTER TABLE fits DROP COLUMN frf_model; PRAGMA user_version = 6;")
+        .unwrap();
+    conn.execute("UPDATE fits SET report = ?1 WHERE id = 'f1'", [report])
+        .unwrap();
+    drop(conn);
+    let store = SqliteStore::open(&path).unwrap();
+    assert_eq!(
+        store.schema_version().unwrap(),
+        swayid::store::migrations::latest_version()
+    );
+    // Read back byte for byte, alone and in the list; the report without a
+    // model FRF is left as it was.
+    assert_eq!(store.get_fit("f1".into()).await.unwrap().report, report);
+    let listed = store
+        .list_fits(FitTarget::Recording("r1".into()))
+        .await
+        .unwrap();
+    let reports: Vec<&str> = listed.iter().map(|f| f.report.as_str()).collect();
+    assert_eq!(reports, [report, r#"{"cost":3}"#]);
+    // Stored: the report with an empty array, and 2 points × 3 float64;
+    // 0.05 is 0x3FA999999999999A.
+    let conn = rusqlite::Connection::open(&path).unwrap();
+    let (rest, model): (String, Vec<u8>) = conn
+        .query_row(
+            "SELECT report, frf_model FROM fits WHERE id = 'f1'",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )
+        .unwrap();
+    assert_eq!(rest, r#"{"cost":0.25,"frf_model":[],"warnings":[]}"#);
+    assert_eq!(model.len(), 48);
+    assert_eq!(&model[..8], &0x3FA9_9999_9999_999Au64.to_le_bytes());
+    let untouched: Option<Vec<u8>> = conn
+        .query_row("SELECT frf_model FROM fits WHERE id = 'f2'", [], |r| {
+            r.get(0)
+        })
+        .unwrap();
+    assert_eq!(untouched, None);
 }

@@ -102,6 +102,7 @@ on_every_backend!(
     what_a_token_stored_names_it_and_the_size_grows_with_the_signals,
     frf_points_keep_their_document_and_fits_and_take_them_along,
     joint_fits_are_stored_with_their_members_and_go_with_them,
+    a_fit_report_with_its_model_frf_reads_back_byte_for_byte,
 );
 
 pub fn recording(label: &str, condition: &str, n: usize) -> NewRecording {
@@ -889,4 +890,46 @@ async fn joint_fits_are_stored_with_their_members_and_go_with_them(backend: Back
     store.delete_group(group.id).await.unwrap();
     assert!(store.get_joint_fit(of_group.id).await.is_err());
     assert_eq!(store.get_joint_fit(other.id.clone()).await.unwrap(), other);
+}
+
+/// One point of a report's model FRF, in the report's field order.
+#[derive(serde::Serialize)]
+struct ModelPoint {
+    f_hz: f64,
+    re: f64,
+    im: f64,
+}
+
+async fn a_fit_report_with_its_model_frf_reads_back_byte_for_byte(backend: Backend) {
+    let store = backend.open().await;
+    let recording = store
+        .insert_recording(recording("s01", "c", 1))
+        .await
+        .unwrap();
+    // 500 points as the fit writes them (shortest round-trip text), with
+    // values of every kind: subnormal, negative zero, huge, many digits.
+    let points: Vec<ModelPoint> = (0..500)
+        .map(|k| ModelPoint {
+            f_hz: 0.05 + 0.1 * k as f64,
+            re: [(k as f64).sin(), -0.0, 2.5e-310, 1e300][k % 4],
+            im: -1.0 / (k as f64 + 3.0),
+        })
+        .collect();
+    let report = format!(
+        r#"{{"model":"ic","cost":0.5,"frf_model":{},"warnings":[{{"code":"x"}}]}}"#,
+        serde_json::to_string(&points).unwrap()
+    );
+    let fit = store
+        .insert_fit(fit_of(FitTarget::Recording(recording.id.clone()), &report))
+        .await
+        .unwrap();
+    assert_eq!(fit.report, report);
+    drop(store);
+    let store = backend.open().await;
+    assert_eq!(store.get_fit(fit.id.clone()).await.unwrap(), fit);
+    let listed = store
+        .list_fits(FitTarget::Recording(recording.id.clone()))
+        .await
+        .unwrap();
+    assert_eq!(listed, vec![fit]);
 }

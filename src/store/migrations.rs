@@ -19,6 +19,10 @@ pub struct Migration {
     /// After the SQL, recordings whose signals are still JSON text inside
     /// `document` are rewritten with them as BLOBs ([`split_document`]).
     pub split_signals: bool,
+    /// After the SQL, fits whose report holds its model FRF as JSON text
+    /// are rewritten with it as float64 bytes in `frf_model`
+    /// ([`super::fit_model::split_report`]).
+    pub compact_fit_models: bool,
 }
 
 /// Every migration, oldest first; the schema version is how many have been
@@ -71,6 +75,7 @@ pub const MIGRATIONS: &[Migration] = &[
         );
         CREATE INDEX fits_recording ON fits(recording_id, seq);",
         split_signals: false,
+        compact_fit_models: false,
     },
     // A member recording cannot be deleted while its group exists (the
     // group's FRF is computed from it): group_members' foreign key has no
@@ -133,6 +138,7 @@ pub const MIGRATIONS: &[Migration] = &[
             ADD CONSTRAINT fits_one_target CHECK ((recording_id IS NULL) <> (group_id IS NULL));
         CREATE INDEX fits_group ON fits(group_id, seq);",
         split_signals: false,
+        compact_fit_models: false,
     },
     // Access tokens (only a salted hash of each secret), and which token
     // stored each recording, group and fit, for audit. No foreign key to
@@ -166,6 +172,7 @@ pub const MIGRATIONS: &[Migration] = &[
         ALTER TABLE groups ADD COLUMN created_by_token TEXT;
         ALTER TABLE fits ADD COLUMN created_by_token TEXT;",
         split_signals: false,
+        compact_fit_models: false,
     },
     // FRF points given directly, stored like recordings; a fit may belong
     // to one instead. SQLite rebuilds fits for its CHECK (rows, ids and
@@ -218,6 +225,7 @@ pub const MIGRATIONS: &[Migration] = &[
             );
         CREATE INDEX fits_frf ON fits(frf_id, seq);",
         split_signals: false,
+        compact_fit_models: false,
     },
     // A recording's signals as float64 BLOBs beside its document; existing
     // rows are split by `split_document`.
@@ -229,6 +237,7 @@ pub const MIGRATIONS: &[Migration] = &[
             ADD COLUMN stimulus BYTEA,
             ADD COLUMN response BYTEA NOT NULL DEFAULT ''::bytea;",
         split_signals: true,
+        compact_fit_models: false,
     },
     // Joint fits over several members (recordings or groups), one condition
     // each. Members keep plain foreign keys; deleting a member recording or
@@ -277,6 +286,18 @@ pub const MIGRATIONS: &[Migration] = &[
         CREATE INDEX joint_fit_members_recording ON joint_fit_members(recording_id);
         CREATE INDEX joint_fit_members_group ON joint_fit_members(group_id);",
         split_signals: false,
+        compact_fit_models: false,
+    },
+    // A fit's model FRF (a point per measured frequency: 5 000 at 1 kHz,
+    // about 75 bytes each as JSON text, a fifth of the recording's signals)
+    // as float64 bytes beside the rest of its report; existing rows are
+    // rewritten by `fit_model::split_report`, and read back byte for byte.
+    Migration {
+        what: "a fit's model FRF as little-endian float64 bytes",
+        sqlite: "ALTER TABLE fits ADD COLUMN frf_model BLOB;",
+        postgres: "ALTER TABLE fits ADD COLUMN frf_model BYTEA;",
+        split_signals: false,
+        compact_fit_models: true,
     },
 ];
 

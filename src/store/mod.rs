@@ -15,6 +15,7 @@
 use std::future::Future;
 use std::pin::Pin;
 
+pub mod fit_model;
 pub mod migrations;
 pub mod postgres;
 pub mod sqlite;

@@ -22,6 +22,7 @@
 //! failure is `Unavailable`; a foreign key violated by a racing delete is
 //! `NotFound` or `InUse`, as the check before it would have said.
 
+use super::fit_model::{join_report, split_report};
 use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
     f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewJointFit, NewRecording,
@@ -30,6 +31,7 @@ use super::{
     MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use deadpool_postgres::{Manager, ManagerConfig, Pool, PoolError, RecyclingMethod, Runtime};
+use std::borrow::Cow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -243,6 +245,9 @@ impl PgStore {
             if migration.split_signals {
                 split_signals(&tx).await?;
             }
+            if migration.compact_fit_models {
+                compact_fit_models(&tx).await?;
+            }
             tx.execute(
                 "UPDATE swayid_schema SET version = $1",
                 &[&(index as i64 + 1)],
@@ -285,6 +290,32 @@ async fn snapshot(
         .read_only(true)
         .start()
         .await?)
+}
+
+/// Moves the model FRF of every fit report stored whole into `frf_model`,
+/// one row at a time.
+async fn compact_fit_models(tx: &deadpool_postgres::Transaction<'_>) -> Result<(), StoreError> {
+    let seqs: Vec<i64> = tx
+        .query("SELECT seq FROM fits ORDER BY seq", &[])
+        .await?
+        .iter()
+        .map(|r| r.get(0))
+        .collect();
+    for seq in seqs {
+        let row = tx
+            .query_one("SELECT report FROM fits WHERE seq = $1", &[&seq])
+            .await?;
+        let report: String = row.get(0);
+        let Some((rest, model)) = split_report(&report) else {
+            continue;
+        };
+        tx.execute(
+            "UPDATE fits SET report = $2, frf_model = $3 WHERE seq = $1",
+            &[&seq, &rest, &model],
+        )
+        .await?;
+    }
+    Ok(())
 }
 
 /// Moves the signal arrays of every recording stored as JSON text into the
@@ -357,7 +388,7 @@ fn token_not_found(id: String) -> StoreError {
 }
 
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token, frf_id";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, created_by_token, frf_id, frf_model";
 
 fn stored_fit(row: &Row) -> Result<StoredFit, StoreError> {
     let id: String = row.get(0);
@@ -378,14 +409,14 @@ fn stored_fit(row: &Row) -> Result<StoredFit, StoreError> {
         }
     };
     Ok(StoredFit {
-        id,
         target,
         created_at: row.get(3),
         model: row.get(4),
         swayid_version: row.get(5),
         request: row.get(6),
-        report: row.get(7),
+        report: join_report(row.get(7), row.get::<_, Option<&[u8]>>(10), &id)?,
         created_by_token: row.get(8),
+        id,
     })
 }
 
@@ -939,13 +970,17 @@ impl Store for PgStore {
                 return Err(target_not_found(new.target));
             }
             let (recording_id, group_id, frf_id) = target_columns(&new.target);
+            let (report, frf_model) = match split_report(&new.report) {
+                Some((rest, model)) => (Cow::Owned(rest), Some(model)),
+                None => (Cow::Borrowed(new.report.as_str()), None),
+            };
             let inserted = tx
                 .query_one(
                     &format!(
-                        "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token)
-                         VALUES ($1, $2, $3, $4, {NOW}, $5, $6, $7, $8, $9) RETURNING created_at"
+                        "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token, frf_model)
+                         VALUES ($1, $2, $3, $4, {NOW}, $5, $6, $7, $8, $9, $10) RETURNING created_at"
                     ),
-                    &[&id, &recording_id, &group_id, &frf_id, &new.model, &SWAYID_VERSION, &new.request, &new.report, &new.created_by_token],
+                    &[&id, &recording_id, &group_id, &frf_id, &new.model, &SWAYID_VERSION, &new.request, &report.as_ref(), &new.created_by_token, &frf_model],
                 )
                 .await;
             let created_at: String = match inserted {

@@ -22,16 +22,18 @@
 //! the writer checkpoints with `TRUNCATE`. The WAL file is then at most the
 //! limit plus the largest single write.
 
+use super::fit_model::{join_report, split_report};
 use super::migrations::{self, split_document, MIGRATIONS};
+pub use super::sqlite_writer::WriteLimits;
+use super::sqlite_writer::{Answered, Writer};
 use super::{
     f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewJointFit, NewRecording,
     NewToken, Page, RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture,
     StoredFit, StoredFrf, StoredGroup, StoredJointFit, StoredRecording, StoredToken,
     MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
-use super::sqlite_writer::{Answered, Writer};
-pub use super::sqlite_writer::WriteLimits;
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -162,20 +164,22 @@ impl SqliteStore {
         let after_batch = {
             let write_failed = Arc::clone(&write_failed);
             let wal = wal_file(&path);
-            Box::new(move |conn: &Connection, answers: &[Answered], committed: bool| {
-                // Readiness follows the last answer, as if the writes had
-                // been committed one by one.
-                for answer in answers {
-                    match answer {
-                        Answered::Stored => write_failed.store(false, Ordering::Relaxed),
-                        Answered::Refused => write_failed.store(true, Ordering::Relaxed),
-                        Answered::Failed => {}
+            Box::new(
+                move |conn: &Connection, answers: &[Answered], committed: bool| {
+                    // Readiness follows the last answer, as if the writes had
+                    // been committed one by one.
+                    for answer in answers {
+                        match answer {
+                            Answered::Stored => write_failed.store(false, Ordering::Relaxed),
+                            Answered::Refused => write_failed.store(true, Ordering::Relaxed),
+                            Answered::Failed => {}
+                        }
                     }
-                }
-                if committed {
-                    bound_wal(conn, &wal, wal_limit_bytes);
-                }
-            })
+                    if committed {
+                        bound_wal(conn, &wal, wal_limit_bytes);
+                    }
+                },
+            )
         };
         let writer = Writer::start(writer, limits, after_batch)?;
         Ok(SqliteStore {
@@ -359,6 +363,9 @@ fn migrate(conn: &mut Connection) -> Result<(), OpenFailure> {
         if migration.split_signals {
             split_signals(&tx).map_err(OpenFailure::Store)?;
         }
+        if migration.compact_fit_models {
+            compact_fit_models(&tx).map_err(OpenFailure::Store)?;
+        }
         tx.pragma_update(None, "user_version", index as i64 + 1)?;
     }
     tx.commit()?;
@@ -390,6 +397,30 @@ fn split_signals(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
                 signals.stimulus.as_deref().map(f64_bytes),
                 f64_bytes(&signals.response)
             ],
+        )?;
+    }
+    Ok(())
+}
+
+/// Moves the model FRF of every fit report stored whole into `frf_model`,
+/// one row at a time.
+fn compact_fit_models(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
+    let seqs = {
+        let mut statement = tx.prepare("SELECT seq FROM fits ORDER BY seq")?;
+        let rows = statement.query_map([], |r| r.get::<_, i64>(0))?;
+        rows.collect::<Result<Vec<_>, _>>()?
+    };
+    for seq in seqs {
+        let report: String =
+            tx.query_row("SELECT report FROM fits WHERE seq = ?1", [seq], |r| {
+                r.get(0)
+            })?;
+        let Some((rest, model)) = split_report(&report) else {
+            continue;
+        };
+        tx.execute(
+            "UPDATE fits SET report = ?2, frf_model = ?3 WHERE seq = ?1",
+            params![seq, rest, model],
         )?;
     }
     Ok(())
@@ -432,9 +463,10 @@ fn token_not_found(id: String) -> StoreError {
 }
 
 const FIT_COLUMNS: &str =
-    "id, recording_id, group_id, created_at, model, swayid_version, request, report, frf_id, created_by_token";
+    "id, recording_id, group_id, created_at, model, swayid_version, request, report, frf_id, created_by_token, frf_model";
 
-fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
+/// A fit row and its model FRF's bytes, if kept apart ([`with_model`]).
+fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<(StoredFit, Option<Vec<u8>>)> {
     let recording_id: Option<String> = row.get(1)?;
     let group_id: Option<String> = row.get(2)?;
     let frf_id: Option<String> = row.get(8)?;
@@ -451,16 +483,25 @@ fn stored_fit(row: &rusqlite::Row<'_>) -> rusqlite::Result<StoredFit> {
             ))
         }
     };
-    Ok(StoredFit {
-        id: row.get(0)?,
-        target,
-        created_at: row.get(3)?,
-        model: row.get(4)?,
-        swayid_version: row.get(5)?,
-        request: row.get(6)?,
-        report: row.get(7)?,
-        created_by_token: row.get(9)?,
-    })
+    Ok((
+        StoredFit {
+            id: row.get(0)?,
+            target,
+            created_at: row.get(3)?,
+            model: row.get(4)?,
+            swayid_version: row.get(5)?,
+            request: row.get(6)?,
+            report: row.get(7)?,
+            created_by_token: row.get(9)?,
+        },
+        row.get(10)?,
+    ))
+}
+
+/// The fit with its report whole again.
+fn with_model((mut fit, model): (StoredFit, Option<Vec<u8>>)) -> Result<StoredFit, StoreError> {
+    fit.report = join_report(std::mem::take(&mut fit.report), model.as_deref(), &fit.id)?;
+    Ok(fit)
 }
 
 /// The target's (recording_id, group_id, frf_id) columns.
@@ -540,7 +581,8 @@ impl Store for SqliteStore {
     }
 
     fn insert_recording(&self, new: NewRecording) -> StoreFuture<'_, RecordingMeta> {
-        let samples = new.signals.response.len() + new.signals.stimulus.as_ref().map_or(0, Vec::len);
+        let samples =
+            new.signals.response.len() + new.signals.stimulus.as_ref().map_or(0, Vec::len);
         let bytes = new.document.len() + new.summary.len() + 8 * samples;
         self.write(bytes, move |conn| {
             let id = new_id();
@@ -671,39 +713,42 @@ impl Store for SqliteStore {
     }
 
     fn insert_group(&self, new: NewGroup) -> StoreFuture<'_, StoredGroup> {
-        self.write(new.request.len() + new.label.len() + 64 * new.recording_ids.len(), move |conn| {
-            let id = new_id();
-            for recording_id in &new.recording_ids {
-                if !recording_exists(conn, recording_id)? {
-                    return Err(recording_not_found(recording_id.clone()));
+        self.write(
+            new.request.len() + new.label.len() + 64 * new.recording_ids.len(),
+            move |conn| {
+                let id = new_id();
+                for recording_id in &new.recording_ids {
+                    if !recording_exists(conn, recording_id)? {
+                        return Err(recording_not_found(recording_id.clone()));
+                    }
                 }
-            }
-            let created_at: String = conn.query_row(
-                &format!(
-                    "INSERT INTO groups (id, created_at, label, request, created_by_token)
+                let created_at: String = conn.query_row(
+                    &format!(
+                        "INSERT INTO groups (id, created_at, label, request, created_by_token)
                      VALUES (?1, {NOW}, ?2, ?3, ?4) RETURNING created_at"
-                ),
-                params![id, new.label, new.request, new.created_by_token],
-                |r| r.get(0),
-            )?;
-            {
-                let mut statement = conn.prepare(
-                    "INSERT INTO group_members (group_id, position, recording_id)
-                     VALUES (?1, ?2, ?3)",
+                    ),
+                    params![id, new.label, new.request, new.created_by_token],
+                    |r| r.get(0),
                 )?;
-                for (position, recording_id) in new.recording_ids.iter().enumerate() {
-                    statement.execute(params![id, position as i64, recording_id])?;
+                {
+                    let mut statement = conn.prepare(
+                        "INSERT INTO group_members (group_id, position, recording_id)
+                     VALUES (?1, ?2, ?3)",
+                    )?;
+                    for (position, recording_id) in new.recording_ids.iter().enumerate() {
+                        statement.execute(params![id, position as i64, recording_id])?;
+                    }
                 }
-            }
-            Ok(StoredGroup {
-                id,
-                created_at,
-                label: new.label,
-                recording_ids: new.recording_ids,
-                request: new.request,
-                created_by_token: new.created_by_token,
-            })
-        })
+                Ok(StoredGroup {
+                    id,
+                    created_at,
+                    label: new.label,
+                    recording_ids: new.recording_ids,
+                    request: new.request,
+                    created_by_token: new.created_by_token,
+                })
+            },
+        )
     }
 
     fn get_group(&self, id: String) -> StoreFuture<'_, StoredGroup> {
@@ -812,12 +857,16 @@ impl Store for SqliteStore {
                 return Err(target_not_found(new.target));
             }
             let (recording_id, group_id, frf_id) = target_columns(&new.target);
+            let (report, frf_model) = match split_report(&new.report) {
+                Some((rest, model)) => (Cow::Owned(rest), Some(model)),
+                None => (Cow::Borrowed(new.report.as_str()), None),
+            };
             let created_at: String = conn.query_row(
                 &format!(
-                    "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token)
-                     VALUES (?1, ?2, ?3, ?4, {NOW}, ?5, ?6, ?7, ?8, ?9) RETURNING created_at"
+                    "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token, frf_model)
+                     VALUES (?1, ?2, ?3, ?4, {NOW}, ?5, ?6, ?7, ?8, ?9, ?10) RETURNING created_at"
                 ),
-                params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, new.report, new.created_by_token],
+                params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, report, new.created_by_token, frf_model],
                 |r| r.get(0),
             )?;
             Ok(StoredFit {
@@ -843,6 +892,7 @@ impl Store for SqliteStore {
             )
             .optional()?
             .ok_or(StoreError::NotFound { entity: "fit", id })
+            .and_then(with_model)
         })
     }
 
@@ -865,6 +915,10 @@ impl Store for SqliteStore {
                 let rows = statement.query_map([id], stored_fit)?;
                 rows.collect::<Result<Vec<_>, _>>()?
             };
+            let fits = fits
+                .into_iter()
+                .map(with_model)
+                .collect::<Result<Vec<_>, _>>()?;
             tx.finish()?;
             Ok(fits)
         })
