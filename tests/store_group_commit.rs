@@ -3,20 +3,17 @@
 //! that commit. Many concurrent writers are all acknowledged and all there
 //! after reopening; a write that fails in a batch (after writing part of
 //! itself) takes nothing of the others with it and leaves nothing of itself;
-//! a full queue refuses at once; and a write acknowledged by a `swayid serve`
-//! that is then SIGKILLed is in the file.
+//! and a full queue refuses at once. (That a write acknowledged by a
+//! `swayid serve` is in the file after a SIGKILL, under eight clients whose
+//! writes the writer groups, is `serve_binary`'s.)
 //!
 //! To put writes in one batch for certain, another connection holds the
 //! file's write lock: the writer takes the first write and waits for the
 //! lock (the busy timeout is 10 s), the others queue up behind it, and when
 //! the lock is released they form the next batch.
 
-use crate::common::fixtures::delayed_recording;
-use crate::serve_binary::ServeProcess;
 use crate::store_suite::recording;
-use serde_json::{json, Value};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use swayid::store::sqlite::{WriteLimits, DEFAULT_WAL_LIMIT_BYTES};
@@ -231,85 +228,4 @@ async fn a_full_write_queue_refuses_at_once_and_keeps_what_it_took() {
         .unwrap();
     drop(store);
     assert_eq!(count(&path, "recordings"), 4);
-}
-
-/// A small valid recording, recognisable by its label.
-fn tagged_recording(tag: &str) -> Value {
-    let mut recording = delayed_recording(20.0, 2, 0.7, 1);
-    recording["label"] = json!(tag);
-    recording
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_write_acknowledged_before_a_sigkill_is_in_the_file() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("kill.db");
-    let mut server = ServeProcess::start(&path);
-    let url = server.url("/v1/recordings");
-    let stop = Arc::new(AtomicBool::new(false));
-    // Eight clients posting at once, so that commits are grouped; a client
-    // never retries and stops at its first failure.
-    let clients: Vec<_> = (0..8)
-        .map(|c| {
-            let url = url.clone();
-            let stop = Arc::clone(&stop);
-            tokio::spawn(async move {
-                let http = reqwest::Client::new();
-                let mut acknowledged = Vec::new();
-                for k in 0..10_000 {
-                    if stop.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    let tag = format!("c{c}-{k}");
-                    let Ok(response) = http.post(&url).json(&tagged_recording(&tag)).send().await
-                    else {
-                        break;
-                    };
-                    if response.status() != 201 {
-                        break;
-                    }
-                    let Ok(body) = response.json::<Value>().await else {
-                        break;
-                    };
-                    acknowledged.push((tag, body["id"].as_str().unwrap().to_string()));
-                }
-                acknowledged
-            })
-        })
-        .collect();
-    tokio::time::sleep(Duration::from_millis(1500)).await;
-    server.child.kill().unwrap(); // SIGKILL
-    server.child.wait().unwrap();
-    stop.store(true, Ordering::Relaxed);
-    let mut acknowledged = Vec::new();
-    for client in clients {
-        acknowledged.extend(client.await.unwrap());
-    }
-    assert!(acknowledged.len() >= 8, "too few writes before the kill");
-
-    let store = SqliteStore::open(&path).unwrap();
-    for (tag, id) in &acknowledged {
-        let got = store.get_recording(id.clone()).await;
-        let got = got.unwrap_or_else(|e| panic!("acknowledged {tag} ({id}) lost: {e}"));
-        assert_eq!(got.meta.label.as_deref(), Some(tag.as_str()));
-    }
-    let total = store
-        .list_recordings(RecordingQuery {
-            limit: 1,
-            ..RecordingQuery::default()
-        })
-        .await
-        .unwrap()
-        .total as usize;
-    eprintln!(
-        "SIGKILL: {} writes acknowledged, {total} stored",
-        acknowledged.len()
-    );
-    // At most one unacknowledged write per client (in flight at the kill)
-    // may have committed.
-    assert!(
-        total >= acknowledged.len() && total <= acknowledged.len() + 8,
-        "{total} stored for {} acknowledged",
-        acknowledged.len()
-    );
 }
