@@ -17,9 +17,11 @@ use std::future::Future;
 use std::pin::Pin;
 use swayid_core::recording::Samples;
 
+pub mod fit_model;
 pub mod migrations;
 pub mod postgres;
 pub mod sqlite;
+mod sqlite_writer;
 
 pub use postgres::PgStore;
 pub use sqlite::SqliteStore;
@@ -37,7 +39,7 @@ pub type StoreFuture<'a, T> = Pin<Box<dyn Future<Output = Result<T, StoreError>>
 
 /// Everything a store can report. `NotFound` is the caller's mistake; the rest
 /// are the server's.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum StoreError {
     #[error("{entity} {id:?} does not exist")]
     NotFound { entity: &'static str, id: String },
