@@ -36,7 +36,7 @@ pub fn split_report(report: &str) -> Option<(String, Vec<u8>)> {
     }
     let values: Vec<f64> = points.iter().flat_map(|p| [p.f_hz, p.re, p.im]).collect();
     let rest = format!("{}[]{}", &report[..start], &report[end + 1..]);
-    Some((rest, f64_bytes(&values)))
+    Some((rest, f64_bytes(&values).into_owned()))
 }
 
 /// The report as it was given to [`split_report`]: `rest` with the points

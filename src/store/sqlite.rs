@@ -582,7 +582,7 @@ impl Store for SqliteStore {
 
     fn insert_recording(&self, new: NewRecording) -> StoreFuture<'_, RecordingMeta> {
         let samples =
-            new.signals.response.len() + new.signals.stimulus.as_ref().map_or(0, Vec::len);
+            new.signals.response.len() + new.signals.stimulus.as_ref().map_or(0, |s| s.len());
         let bytes = new.document.len() + new.summary.len() + 8 * samples;
         self.write(bytes, move |conn| {
             let id = new_id();
