@@ -14,12 +14,12 @@
 //!   joint_coverage_study -- --ignored --nocapture`.
 
 #[path = "../benches/support/twins.rs"]
-mod twins;
+pub(crate) mod twins;
 
 use serde_json::Value;
 use swayid_core::app::joint::{fit_joint_members, JointFit, JointMember, MemberSource};
 use swayid_core::cancel::Cancel;
-use swayid_core::fit::FitOptions;
+use swayid_core::fit::{fit_joint_weighted, CoherenceWeights, FitOptions, FrfData, JointCondition};
 use swayid_core::model::ic::Ic;
 use swayid_core::spectral::{frequency_response, FrfOptions};
 
@@ -135,7 +135,34 @@ struct Coverage {
     fits: usize,
 }
 
-fn coverage(seeds: impl Iterator<Item = u64>) -> Coverage {
+/// The joint fit of twin set `seed` with eq. 4's coherence at the model
+/// ([`CoherenceWeights::AtModel`]), over the options' band.
+fn joint_fit_at_model(seed: u64) -> swayid_core::fit::JointFitReport {
+    let data: Vec<FrfData> = twins::twins(seed)
+        .iter()
+        .map(|r| FrfData::from_frf(&frequency_response(r, &FrfOptions::default()).unwrap()))
+        .collect();
+    let conditions: Vec<JointCondition<'_>> = twins::CONDITIONS
+        .iter()
+        .zip(&data)
+        .map(|(name, d)| JointCondition::frf(name, d))
+        .collect();
+    fit_joint_weighted(
+        &Ic,
+        &twins::BODY,
+        &conditions,
+        None,
+        &FitOptions::default(),
+        CoherenceWeights::AtModel,
+        &Cancel::never(),
+    )
+    .unwrap()
+}
+
+fn coverage(
+    seeds: impl Iterator<Item = u64>,
+    fit: impl Fn(u64) -> swayid_core::fit::JointFitReport,
+) -> Coverage {
     let mut names: Vec<String> = twins::CONDITIONS
         .iter()
         .map(|c| format!("Wp {c}"))
@@ -147,7 +174,7 @@ fn coverage(seeds: impl Iterator<Item = u64>) -> Coverage {
     let mut truths = vec![0.0; names.len()];
     let mut fits = 0;
     for seed in seeds {
-        let report = joint_fit(seed).report;
+        let report = fit(seed);
         fits += 1;
         let checked = twins::CONDITIONS
             .iter()
@@ -213,8 +240,8 @@ impl Coverage {
 #[test]
 fn short_coverage_study_keeps_the_truth_within_three_residual_sems() {
     // 8 seeds: a parameter outside 3 residual SEMs in more than 2 of them
-    // (> 25 %; the 200-seed study finds a few % at most) fails.
-    let found = coverage(1000..1008);
+    // (> 25 %; the 200-seed study finds 4.5 % at most) fails.
+    let found = coverage(1000..1008, |seed| joint_fit(seed).report);
     eprintln!("{}", found.table());
     for (j, name) in found.names.iter().enumerate() {
         assert_eq!(found.without_sem[j], 0, "{name}: no SEM");
@@ -227,24 +254,40 @@ fn short_coverage_study_keeps_the_truth_within_three_residual_sems() {
 }
 
 #[test]
-#[ignore = "the 200-seed study behind docs/joint-fit.md (~1 min in release)"]
+#[ignore = "the 200-seed study behind docs/joint-fit.md (~5 min in release on the shared machine)"]
 fn joint_coverage_study() {
-    let found = coverage(1..201);
+    let found = coverage(1..201, |seed| joint_fit(seed).report);
     println!(
-        "{} twin sets (seeds 1–200)\n\n{}",
+        "{} twin sets (seeds 1–200), measured coherence\n\n{}",
         found.fits,
         found.table()
     );
-    // The target (≥ 95 % within 3 residual SEMs) holds for every checked
-    // parameter but Wp at 0.5°, the first, where the coherence is lowest and
-    // the estimate biased (docs/joint-fit.md says so): that one is
-    // reported above, not asserted.
-    for (j, name) in found.names.iter().enumerate().skip(1) {
-        assert!(
-            found.within[j][2] * 100 >= 95 * found.fits,
-            "{name}: {} of {} within 3 residual SEMs",
-            found.within[j][2],
-            found.fits
-        );
+    found.assert_target();
+}
+
+#[test]
+#[ignore = "the 200-seed study of the coherence at the model (docs/joint-fit.md)"]
+fn joint_coverage_study_coherence_at_model() {
+    let found = coverage(1..201, joint_fit_at_model);
+    println!(
+        "{} twin sets (seeds 1–200), coherence at the model\n\n{}",
+        found.fits,
+        found.table()
+    );
+    found.assert_target();
+}
+
+impl Coverage {
+    /// The target: ≥ 95 % of the fits within 3 residual SEMs, every
+    /// checked parameter.
+    fn assert_target(&self) {
+        for (j, name) in self.names.iter().enumerate() {
+            assert!(
+                self.within[j][2] * 100 >= 95 * self.fits,
+                "{name}: {} of {} within 3 residual SEMs",
+                self.within[j][2],
+                self.fits
+            );
+        }
     }
 }

@@ -58,6 +58,13 @@ pub fn truth(k: usize, id: &str) -> f64 {
 /// The four recordings of twin set `seed` (condition k simulated with
 /// noise seed 4·seed + k), angles in radians.
 pub fn twins(seed: u64) -> Vec<Recording> {
+    twins_with_noise(seed, TORQUE_NOISE_NM, SENSOR_NOISE_RAD)
+}
+
+/// As [`twins`], with pink noise of `torque_rms_nm` (N·m) on the ankle
+/// torque and `sensor_rms_rad` (rad) on the sensed angle; 0 and 0 give the
+/// noise-free twins (the model's own response).
+pub fn twins_with_noise(seed: u64, torque_rms_nm: f64, sensor_rms_rad: f64) -> Vec<Recording> {
     (0..CONDITIONS.len())
         .map(|k| {
             let mut request = SimulationRequest::new(Subject::Body(BODY));
@@ -65,8 +72,8 @@ pub fn twins(seed: u64) -> Vec<Recording> {
             request.amplitude_pp = AMPLITUDES_DEG[k].to_radians();
             request.parameters = SHARED.iter().map(|(id, v)| (id.to_string(), *v)).collect();
             request.parameters.insert("Wp".into(), WP[k]);
-            request.noise_torque_rms_nm = TORQUE_NOISE_NM;
-            request.noise_sensor_rms = SENSOR_NOISE_RAD;
+            request.noise_torque_rms_nm = torque_rms_nm;
+            request.noise_sensor_rms = sensor_rms_rad;
             request.seed = 4 * seed + k as u64;
             request.condition = Some(CONDITIONS[k].to_string());
             request

@@ -15,7 +15,13 @@
 //! The SEMs are eq. 7 and the residual covariance with the stacked
 //! Jacobian ([`super::uncertainty`]): a shared parameter's column gathers
 //! every condition's sensitivity, a per-condition parameter's column is
-//! zero outside its condition. Parameters are normalised as in a single fit
+//! zero outside its condition. The residual SEM takes each condition's own
+//! residual variance ([`super::sem::grouped_covariance`]): the same remnant
+//! against a smaller tilt gives a lower coherence and a larger scatter of
+//! the weighted log error, so one variance pooled over the conditions is
+//! too small for the low-amplitude ones and too large for the others.
+//! [`fit_joint_weighted`] can take eq. 4's coherence at the model instead
+//! of as measured ([`CoherenceWeights`]), an option outside the paper's cost. Parameters are normalised as in a single fit
 //! (one [0, 1] coordinate per free value), over the same bounds in every
 //! condition (one subject, one set of bounds).
 //!
@@ -352,17 +358,54 @@ impl Jacobian for JointLogError<'_> {
     }
 }
 
+/// The coherence in eq. 4's weights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CoherenceWeights {
+    /// As measured (eq. 2 of the same cycles): the paper's cost, the default.
+    #[default]
+    Measured,
+    /// At the model: the fit with measured coherence, then one more search
+    /// from its optimum with each point's coherence γ_m² = |H_m|²/(|H_m|² + q̂)
+    /// at that optimum's model (q̂ = |H|²(1 − γ²)/γ², the point's
+    /// noise-to-stimulus ratio). Weights no longer correlated with the
+    /// point's error: this removes the upward gain bias of low-coherence
+    /// conditions (docs/joint-fit.md). The cost and SEMs reported are those
+    /// of the reweighted problem.
+    AtModel,
+}
+
 /// Fits `model` jointly to the FRFs of `conditions` (one subject, `body`):
 /// the parameters in `per_condition` (None: the model's
 /// [`Model::per_condition_default`]) once per condition, the others once
 /// for all, with `options`' band, starts, bounds, initial and fixed values
-/// applying to every condition.
+/// applying to every condition; eq. 4's weights with the measured coherence.
 pub fn fit_joint(
     model: &dyn Model,
     body: &Body,
     conditions: &[JointCondition<'_>],
     per_condition: Option<&[String]>,
     options: &FitOptions,
+    cancel: &Cancel,
+) -> Result<JointFitReport, JointFitError> {
+    fit_joint_weighted(
+        model,
+        body,
+        conditions,
+        per_condition,
+        options,
+        CoherenceWeights::Measured,
+        cancel,
+    )
+}
+
+/// [`fit_joint`] with the coherence of eq. 4's weights chosen by `weights`.
+pub fn fit_joint_weighted(
+    model: &dyn Model,
+    body: &Body,
+    conditions: &[JointCondition<'_>],
+    per_condition: Option<&[String]>,
+    options: &FitOptions,
+    weights: CoherenceWeights,
     cancel: &Cancel,
 ) -> Result<JointFitReport, JointFitError> {
     let body = body
@@ -408,6 +451,44 @@ pub fn fit_joint(
         options,
         cancel,
     )?;
+    let (problem, optimum) = match weights {
+        CoherenceWeights::Measured => (problem, optimum),
+        CoherenceWeights::AtModel => {
+            let reweighted = JointLogError::new(
+                problem
+                    .conditions
+                    .iter()
+                    .enumerate()
+                    .map(|(c, own)| own.with_coherence_at_model(problem.slice(&optimum.p, c)))
+                    .collect(),
+                names.clone(),
+                &sharing,
+            );
+            // One search from the first optimum: the weights move the
+            // optimum by a fraction of its SEM, not to another basin.
+            let again = FitOptions {
+                starts: 1,
+                ..options.clone()
+            };
+            let second = multistart::multi_start(
+                &reweighted,
+                &optimum.p,
+                &repeated(&setup.template),
+                &again,
+                cancel,
+            )?;
+            let optimum = multistart::Optimum {
+                iterations: optimum.iterations + second.iterations,
+                evaluations: optimum.evaluations + second.evaluations,
+                jacobian_evaluations: optimum.jacobian_evaluations
+                    + second.jacobian_evaluations,
+                termination: second.termination,
+                p: second.p,
+                ..optimum
+            };
+            (reweighted, optimum)
+        }
+    };
     let p = &optimum.p;
     let specs = model.parameters();
     let ids: Vec<String> = problem
@@ -420,7 +501,16 @@ pub fn fit_joint(
         .collect();
     let id_refs: Vec<&str> = ids.iter().map(String::as_str).collect();
     let (real_residuals, real_jacobian) = problem.linearise(p, true);
-    let uncertainty = uncertainty::uncertainty_at(&real_residuals, &real_jacobian, &id_refs)?;
+    // Each condition's own residual variance: the same remnant against
+    // different tilts gives each condition its own coherence and so its own
+    // scatter of the weighted log error.
+    let rows: Vec<(&str, usize)> = names
+        .iter()
+        .zip(&problem.conditions)
+        .map(|(name, c)| (*name, 2 * c.frequencies_hz.len()))
+        .collect();
+    let uncertainty =
+        uncertainty::uncertainty_at(&real_residuals, &real_jacobian, &id_refs, Some(&rows))?;
     let x = problem.normalised(p);
 
     let estimate = |i: usize, c: usize| {

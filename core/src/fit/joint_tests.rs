@@ -5,7 +5,7 @@
 
 use super::*;
 use crate::fit::tests::{noisy, prts80_frequencies, synthetic};
-use crate::fit::{fit, FitReport};
+use crate::fit::{fit, FitReport, FrfSample};
 use crate::model::ic::Ic;
 use crate::model::ic_passive::IcPassive;
 use crate::model::REFERENCE_BODY;
@@ -112,6 +112,12 @@ fn same_estimates(a: &FitReport, b: &FitReport, relative: f64) {
         if let (Some(s), Some(t)) = (x.sem, y.sem) {
             assert!(close(s, t, 1e3 * relative), "{} sem: {s} vs {t}", x.id);
         }
+        let (s, t) = (x.sem_residual.unwrap(), y.sem_residual.unwrap());
+        assert!(
+            close(s, t, 1e3 * relative),
+            "{} sem_residual: {s} vs {t}",
+            x.id
+        );
     }
 }
 
@@ -188,6 +194,142 @@ fn duplicated_data_share_the_optimum_and_scale_the_sems_as_the_closed_forms_say(
             t * residual_ratio
         );
     }
+}
+
+#[test]
+fn conditions_sharing_nothing_keep_each_their_own_single_fit_sems() {
+    // Every free parameter per condition: the stacked problem falls apart
+    // into the two single fits, so each condition's estimates and both SEMs
+    // are its own single fit's, whatever the other condition's noise. The
+    // residual SEM takes each condition's own variance, SSE_c/(2N_c − n_c)
+    // (its rows' leverage is n_c): one variance pooled over a condition with
+    // 5× the noise of the other would be wrong for both.
+    let body = REFERENCE_BODY;
+    let quiet = noisy(&Ic, &PASMA, &body, 0.02, 5);
+    let loud = noisy(&Ic, &with_wp(0.6), &body, 0.1, 6);
+    let options = FitOptions {
+        starts: 1,
+        ..FitOptions::default()
+    };
+    let all: Vec<String> = Ic.parameters().iter().map(|s| s.id.to_string()).collect();
+    let report = joint(
+        &[
+            JointCondition::frf("quiet", &quiet),
+            JointCondition::frf("loud", &loud),
+        ],
+        Some(&all),
+        &options,
+    )
+    .unwrap();
+    assert!(report.parameters.0.is_empty());
+    for (c, data) in [&quiet, &loud].into_iter().enumerate() {
+        let single = fit(&Ic, &body, data, &options, &Cancel::never()).unwrap();
+        let condition = report.condition_report(c).unwrap();
+        same_estimates(&condition, &single, 1e-6);
+    }
+}
+
+#[test]
+fn coherence_at_the_model_by_hand() {
+    // At the model that produced the FRF, γ_m² = |H|²/(|H|² + |H|²(1 − γ²)/γ²)
+    // = γ²: the weights are the measured ones. At a model of twice the gain,
+    // γ_m² = 4/(4 + (1 − γ²)/γ²); a point of zero coherence keeps weight 0.
+    let body = REFERENCE_BODY;
+    let mut data = synthetic(&Ic, &PASMA, &body, &prts80_frequencies());
+    for (k, point) in data.points.iter_mut().enumerate() {
+        point.coherence = 0.2 + 0.03 * k as f64;
+    }
+    data.points[3].coherence = 0.0;
+    let setup = setup::set_up(&Ic, &body, &FitOptions::default()).unwrap();
+    let band: Vec<&FrfSample> = data.points.iter().collect();
+    let problem = LogError::new(
+        &Ic,
+        body,
+        &band,
+        setup.template.clone(),
+        setup.free.clone(),
+        &setup.lower,
+        &setup.upper,
+    );
+    let same = problem.with_coherence_at_model(&PASMA);
+    for (k, point) in data.points.iter().enumerate() {
+        let expected = (point.coherence / (1.0 + point.f_hz)).sqrt();
+        assert!(
+            (same.weights[k] - expected).abs() <= 1e-12 * expected.max(1e-300),
+            "{k}"
+        );
+    }
+    // The model at twice the data's gain: the data halved.
+    for point in &mut data.points {
+        point.h *= 0.5;
+    }
+    let band: Vec<&FrfSample> = data.points.iter().collect();
+    let halved = LogError::new(
+        &Ic,
+        body,
+        &band,
+        setup.template.clone(),
+        setup.free.clone(),
+        &setup.lower,
+        &setup.upper,
+    )
+    .with_coherence_at_model(&PASMA);
+    for (k, point) in data.points.iter().enumerate() {
+        let g = point.coherence;
+        let expected = if g == 0.0 {
+            0.0
+        } else {
+            (4.0 / (4.0 + (1.0 - g) / g) / (1.0 + point.f_hz)).sqrt()
+        };
+        assert!(
+            (halved.weights[k] - expected).abs() <= 1e-12 * expected.max(1e-300),
+            "{k}: {} vs {expected}",
+            halved.weights[k]
+        );
+    }
+}
+
+#[test]
+fn coherence_at_the_model_keeps_the_noise_free_optimum() {
+    // Noise-free FRFs: the first fit is exact, so the weights at its model
+    // are the measured ones and the second search stays at the truth.
+    let body = REFERENCE_BODY;
+    let wps = [0.95, 0.65];
+    let mut data: Vec<FrfData> = wps
+        .iter()
+        .map(|&wp| synthetic(&Ic, &with_wp(wp), &body, &prts80_frequencies()))
+        .collect();
+    for d in &mut data {
+        for (k, point) in d.points.iter_mut().enumerate() {
+            point.coherence = 0.9 - 0.02 * k as f64;
+        }
+    }
+    let conditions = [
+        JointCondition::frf("low", &data[0]),
+        JointCondition::frf("high", &data[1]),
+    ];
+    let measured = joint(&conditions, None, &FitOptions::default()).unwrap();
+    let at_model = fit_joint_weighted(
+        &Ic,
+        &body,
+        &conditions,
+        None,
+        &FitOptions::default(),
+        CoherenceWeights::AtModel,
+        &Cancel::never(),
+    )
+    .unwrap();
+    assert!(at_model.cost < 1e-20, "cost {}", at_model.cost);
+    assert!(at_model.evaluations > measured.evaluations);
+    for (name, &wp) in ["low", "high"].iter().zip(&wps) {
+        let value = at_model.parameter(name, "Wp").unwrap().value;
+        assert!(close(value, wp, 1e-7), "{name}: Wp {value}");
+    }
+    assert!(close(
+        at_model.parameter("low", "Kp").unwrap().value,
+        944.0,
+        1e-6
+    ));
 }
 
 #[test]

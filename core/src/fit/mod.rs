@@ -38,7 +38,7 @@ pub mod starts;
 mod uncertainty;
 pub mod vaf;
 
-pub use joint::{fit_joint, JointCondition, JointFitError};
+pub use joint::{fit_joint, fit_joint_weighted, CoherenceWeights, JointCondition, JointFitError};
 pub use joint_report::{ConditionFit, JointFitReport, PerCondition};
 use multistart::Optimum;
 pub use outputs::{fit_outputs, OutputFit, OutputsFitReport};

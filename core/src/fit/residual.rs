@@ -158,6 +158,33 @@ impl<'a> LogError<'a> {
         (residuals, jacobian)
     }
 
+    /// The problem with eq. 4's coherence taken at the model `p` instead of
+    /// as measured: γ_m² = |H_m|²/(|H_m|² + q̂) with q̂ = |H_exp|²(1 − γ²)/γ²
+    /// the point's noise-to-stimulus power ratio. The measured γ² is high
+    /// exactly where the cycle mean, and so |H_exp|, happens to lie high, so
+    /// weights from it pull the gain up where the coherence is low; q̂ is
+    /// the cycles' scatter about their mean, which for Gaussian remnant does
+    /// not depend on the mean (docs/joint-fit.md measures the bias and its
+    /// removal). A point of zero coherence keeps weight 0.
+    pub fn with_coherence_at_model(&self, p: &[f64]) -> Self {
+        let mut problem = self.clone();
+        for (k, w) in problem.weights.iter_mut().enumerate() {
+            let f = self.frequencies_hz[k];
+            let coherence = *w * *w * (1.0 + f);
+            if coherence <= 0.0 {
+                continue;
+            }
+            let q = self.measured_modulus[k].powi(2) * (1.0 - coherence) / coherence;
+            let model = self
+                .model
+                .output_response(self.outputs[k], f, p, &self.body)
+                .norm_sqr();
+            *w = (model / (model + q) / (1.0 + f)).sqrt();
+        }
+        *problem.last_linearisation.borrow_mut() = None;
+        problem
+    }
+
     /// The 2N real residuals (Re r₁, Im r₁, Re r₂, …) and their Jacobian
     /// (2N × free) in physical units: the Jᵣ of the residual covariance.
     pub fn real_jacobian(&self, p: &[f64]) -> (DVector<f64>, DMatrix<f64>) {

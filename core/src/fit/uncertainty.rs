@@ -27,18 +27,22 @@ pub(crate) fn uncertainty(problem: &LogError<'_>, p: &[f64]) -> Result<Uncertain
     let specs = problem.model.parameters();
     let ids: Vec<&str> = problem.free.iter().map(|&i| specs[i].id).collect();
     let (real_residuals, real_jacobian) = problem.real_jacobian(p);
-    uncertainty_at(&real_residuals, &real_jacobian, &ids)
+    uncertainty_at(&real_residuals, &real_jacobian, &ids, None)
 }
 
 /// Eq. 5 and both SEMs from the 2N real residuals (Re r₁, Im r₁, …) at the
 /// optimum and their Jacobian in physical units (one column per free
 /// parameter, named by `ids`): for one FRF, or for the residuals of several
 /// stacked, where eq. 5's N counts every condition's frequencies and eq. 7's
-/// J is the stacked ε-Jacobian.
+/// J is the stacked ε-Jacobian. `conditions` names the stacked conditions
+/// and their numbers of real residuals, in order: the residual SEM then
+/// takes each condition's own residual variance
+/// ([`sem::grouped_covariance`]); None: one variance for all.
 pub(crate) fn uncertainty_at(
     real_residuals: &nalgebra::DVector<f64>,
     real_jacobian: &nalgebra::DMatrix<f64>,
     ids: &[&str],
+    conditions: Option<&[(&str, usize)]>,
 ) -> Result<Uncertainty, FitError> {
     let (epsilon, jacobian) = residual::epsilon_jacobian(real_residuals, real_jacobian);
     let cost = epsilon.norm_squared() / epsilon.len() as f64;
@@ -63,8 +67,15 @@ pub(crate) fn uncertainty_at(
         &identifiable_ids,
     );
     // The residual covariance: σ̂² = SSE/(2N − n) needs 2N > n.
-    let residual_covariance = match real_residuals.len().checked_sub(identifiable.len()) {
-        Some(dof) if dof > 0 => sem::covariance(
+    let dof = real_residuals.len().checked_sub(identifiable.len());
+    let residual_covariance = match (dof, conditions) {
+        (Some(dof), Some(groups)) if dof > 0 => sem::grouped_covariance(
+            &real_jacobian.select_columns(&identifiable),
+            real_residuals,
+            groups,
+            &identifiable_ids,
+        ),
+        (Some(dof), None) if dof > 0 => sem::covariance(
             &real_jacobian.select_columns(&identifiable),
             real_residuals.norm_squared() / dof as f64,
             &identifiable_ids,
