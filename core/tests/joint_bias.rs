@@ -61,14 +61,12 @@ fn condition_parameters(report: &JointFitReport, c: usize) -> Vec<f64> {
 
 /// Estimates of Wp per condition and of Kp, Kd, τD, with their residual SEMs.
 fn estimates(report: &JointFitReport) -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64)> = twins::CONDITIONS
+    twins::CONDITIONS
         .iter()
         .map(|c| report.parameter(c, "Wp").unwrap())
         .chain(["Kp", "Kd", "tau_d"].map(|id| report.parameter(twins::CONDITIONS[0], id).unwrap()))
         .map(|e| (e.value, e.sem_residual.unwrap_or(f64::NAN)))
-        .collect();
-    out.shrink_to_fit();
-    out
+        .collect()
 }
 
 fn truths() -> Vec<f64> {
@@ -216,8 +214,7 @@ fn joint_bias_experiments() {
                         if point.coherence <= 0.0 {
                             return 0.0;
                         }
-                        let q_hat =
-                            point.h.norm_sqr() * (1.0 - point.coherence) / point.coherence;
+                        let q_hat = point.h.norm_sqr() * (1.0 - point.coherence) / point.coherence;
                         let hm2 = Ic
                             .frequency_response(point.f_hz, &p, &twins::BODY)
                             .norm_sqr();

@@ -480,8 +480,7 @@ pub fn fit_joint_weighted(
             let optimum = multistart::Optimum {
                 iterations: optimum.iterations + second.iterations,
                 evaluations: optimum.evaluations + second.evaluations,
-                jacobian_evaluations: optimum.jacobian_evaluations
-                    + second.jacobian_evaluations,
+                jacobian_evaluations: optimum.jacobian_evaluations + second.jacobian_evaluations,
                 termination: second.termination,
                 p: second.p,
                 ..optimum

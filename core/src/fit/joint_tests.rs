@@ -199,8 +199,8 @@ fn duplicated_data_share_the_optimum_and_scale_the_sems_as_the_closed_forms_say(
 #[test]
 fn conditions_sharing_nothing_keep_each_their_own_single_fit_sems() {
     // Every free parameter per condition: the stacked problem falls apart
-    // into the two single fits, so each condition's estimates and both SEMs
-    // are its own single fit's, whatever the other condition's noise. The
+    // into the two single fits, so each condition's estimates and residual
+    // SEMs are its own single fit's, whatever the other condition's noise. The
     // residual SEM takes each condition's own variance, SSE_c/(2N_c − n_c)
     // (its rows' leverage is n_c): one variance pooled over a condition with
     // 5× the noise of the other would be wrong for both.
@@ -225,7 +225,19 @@ fn conditions_sharing_nothing_keep_each_their_own_single_fit_sems() {
     for (c, data) in [&quiet, &loud].into_iter().enumerate() {
         let single = fit(&Ic, &body, data, &options, &Cancel::never()).unwrap();
         let condition = report.condition_report(c).unwrap();
-        same_estimates(&condition, &single, 1e-6);
+        // (Eq. 7's SEM is not compared: its E is the stacked cost, pooled
+        // over the conditions by the paper's definition.)
+        for (x, y) in condition.parameters.0.iter().zip(&single.parameters.0) {
+            assert!(
+                close(x.value, y.value, 1e-6),
+                "{}: {} vs {}",
+                x.id,
+                x.value,
+                y.value
+            );
+            let (s, t) = (x.sem_residual.unwrap(), y.sem_residual.unwrap());
+            assert!(close(s, t, 1e-5), "{} sem_residual: {s} vs {t}", x.id);
+        }
     }
 }
 

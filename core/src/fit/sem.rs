@@ -278,7 +278,10 @@ mod tests {
             &["a", "b"],
         )
         .unwrap_err();
-        assert!(err.starts_with("a: its 1 real residuals leave no degrees of freedom"), "{err}");
+        assert!(
+            err.starts_with("a: its 1 real residuals leave no degrees of freedom"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -289,7 +292,9 @@ mod tests {
         let j = DMatrix::from_row_slice(
             7,
             2,
-            &[1.0, 0.0, 2.0, 0.0, 0.5, 0.0, 1.0, 1.0, 1.5, -0.5, 0.2, 2.0, -1.0, 1.0],
+            &[
+                1.0, 0.0, 2.0, 0.0, 0.5, 0.0, 1.0, 1.0, 1.5, -0.5, 0.2, 2.0, -1.0, 1.0,
+            ],
         );
         let r = DVector::from_row_slice(&[0.3, -0.1, 0.2, 1.2, -0.7, 0.4, -0.9]);
         let groups = [("a", 3), ("b", 4)];
@@ -308,7 +313,11 @@ mod tests {
         let p = &a_inv * meat * &a_inv;
         for k in 0..2 {
             let expected = p[(k, k)].sqrt();
-            assert!((c.sem[k] - expected).abs() < 1e-12 * expected, "{k}: {} vs {expected}", c.sem[k]);
+            assert!(
+                (c.sem[k] - expected).abs() < 1e-12 * expected,
+                "{k}: {} vs {expected}",
+                c.sem[k]
+            );
         }
         let rho = p[(0, 1)] / (p[(0, 0)] * p[(1, 1)]).sqrt();
         assert!((c.correlation[(0, 1)] - rho).abs() < 1e-12);
