@@ -134,7 +134,7 @@ fn joint_bias_experiments() {
     let mut q = vec![vec![0.0; clean[0].points.len()]; 4];
     let mut mean_rel = vec![vec![Complex64::new(0.0, 0.0); clean[0].points.len()]; 4];
     let mut mean_log_gain = vec![vec![0.0; clean[0].points.len()]; 4];
-    let mut weighted_log_gain = vec![(0.0, 0.0); 4];
+    let mut weighted_log_gain = [(0.0, 0.0); 4];
     let mut sd_log_gain = vec![vec![0.0; clean[0].points.len()]; 4];
     for seed in 10_001..10_001 + ensemble {
         let data = frfs(&twins::twins(seed));
