@@ -253,17 +253,19 @@ fn coherence_at_the_model_by_hand() {
     }
     data.points[3].coherence = 0.0;
     let setup = setup::set_up(&Ic, &body, &FitOptions::default()).unwrap();
-    let band: Vec<&FrfSample> = data.points.iter().collect();
-    let problem = LogError::new(
-        &Ic,
-        body,
-        &band,
-        setup.template.clone(),
-        setup.free.clone(),
-        &setup.lower,
-        &setup.upper,
-    );
-    let same = problem.with_coherence_at_model(&PASMA);
+    let problem_of = |data: &FrfData| {
+        let band: Vec<&FrfSample> = data.points.iter().collect();
+        LogError::new(
+            &Ic,
+            body,
+            &band,
+            setup.template.clone(),
+            setup.free.clone(),
+            &setup.lower,
+            &setup.upper,
+        )
+    };
+    let same = problem_of(&data).with_coherence_at_model(&PASMA);
     for (k, point) in data.points.iter().enumerate() {
         let expected = (point.coherence / (1.0 + point.f_hz)).sqrt();
         assert!(
@@ -275,17 +277,7 @@ fn coherence_at_the_model_by_hand() {
     for point in &mut data.points {
         point.h *= 0.5;
     }
-    let band: Vec<&FrfSample> = data.points.iter().collect();
-    let halved = LogError::new(
-        &Ic,
-        body,
-        &band,
-        setup.template.clone(),
-        setup.free.clone(),
-        &setup.lower,
-        &setup.upper,
-    )
-    .with_coherence_at_model(&PASMA);
+    let halved = problem_of(&data).with_coherence_at_model(&PASMA);
     for (k, point) in data.points.iter().enumerate() {
         let g = point.coherence;
         let expected = if g == 0.0 {
