@@ -6,6 +6,7 @@ mod frf_points;
 mod frf_stats;
 mod fuzz_replay;
 mod joint;
+mod joint_bias;
 mod model_families;
 mod quality;
 mod spectral;
