@@ -37,9 +37,12 @@ fn g(f_hz: f64, body: &Body) -> Complex64 {
     nc * td * bd / (1.0 - ff * nc * td + nc * td * bd)
 }
 
+/// One input of [`steady_state`]: a period of the stimulus and H(f in Hz).
+type Input<'a> = (&'a [f64], &'a dyn Fn(f64) -> Complex64);
+
 /// `cycles` periods of the periodic steady state of inputs `(x, H)`:
 /// per harmonic k, Y[k] = Σ H(k/period)·X[k] (exact for a periodic input).
-fn steady_state(inputs: &[(&[f64], &dyn Fn(f64) -> Complex64)], cycles: usize) -> Vec<f64> {
+fn steady_state(inputs: &[Input], cycles: usize) -> Vec<f64> {
     let n = inputs[0].0.len();
     let mut planner = RealFftPlanner::<f64>::new();
     let (forward, inverse) = (planner.plan_fft_forward(n), planner.plan_fft_inverse(n));
