@@ -956,10 +956,10 @@ fn broken_c3d_files_are_refused_without_panicking() {
 
 #[test]
 fn csv_visual_stimulus_column_and_designs_as_options() {
-    // Two 4-sample cycles of a 1 Hz fundamental at 4 Hz: the support on
-    // harmonic 1 (a square wave), the scene on nothing but its listed
-    // lines' names; the column, gaps and designs read as options say.
-    let text = "time,ss,vs,bs\n0,1,0.5,0\n0.25,1,,0\n0.5,-1,0.5,0\n0.75,-1,0,0\n";
+    // One 1 s period at 8 Hz: the columns chosen by name, the scene's gap
+    // interpolated, and the designs read from their JSON text (the support
+    // on harmonic 1, the scene on harmonic 2, below Nyquist's 4).
+    let text = "time,ss,vs,bs\n0,1,0.5,0\n0.125,1,,0\n0.25,1,0.5,0\n0.375,1,0,0\n0.5,-1,0,0\n0.625,-1,0,0\n0.75,-1,0,0\n0.875,-1,0,0\n";
     let options = InputOptions {
         stimulus_column: Some("ss".into()),
         response_column: Some("bs".into()),
@@ -973,9 +973,9 @@ fn csv_visual_stimulus_column_and_designs_as_options() {
     options.apply(&mut r).unwrap();
     assert_eq!(
         r.stimulus_visual.clone().map(Vec::from),
-        Some(vec![0.5, 0.5, 0.5, 0.0])
+        Some(vec![0.5, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0])
     );
-    assert_eq!(r.resolved_cycle_samples().unwrap(), 4);
+    assert_eq!(r.resolved_cycle_samples().unwrap(), 8);
     assert!(matches!(
         r.stimulus_visual_design,
         Some(StimulusDesign::Lines(LineDesign { ref harmonics, .. })) if harmonics == &[2]
