@@ -78,6 +78,69 @@ async fn a_posted_recording_comes_back_bit_for_bit_after_a_restart() {
 }
 
 #[tokio::test]
+async fn a_recording_with_two_stimuli_has_an_frf_for_each_on_its_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let server = TestServer::start(&dir.path().join("s.db")).await;
+    let spec = Spec::load();
+    // One 1 s period at 8 Hz, three cycles: the support a square wave
+    // (harmonics 1 and 3), the scene a cosine on harmonic 2; the response
+    // 0.5 × support + 0.25 × scene, so H = 0.5 and 0.25 on their lines.
+    let support: Vec<f64> = (0..24)
+        .map(|i| if i % 8 < 4 { 1.0 } else { -1.0 })
+        .collect();
+    let visual: Vec<f64> = (0..24)
+        .map(|i| (2.0 * std::f64::consts::PI * 2.0 * (i % 8) as f64 / 8.0).cos())
+        .collect();
+    let response: Vec<f64> = support
+        .iter()
+        .zip(&visual)
+        .map(|(s, v)| 0.5 * s + 0.25 * v)
+        .collect();
+    let recording = serde_json::json!({
+        "sample_rate_hz": 8.0,
+        "stimulus": support,
+        "stimulus_visual": visual,
+        "response": response,
+        "stimulus_design": {"kind": "lines", "period_s": 1.0, "harmonics": [1, 3]},
+        "stimulus_visual_design": {"kind": "lines", "period_s": 1.0, "harmonics": [2]},
+    });
+    let (status, _, summary, _) = post_json(&server, &recording).await;
+    assert_eq!(status, 201, "{summary}");
+    let id = summary["id"].as_str().unwrap();
+    let (status, media, frf) = get(&server, &format!("/v1/recordings/{id}/frf")).await;
+    assert_eq!(status, 200, "{}", frf["detail"]);
+    spec.check("GET", "/v1/recordings/{id}/frf", status, &media, &frf);
+    for (which, gain, lines) in [("support", 0.5, vec![1, 3]), ("visual", 0.25, vec![2])] {
+        let points = frf["frfs"][which]["frequencies"].as_array().unwrap();
+        let harmonics: Vec<u64> = points
+            .iter()
+            .map(|p| p["harmonics"][0].as_u64().unwrap())
+            .collect();
+        assert_eq!(harmonics, lines, "{which}");
+        for p in points {
+            assert!(
+                (p["re"].as_f64().unwrap() - gain).abs() < 1e-12,
+                "{which}: {p}"
+            );
+            assert!(p["im"].as_f64().unwrap().abs() < 1e-12, "{which}: {p}");
+        }
+    }
+    // Lines both designs excite are refused, naming them.
+    let mut overlapping = recording.clone();
+    overlapping["stimulus_visual_design"]["harmonics"] = serde_json::json!([2, 3]);
+    let (status, _, problem, _) = post_json(&server, &overlapping).await;
+    assert_eq!(status, 422);
+    assert!(
+        problem["detail"]
+            .as_str()
+            .unwrap()
+            .contains("harmonics 3 are excited by both"),
+        "{problem}"
+    );
+    server.stop().await;
+}
+
+#[tokio::test]
 async fn the_frf_of_a_pure_delay_has_its_gain_and_phase() {
     let dir = tempfile::tempdir().unwrap();
     let server = TestServer::start(&dir.path().join("s.db")).await;
