@@ -267,10 +267,12 @@ fn median(values: &[f64]) -> f64 {
 
 #[test]
 fn short_coverage_check_bootstrap_intervals_mostly_hold_the_truth() {
-    // 8 recordings, 40 resamples: at a true coverage of 95 % the four
-    // well-identified parameters' 32 intervals miss about 1.6 times; 24 of
-    // 32 or more holds unless the coverage is below ~80 %. Eq. 7's
-    // intervals (2–4× too wide) hold the truth every time.
+    // 8 recordings, 40 resamples. The bootstrap is too narrow here (67–89 %
+    // over 200 recordings, docs/sem-calibration.md), so this guards against
+    // collapsed or misplaced intervals, not calibration: 24 of the four
+    // well-identified parameters' 32 intervals must hold the truth (a
+    // zero-width interval never does). Eq. 7's intervals (2–4× too wide)
+    // hold the truth every time.
     let c = coverage(1..=8, 40);
     let well: usize = c.covered[2][..4].iter().sum();
     assert!(
