@@ -267,7 +267,7 @@ fn median(values: &[f64]) -> f64 {
 
 #[test]
 fn short_coverage_check_bootstrap_intervals_mostly_hold_the_truth() {
-    // 8 recordings, 40 resamples. The bootstrap is too narrow here (67–89 %
+    // 8 recordings, 40 resamples. The bootstrap is misplaced here (69–92 %
     // over 200 recordings, docs/sem-calibration.md), so this guards against
     // collapsed or misplaced intervals, not calibration: 24 of the four
     // well-identified parameters' 32 intervals must hold the truth (a
