@@ -80,6 +80,12 @@ fn subject_frf(rng: &mut ChaCha8Rng, wp_shift: f64, name: String, seed: u64) -> 
 /// relabellings are seeded by `rep` (and the shift), so any repetition can
 /// be rerun on its own.
 fn rejects(rep: u64, wp_shift: f64) -> bool {
+    rejects_timed(rep, wp_shift).0
+}
+
+/// [`rejects`], with the time the comparison itself took (not the
+/// simulations).
+fn rejects_timed(rep: u64, wp_shift: f64) -> (bool, std::time::Duration) {
     let stream = if wp_shift == 0.0 { 0 } else { 1 };
     let mut rng = ChaCha8Rng::seed_from_u64(rep);
     rng.set_stream(stream);
@@ -96,10 +102,12 @@ fn rejects(rep: u64, wp_shift: f64) -> bool {
         seed: rep,
         alpha: ALPHA,
     };
+    let started = std::time::Instant::now();
     let comparison = compare_frfs(&a, &b, &options, &Cancel::never()).unwrap();
+    let took = started.elapsed();
     // C(20, 10) = 184 756 splits: drawn, not enumerated.
     assert!(!comparison.exact);
-    comparison.band.reject
+    (comparison.band.reject, took)
 }
 
 /// Rejections over repetitions `reps`.
@@ -122,10 +130,29 @@ fn a_few_repetitions_keep_the_size_and_find_the_shift() {
 #[test]
 #[ignore = "the full study: 2 × 1000 comparisons of 20 simulated subjects (release build, minutes)"]
 fn size_and_power_over_1000_repetitions() {
-    let reps = 1000;
+    // SWAYID_FRF_STUDY_REPS runs fewer repetitions (a partial study; the
+    // bounds below are for 1000).
+    let reps: u64 = std::env::var("SWAYID_FRF_STUDY_REPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1000);
     let started = std::time::Instant::now();
-    let null = rejections(0..reps, 0.0);
-    let power = rejections(0..reps, 0.2);
+    let mut comparing = std::time::Duration::ZERO;
+    let mut count = |shift: f64| {
+        (0..reps)
+            .filter(|&rep| {
+                let (reject, took) = rejects_timed(rep, shift);
+                comparing += took;
+                reject
+            })
+            .count()
+    };
+    let null = count(0.0);
+    let power = count(0.2);
+    println!(
+        "compare_frfs alone: {:.2} ms per comparison (10 + 10 FRFs, 21 frequencies, {PERMUTATIONS} relabellings)",
+        comparing.as_secs_f64() * 1e3 / (2 * reps) as f64
+    );
     let n = reps as f64;
     let (size, detected) = (null as f64 / n, power as f64 / n);
     let se = |p: f64| (p * (1.0 - p) / n).sqrt();
@@ -138,7 +165,9 @@ fn size_and_power_over_1000_repetitions() {
         SUBJECTS,
         started.elapsed().as_secs_f64()
     );
-    // 5 ± 2.1 %: three binomial SEs of 1000 tests at α = 0.05.
-    assert!((size - ALPHA).abs() <= 0.021, "size {size}");
+    // 5 ± 2.1 %: three binomial SEs of 1000 tests at α = 0.05 (of n tests:
+    // 3·sqrt(0.05·0.95/n)).
+    let bound = 3.0 * (ALPHA * (1.0 - ALPHA) / n).sqrt();
+    assert!((size - ALPHA).abs() <= bound, "size {size}");
     assert!(detected >= 0.8, "power {detected}");
 }
