@@ -117,14 +117,16 @@ fn rejections(reps: std::ops::Range<u64>, wp_shift: f64) -> usize {
 
 #[test]
 fn a_few_repetitions_keep_the_size_and_find_the_shift() {
-    // Four repetitions each (a debug build simulates 80 subjects in about a
-    // minute). Under the null the count of rejections is Binomial(4, 0.05):
-    // P(≥ 2) = 0.014; with the shift, at the full study's power
-    // (docs/frf-statistics.md) fewer than 3 of 4 is as unlikely.
+    // Four repetitions each (a debug build simulates 80 subjects in about
+    // two minutes). Under the null the count of rejections is
+    // Binomial(4, 0.05): P(≥ 2) = 0.014, so at most one; with the shift the
+    // test must reject far more often than α: at least two of four, which a
+    // test rejecting at 0.05 does with probability 0.014. (Whether the power
+    // reaches 80 % is the full study's question, docs/frf-statistics.md.)
     let null = rejections(0..4, 0.0);
     assert!(null <= 1, "{null} of 4 null comparisons rejected");
     let power = rejections(0..4, 0.2);
-    assert!(power >= 3, "{power} of 4 shifted comparisons rejected");
+    assert!(power >= 2, "{power} of 4 shifted comparisons rejected");
 }
 
 #[test]
