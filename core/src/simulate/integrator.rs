@@ -22,13 +22,35 @@ const STATES: usize = 5;
 /// The piecewise-linear interpolant of samples at interval `dt`: 0 before the
 /// first sample, the last value after the last. `segment` forces the segment
 /// (for the end of a step, which belongs to the step's segment).
-struct PiecewiseLinear<'a> {
-    samples: &'a [f64],
-    dt: f64,
+pub(super) struct PiecewiseLinear<'a> {
+    pub(super) samples: &'a [f64],
+    pub(super) dt: f64,
+}
+
+/// One classical Runge–Kutta 4 step of ẋ = f(t, x) from `a` to `b`; `f`
+/// must be smooth on [a, b] (callers split steps at the inputs' kinks).
+pub(super) fn rk4_step<const N: usize>(
+    f: impl Fn(f64, [f64; N]) -> [f64; N],
+    a: f64,
+    b: f64,
+    x: [f64; N],
+) -> [f64; N] {
+    let step = b - a;
+    let along =
+        |k: [f64; N], scale: f64| -> [f64; N] { std::array::from_fn(|i| x[i] + scale * k[i]) };
+    let k1 = f(a, x);
+    let k2 = f(a + 0.5 * step, along(k1, 0.5 * step));
+    let k3 = f(a + 0.5 * step, along(k2, 0.5 * step));
+    let k4 = f(b, along(k3, step));
+    let mut next = x;
+    for i in 0..N {
+        next[i] += step / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    next
 }
 
 impl PiecewiseLinear<'_> {
-    fn at(&self, t: f64, segment: Option<usize>) -> (f64, f64) {
+    pub(super) fn at(&self, t: f64, segment: Option<usize>) -> (f64, f64) {
         if self.samples.is_empty() || (segment.is_none() && t < 0.0) {
             return (0.0, 0.0);
         }
@@ -187,21 +209,8 @@ pub(super) fn integrate(
     };
     // One classical RK4 step from a to b, inside one segment of each input.
     let rk4 = |history: &[f64], a: f64, b: f64, x: [f64; STATES], segment: Option<usize>| {
-        let step = b - a;
         let delayed = delayed_segment(0.5 * (a + b));
-        let f = |t: f64, x: [f64; STATES]| rhs(history, t, x, segment, delayed).0;
-        let along = |k: [f64; STATES], scale: f64| -> [f64; STATES] {
-            std::array::from_fn(|i| x[i] + scale * k[i])
-        };
-        let k1 = f(a, x);
-        let k2 = f(a + 0.5 * step, along(k1, 0.5 * step));
-        let k3 = f(a + 0.5 * step, along(k2, 0.5 * step));
-        let k4 = f(b, along(k3, step));
-        let mut next = x;
-        for i in 0..STATES {
-            next[i] += step / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        next
+        rk4_step(|t, x| rhs(history, t, x, segment, delayed).0, a, b, x)
     };
 
     let mut x = [0.0; STATES];

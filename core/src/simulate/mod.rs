@@ -33,12 +33,15 @@
 
 //!
 //! The module's parts: [`integrator`] (RK4 with the exact delay),
-//! [`stability`] (the characteristic equation), [`noise`] (pink noise).
+//! [`stability`] (the characteristic equation), [`noise`] (pink noise);
+//! [`dip`], a double inverted pendulum tracking a target with the head (the
+//! postural-coordination task), on the same RK4 step.
 
 use crate::anthropometrics::Body;
 use crate::cancel::{Cancel, Cancelled};
 use crate::model::Model;
 
+pub mod dip;
 mod integrator;
 pub mod noise;
 pub mod stability;
