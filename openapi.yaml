@@ -1085,6 +1085,108 @@ paths:
         "415": { $ref: "#/components/responses/UnsupportedMediaType" }
         "422": { $ref: "#/components/responses/Unprocessable" }
 
+  /v1/plots/coordination.svg:
+    post:
+      summary: Relative phase of a stepped-sine trial against step frequency (SVG)
+      description: "The body of POST /v1/coordination, analysed the same way and drawn as the figure of `swayid coordination --plot`: the ankle − hip relative phase of every step (circular mean, in degrees) against its frequency (Hz), with ± circular SD error bars and the ±90° boundaries between in-phase and anti-phase."
+      operationId: postCoordinationPlotSvg
+      parameters:
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/CoordinationRequest" }
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/svg+xml:
+              schema: { type: string, description: "An SVG document (text drawn in DejaVu Sans)." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/plots/coordination.png:
+    post:
+      summary: Relative phase of a stepped-sine trial against step frequency (PNG)
+      description: "The body of POST /v1/coordination, analysed the same way and drawn as the figure of `swayid coordination --plot`: the ankle − hip relative phase of every step (circular mean, in degrees) against its frequency (Hz), with ± circular SD error bars and the ±90° boundaries between in-phase and anti-phase."
+      operationId: postCoordinationPlotPng
+      parameters:
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/CoordinationRequest" }
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            image/png:
+              schema: { type: string, description: "A PNG image; pixels = size in px × dpi/96." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/plots/coordination.pdf:
+    post:
+      summary: Relative phase of a stepped-sine trial against step frequency (PDF)
+      description: "The body of POST /v1/coordination, analysed the same way and drawn as the figure of `swayid coordination --plot`: the ankle − hip relative phase of every step (circular mean, in degrees) against its frequency (Hz), with ± circular SD error bars and the ±90° boundaries between in-phase and anti-phase."
+      operationId: postCoordinationPlotPdf
+      parameters:
+        - { $ref: "#/components/parameters/FigureSize" }
+        - { $ref: "#/components/parameters/FigureFontSize" }
+        - { $ref: "#/components/parameters/FigureDpi" }
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/CoordinationRequest" }
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "200":
+          description: "The figure."
+          content:
+            application/pdf:
+              schema: { type: string, description: "A one-page PDF of the figure's size, the font embedded." }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
   /v1/recordings/{id}/frf.svg:
     parameters:
       - { $ref: "#/components/parameters/RecordingId" }
@@ -1802,12 +1904,27 @@ components:
     CoordinationRequest:
       type: object
       additionalProperties: false
-      required: [sample_rate_hz, ankle, hip, steps]
+      required: [sample_rate_hz, steps]
+      description: "The joint angles as two series (ankle and hip), or the hip and shoulder markers they are computed from (markers)."
+      oneOf:
+        - { required: [ankle, hip], not: { required: [markers] } }
+        - { required: [markers], not: { anyOf: [ { required: [ankle] }, { required: [hip] } ] } }
       properties:
         sample_rate_hz: { type: number, minimum: 0.001, maximum: 1000000, description: "Sample rate, in Hz." }
         unit: { $ref: "#/components/schemas/AngleUnit" }
         ankle: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Ankle angle, in unit." }
         hip: { type: array, items: { type: number, minimum: -1000000, maximum: 1000000 }, description: "Hip angle, in unit (as many samples as ankle)." }
+        markers:
+          type: object
+          additionalProperties: false
+          required: [hip_ap_m, shoulder_ap_m, hip_height_m, shoulder_height_m, height_m]
+          description: "Hip and shoulder markers instead of ankle and hip: the ankle angle is the legs' angle from the vertical, asin(hip_ap_m / hip_height_m); the hip angle the trunk's relative to the legs, on Winter's (1990) chain (hip joint 0.491·height_m above the ankle), as for body sway from markers. The document's angles are in unit."
+          properties:
+            hip_ap_m: { type: array, items: { type: number }, description: "Anterior–posterior displacement of the hip marker from the ankle vertical, in m, one value per sample." }
+            shoulder_ap_m: { type: array, items: { type: number }, description: "Anterior–posterior displacement of the shoulder marker, in m (as many samples as hip_ap_m)." }
+            hip_height_m: { type: number, exclusiveMinimum: 0, description: "Height of the hip marker above the ankle axis when upright, in m." }
+            shoulder_height_m: { type: number, exclusiveMinimum: 0, description: "Height of the shoulder marker above the ankle axis when upright, in m (above the hip joint and the hip marker)." }
+            height_m: { type: number, exclusiveMinimum: 0, description: "Body height, in m (sets the hip joint's position)." }
         steps: { type: string, description: "Step frequencies as played, in Hz: start:stop:step (e.g. 0.1:0.65:0.05) or comma separated; at most 1000." }
         periods: { type: integer, minimum: 1, default: 10, description: "Whole periods played at each step." }
         ramp_periods: { type: number, minimum: 0, default: 0, description: "Cycles of the frequency ramp between steps, as played." }

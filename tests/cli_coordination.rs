@@ -9,6 +9,15 @@ use std::fmt::Write;
 /// and hip 3 sin(ωt − 5°) below 0.4 Hz (relative phase 20°), ankle 0.5
 /// sin(ωt + 100°) and hip 4 sin(ωt − 60°) from 0.4 Hz (160°).
 fn trial() -> String {
+    let mut text = String::from("time,ankle,hip\n");
+    for (t, ankle, hip) in trial_rows() {
+        writeln!(text, "{t},{ankle},{hip}").unwrap();
+    }
+    text
+}
+
+/// The trial's time (s), ankle and hip angles (deg) at 50 Hz.
+fn trial_rows() -> Vec<(f64, f64, f64)> {
     let frequencies: Vec<f64> = (0..12).map(|i| 0.1 + 0.05 * i as f64).collect();
     let starts: Vec<f64> = frequencies
         .iter()
@@ -19,8 +28,8 @@ fn trial() -> String {
         })
         .collect();
     let end = starts[11] + 4.0 / 0.65;
-    let mut text = String::from("time,ankle,hip\n");
     let n = (end * 50.0).ceil() as usize;
+    let mut rows = Vec::with_capacity(n);
     for i in 0..n {
         let t = i as f64 / 50.0;
         let step = starts.iter().rposition(|&s| t >= s - 1e-12).unwrap();
@@ -33,9 +42,9 @@ fn trial() -> String {
         };
         let ankle = aa * (w + pa.to_radians()).sin();
         let hip = ah * (w + ph.to_radians()).sin();
-        writeln!(text, "{t},{ankle},{hip}").unwrap();
+        rows.push((t, ankle, hip));
     }
-    text
+    rows
 }
 
 #[test]
@@ -107,4 +116,73 @@ fn relative_phase_and_transition_of_a_known_trial() {
     assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("--steps: step "), "{stderr}");
+}
+
+#[test]
+fn joint_angles_from_hip_and_shoulder_markers() {
+    // The same trial as markers, by forward kinematics written out here: for
+    // a 1.8 m body the hip joint is 0.491 · 1.8 = 0.8838 m above the ankle
+    // (Winter 1990); a hip marker 0.9 m up the legs sits at 0.9 sin θ_L
+    // (in mm), a shoulder marker 1.45 m above the ankle on the trunk at
+    // 0.8838 sin θ_L + (1.45 − 0.8838) sin(θ_L + θ_H). The legs' angle is
+    // the ankle angle and the trunk's relative to the legs the hip angle,
+    // so the analysis finds the trial's 20° and 160°.
+    let dir = scratch_dir("coordination-markers");
+    let mut text = String::from("time,hip_marker,shoulder_marker\n");
+    for (t, ankle, hip) in trial_rows() {
+        let (legs, trunk) = (ankle.to_radians(), (ankle + hip).to_radians());
+        let x_hip = 0.9 * legs.sin() * 1000.0;
+        let x_shoulder = (0.8838 * legs.sin() + (1.45 - 0.8838) * trunk.sin()) * 1000.0;
+        writeln!(text, "{t},{x_hip},{x_shoulder}").unwrap();
+    }
+    std::fs::write(dir.join("markers.csv"), text).unwrap();
+    let args = [
+        "coordination",
+        "markers.csv",
+        "--hip-height",
+        "0.9",
+        "--shoulder-height",
+        "1.45",
+        "--marker-body-height",
+        "1.8",
+        "--marker-unit",
+        "mm",
+        "--steps",
+        "0.1:0.65:0.05",
+        "--periods",
+        "4",
+    ];
+    let out = run_ok(&dir, &args, &[]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["unit"], "deg");
+    let steps = doc["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 12);
+    for (i, step) in steps.iter().enumerate() {
+        let (expected, ankle) = if i < 6 { (20.0, 2.0) } else { (160.0, 0.5) };
+        let phase = step["relative_phase_deg"].as_f64().unwrap();
+        assert!((phase - expected).abs() < 1.0, "step {i}: {phase}");
+        let amplitude = step["ankle"]["amplitude"].as_f64().unwrap();
+        assert!(
+            (amplitude - ankle).abs() < 0.02 * ankle,
+            "step {i}: {amplitude}"
+        );
+    }
+    assert_eq!(doc["transition_frequency_hz"], 0.4);
+
+    // A marker column the file lacks is named by this command's flag.
+    let mut missing = args.to_vec();
+    missing.extend(["--shoulder-marker-column", "acromion"]);
+    let out = swayid_in(&dir, &missing);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--shoulder-marker-column: the file has no column \"acromion\""),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("shoulder_column"), "{stderr}");
+    // Heights without the body height are refused by the parser.
+    let out = swayid_in(&dir, &args[..6]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("--marker-body-height"), "{stderr}");
 }

@@ -157,5 +157,83 @@ async fn coordination_of_a_posted_trial() {
     assert_eq!(status, 422, "{problem}");
     assert_eq!(problem["field"], "hip[3]");
     spec.check("POST", "/v1/coordination", status, &media, &problem);
+
+    // The same trial as hip and shoulder markers (forward kinematics here:
+    // body 1.8 m, hip joint 0.491 · 1.8 = 0.8838 m above the ankle, hip
+    // marker 0.9 m up the legs, shoulder marker 1.45 m up): the legs' angle
+    // is the ankle's, the trunk's relative to the legs the hip's, in deg.
+    let (mut hip_ap, mut shoulder_ap) = (Vec::new(), Vec::new());
+    for (a, h) in ankle.iter().zip(&hip) {
+        let (legs, trunk) = (a.to_radians(), (a + h).to_radians());
+        hip_ap.push(0.9 * legs.sin());
+        shoulder_ap.push(0.8838 * legs.sin() + (1.45 - 0.8838) * trunk.sin());
+    }
+    let markers = serde_json::json!({
+        "sample_rate_hz": 50, "steps": "0.25,0.5", "periods": 4, "skip_periods": 1,
+        "markers": {
+            "hip_ap_m": hip_ap, "shoulder_ap_m": shoulder_ap,
+            "hip_height_m": 0.9, "shoulder_height_m": 1.45, "height_m": 1.8
+        }
+    });
+    let response = http
+        .post(server.url("/v1/coordination"))
+        .json(&markers)
+        .send()
+        .await
+        .unwrap();
+    let (status, media, doc) = json_response(response).await;
+    assert_eq!(status, 200, "{doc}");
+    spec.check("POST", "/v1/coordination", status, &media, &doc);
+    let first = doc["steps"][0]["relative_phase_deg"].as_f64().unwrap();
+    let second = doc["steps"][1]["relative_phase_deg"].as_f64().unwrap();
+    assert!((first - 30.0).abs() < 1e-6, "{first}");
+    assert!((second + 170.0).abs() < 1e-6, "{second}");
+    assert!((doc["steps"][0]["ankle"]["amplitude"].as_f64().unwrap() - 2.0).abs() < 1e-9);
+
+    // Markers and angle series together, and a marker beyond its lever arm.
+    let mut both = markers.clone();
+    both["ankle"] = serde_json::json!([0.0]);
+    let mut far = markers.clone();
+    far["markers"]["hip_ap_m"][5] = serde_json::json!(2.0);
+    for (body, field) in [(both, "markers"), (far, "markers.hip_ap_m[5]")] {
+        let response = http
+            .post(server.url("/v1/coordination"))
+            .json(&body)
+            .send()
+            .await
+            .unwrap();
+        let (status, media, problem) = json_response(response).await;
+        assert_eq!(status, 422, "{problem}");
+        assert_eq!(problem["field"], field, "{problem}");
+        spec.check("POST", "/v1/coordination", status, &media, &problem);
+    }
+
+    // The figure (relative phase against frequency with ± SD bars): one
+    // marker per step; and the same figure as PNG.
+    let response = http
+        .post(server.url("/v1/plots/coordination.svg"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200);
+    assert_eq!(response.headers()["content-type"], "image/svg+xml");
+    let svg = response.text().await.unwrap();
+    let tree = roxmltree::Document::parse(&svg).unwrap();
+    let marks: Vec<f64> = tree
+        .descendants()
+        .filter(|n| n.has_tag_name("circle") && n.attribute("class") == Some("mean"))
+        .map(|n| n.attribute("cy").unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(marks.len(), 2);
+    let response = http
+        .post(server.url("/v1/plots/coordination.png"))
+        .json(&body)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(response.status(), 200);
+    assert_eq!(response.headers()["content-type"], "image/png");
+    assert!(response.bytes().await.unwrap().starts_with(b"\x89PNG"));
     server.stop().await;
 }

@@ -58,6 +58,20 @@ fn flat_31_line_odd_multisine_is_optimised_below_crest_factor_1_5_and_below_schr
     let reached = crest(&optimised.position);
     assert!(reached <= 1.5, "optimised crest factor {reached}");
     assert!((optimised.crest_factor - reached).abs() < 1e-12);
+    // The optimised phases leave the power on the 31 lines: one period of
+    // 2000 samples, bins 1, 3, …, 61 and their mirrors.
+    let spectrum = dft(&optimised.position);
+    let total: f64 = spectrum.iter().map(|x| x.norm_sqr()).sum();
+    let off: f64 = spectrum
+        .iter()
+        .enumerate()
+        .filter(|&(b, _)| {
+            let k = b.min(2000 - b);
+            !(k % 2 == 1 && k <= 61)
+        })
+        .map(|(_, x)| x.norm_sqr())
+        .sum();
+    assert!(off < 1e-12 * total, "{}", off / total);
 
     // Schroeder's phases for F = 31 flat lines, −π m(m − 1)/F for line m =
     // 1…F, summed here sample by sample.

@@ -4,26 +4,29 @@
 //! members' spread as a band), `GET /v1/fits/{id}/bode.*` (with the stored
 //! fit's model curve and parameters), `GET /v1/fits/{id}/timeseries.*`
 //! (cycle averages with the model's response), and `GET /v1/plots/bode.*`
-//! (several recordings, groups and fits overlaid). A fit is plotted from its
+//! (several recordings, groups and fits overlaid), `POST
+//! /v1/plots/coordination.*` (a posted stepped-sine trial's relative phase
+//! against step frequency, the body of `POST /v1/coordination`). A fit is plotted from its
 //! stored report, on the FRF it was fitted to (the recording's with the fit
 //! request's FRF options, or the group's averaged FRF). Every figure takes
 //! `size`, `font_size` (pt) and `dpi` (PNG) in the query.
 
 use super::error::ApiError;
-use super::extract::{IdPath, QueryParams};
+use super::extract::{content_type, parse_json, IdPath, QueryParams, RawBody, JSON};
 use super::fits::{stored_report, FitRequest};
 use super::groups::load_group;
 use super::recordings::FrfQuery;
 use super::{endpoint, AppState, Handler, Route};
 use crate::store::{FitTarget, StoredFit};
 use axum::extract::State;
-use axum::http::{header, HeaderValue, Method, StatusCode};
+use axum::http::{header, HeaderMap, HeaderValue, Method, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::Deserialize;
+use swayid_core::app::coordination::CoordinationRequest;
 use swayid_core::fit::FitReport;
 use swayid_core::plot::{
-    bode_svg, render, timeseries_svg, Bode, BodeSeries, Figure, Format, FrequencyRange, PlotError,
-    SpreadKind,
+    bode_svg, coordination_svg, render, timeseries_svg, Bode, BodeSeries, Figure, Format,
+    FrequencyRange, PlotError, SpreadKind,
 };
 use swayid_core::spectral::{CycleAverage, FrfPoint};
 
@@ -189,7 +192,44 @@ pub(super) fn routes() -> Vec<(Route, Handler)> {
         endpoint(Method::GET, "/v1/plots/bode.svg", overlay::<SVG>),
         endpoint(Method::GET, "/v1/plots/bode.png", overlay::<PNG>),
         endpoint(Method::GET, "/v1/plots/bode.pdf", overlay::<PDF>),
+        endpoint(
+            Method::POST,
+            "/v1/plots/coordination.svg",
+            coordination::<SVG>,
+        ),
+        endpoint(
+            Method::POST,
+            "/v1/plots/coordination.png",
+            coordination::<PNG>,
+        ),
+        endpoint(
+            Method::POST,
+            "/v1/plots/coordination.pdf",
+            coordination::<PDF>,
+        ),
     ]
+}
+
+/// The relative phase ankle − hip of a posted trial against step frequency,
+/// with ± circular SD bars and the ±90° mode boundaries: the figure of
+/// `swayid coordination --plot`, for the body `POST /v1/coordination` takes.
+async fn coordination<const F: u8>(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    QueryParams(query): QueryParams<FigureQuery>,
+    RawBody(bytes): RawBody,
+) -> Result<Response, ApiError> {
+    content_type(&headers, &[JSON])?;
+    let figure = query.figure(Figure::TIMESERIES)?;
+    let dpi = query.dpi()?;
+    state
+        .heavy(move |_| {
+            let request: CoordinationRequest = parse_json(&bytes)?;
+            let document = request.run()?;
+            let svg = coordination_svg(&document.steps, "Relative phase ankle − hip", figure)?;
+            figure_response(&svg, format_of(F), dpi)
+        })
+        .await
 }
 
 /// A recording's FRF points and name.

@@ -1,11 +1,20 @@
 //! A stepped-sine trial's postural coordination as callers ask for it: the
 //! ankle and hip angles read as a recording (the ankle in the stimulus
 //! column's place, the hip in the response's, so every input format and
-//! option applies), the steps given as a stepped-sine design, and the
-//! document `swayid coordination` prints.
+//! option applies), or computed from hip and shoulder markers; the steps
+//! given as a stepped-sine design; and the document `swayid coordination`
+//! prints.
+//!
+//! From markers, the joint angles are those of the paper's double inverted
+//! pendulum (knees locked, "θ₀ = (π/2, 0)" at quiet stance): the ankle angle
+//! is the legs' angle from the vertical, the hip angle the trunk's angle
+//! relative to the legs, both on the Winter chain the body-sway markers use
+//! ([`crate::recording::markers`]: hip and shoulder markers' anterior–posterior
+//! displacements, their heights above the ankle axis, the body height).
 
 use crate::coordination::{coordination, CoordinationError, CoordinationOptions, StepCoordination};
-use crate::recording::Recording;
+use crate::recording::markers::{MarkerError, MarkerGeometry, SwayAngle};
+use crate::recording::{InputOptions, Recording, RecordingError, RecordingFormat};
 use serde::Serialize;
 
 /// The coordination analysis of one trial, angles in `unit`, phases in
@@ -98,18 +107,120 @@ pub fn coordination_of(
     })
 }
 
-/// A coordination request as a JSON body: the two angle series with their
-/// sample rate and unit, and the steps as played.
+/// The trial in `bytes` as a recording of its ankle (stimulus) and hip
+/// (response) angles, in the recording's unit. Without marker heights in
+/// `options` the two angle columns are read as they are
+/// (`stimulus_column`, `response_column`); with them, the angles come from
+/// the hip and shoulder marker columns (`hip_column`, `shoulder_column`):
+/// the file is read once with the legs' angle as the response and once with
+/// the trunk's, and the hip angle is their difference (θ_T − θ_L), so that
+/// every format, unit and gap option of the recording reader applies
+/// unchanged. A JSON recording carries its own `response_from_markers` and
+/// one angle only, so markers are read from table files.
+pub fn read_trial(
+    bytes: &[u8],
+    format: RecordingFormat,
+    options: &InputOptions,
+) -> Result<Recording, TrialError> {
+    if options.marker_geometry(None)?.is_none() {
+        return Ok(Recording::from_bytes(bytes, format, options)?);
+    }
+    if format == RecordingFormat::Json {
+        return Err(TrialError::MarkersInJson);
+    }
+    let read = |angle: SwayAngle| {
+        let options = InputOptions {
+            sway_angle: Some(angle),
+            // The angles come from the markers; no angle column is read.
+            stimulus_column: None,
+            ..options.clone()
+        };
+        Recording::from_bytes(bytes, format, &options)
+    };
+    let mut legs = read(SwayAngle::Leg)?;
+    let trunk = read(SwayAngle::Trunk)?;
+    let hip: Vec<f64> = trunk
+        .response
+        .iter()
+        .zip(legs.response.iter())
+        .map(|(t, l)| t - l)
+        .collect();
+    legs.stimulus = Some(std::mem::take(&mut legs.response));
+    legs.response = hip.into();
+    Ok(legs)
+}
+
+/// Why a trial file could not be read as ankle and hip angles.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrialError {
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    #[error("hip_height_m: marker heights apply to table files (CSV, MAT, C3D, .npy, .f64); a JSON trial gives its ankle and hip angles as stimulus and response")]
+    MarkersInJson,
+}
+
+impl crate::error::InputError for TrialError {
+    fn field(&self) -> std::borrow::Cow<'_, str> {
+        match self {
+            TrialError::Recording(e) => e.field(),
+            TrialError::MarkersInJson => "hip_height_m".into(),
+        }
+    }
+
+    fn kind(&self) -> crate::error::ErrorKind {
+        match self {
+            TrialError::Recording(e) => e.kind(),
+            TrialError::MarkersInJson => crate::error::ErrorKind::Invalid,
+        }
+    }
+}
+
+/// Hip and shoulder markers in a coordination body: their anterior–posterior
+/// displacements from the ankle vertical (m, one value per sample), their
+/// heights above the ankle axis when upright and the body height (m).
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoordinationMarkers {
+    pub hip_ap_m: Vec<f64>,
+    pub shoulder_ap_m: Vec<f64>,
+    pub hip_height_m: f64,
+    pub shoulder_height_m: f64,
+    pub height_m: f64,
+}
+
+impl CoordinationMarkers {
+    /// The ankle and hip angles of every sample, in rad.
+    pub fn joint_angles_rad(&self) -> Result<(Vec<f64>, Vec<f64>), MarkerError> {
+        let geometry = MarkerGeometry {
+            hip_height_m: self.hip_height_m,
+            shoulder_height_m: self.shoulder_height_m,
+            height_m: Some(self.height_m),
+            angle: SwayAngle::default(),
+        };
+        let angles = geometry.angles(&self.hip_ap_m, &self.shoulder_ap_m, None)?;
+        Ok(angles.iter().map(|a| (a.leg_rad, a.hip_rad)).unzip())
+    }
+}
+
+/// A coordination request as a JSON body: the two angle series (or the
+/// markers they come from) with their sample rate and unit, and the steps
+/// as played.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoordinationRequest {
     pub sample_rate_hz: f64,
     #[serde(default)]
     pub unit: crate::units::AngleUnit,
-    /// Ankle angle, in `unit`.
-    pub ankle: Vec<f64>,
+    /// Ankle angle, in `unit` (with `hip`, instead of `markers`).
+    #[serde(default)]
+    pub ankle: Option<Vec<f64>>,
     /// Hip angle, in `unit`.
-    pub hip: Vec<f64>,
+    #[serde(default)]
+    pub hip: Option<Vec<f64>>,
+    /// Hip and shoulder markers, instead of `ankle` and `hip`; the document's
+    /// angles are then in `unit`.
+    #[serde(default)]
+    pub markers: Option<CoordinationMarkers>,
     /// Step frequencies in Hz: `start:stop:step` or comma separated.
     pub steps: String,
     #[serde(default = "ten")]
@@ -139,6 +250,14 @@ pub enum CoordinationBodyError {
     Steps(#[from] super::stimulus::StimulusError),
     #[error(transparent)]
     Analysis(#[from] CoordinationRequestError),
+    // The marker error's own message names its field inside `markers`.
+    #[error("markers.{0}")]
+    Markers(MarkerError),
+    #[error("{field}: {reason}; allowed: `ankle` and `hip` (angle series), or `markers` (hip and shoulder markers)")]
+    Series {
+        field: &'static str,
+        reason: &'static str,
+    },
     #[error("{series}[{index}]: {value} is not a finite angle within ±{max} {unit}")]
     Sample {
         series: &'static str,
@@ -155,6 +274,8 @@ impl crate::error::InputError for CoordinationBodyError {
             CoordinationBodyError::Limit(e) => e.field(),
             CoordinationBodyError::Steps(e) => e.field(),
             CoordinationBodyError::Analysis(e) => e.field(),
+            CoordinationBodyError::Markers(e) => format!("markers.{}", e.field()).into(),
+            CoordinationBodyError::Series { field, .. } => (*field).into(),
             CoordinationBodyError::Sample { series, index, .. } => {
                 format!("{series}[{index}]").into()
             }
@@ -174,8 +295,35 @@ impl CoordinationRequest {
     /// against [`crate::limits`] first.
     pub fn run(self) -> Result<CoordinationDocument, CoordinationBodyError> {
         crate::limits::check_sample_rate("sample_rate_hz", self.sample_rate_hz)?;
+        let (ankle, hip) = match (self.ankle, self.hip, &self.markers) {
+            (Some(ankle), Some(hip), None) => (ankle, hip),
+            (None, None, Some(markers)) => {
+                let (ankle, hip) = markers
+                    .joint_angles_rad()
+                    .map_err(CoordinationBodyError::Markers)?;
+                (self.unit.from_radians(&ankle), self.unit.from_radians(&hip))
+            }
+            (_, _, Some(_)) => {
+                return Err(CoordinationBodyError::Series {
+                    field: "markers",
+                    reason: "given together with angle series",
+                })
+            }
+            (None, _, None) => {
+                return Err(CoordinationBodyError::Series {
+                    field: "ankle",
+                    reason: "missing",
+                })
+            }
+            (Some(_), None, None) => {
+                return Err(CoordinationBodyError::Series {
+                    field: "hip",
+                    reason: "missing",
+                })
+            }
+        };
         let max = crate::limits::max_abs_angle(self.unit);
-        for (series, values) in [("ankle", &self.ankle), ("hip", &self.hip)] {
+        for (series, values) in [("ankle", &ankle), ("hip", &hip)] {
             if let Some((index, &value)) = values
                 .iter()
                 .enumerate()
@@ -199,8 +347,8 @@ impl CoordinationRequest {
             skip_periods: self.skip_periods,
             start_s: self.start_s,
         };
-        let mut recording = Recording::new(self.sample_rate_hz, Vec::new(), self.hip);
-        recording.stimulus = Some(self.ankle.into());
+        let mut recording = Recording::new(self.sample_rate_hz, Vec::new(), hip);
+        recording.stimulus = Some(ankle.into());
         recording.unit = self.unit;
         Ok(coordination_of(&recording, &options)?)
     }
