@@ -3,7 +3,7 @@
 //! naming the parameter.
 
 use crate::common::cli::csv_table;
-use crate::common::http::{client, json_response, TestServer};
+use crate::common::http::{client, json_response, post, TestServer};
 use crate::common::spec::Spec;
 use std::f64::consts::{SQRT_2, TAU};
 
@@ -128,13 +128,7 @@ async fn coordination_of_a_posted_trial() {
         "sample_rate_hz": 50, "ankle": ankle, "hip": hip,
         "steps": "0.25,0.5", "periods": 4, "skip_periods": 1
     });
-    let response = http
-        .post(server.url("/v1/coordination"))
-        .json(&body)
-        .send()
-        .await
-        .unwrap();
-    let (status, media, doc) = json_response(response).await;
+    let (status, media, doc, _) = post(&server, "/v1/coordination", &body).await;
     assert_eq!(status, 200, "{doc}");
     spec.check("POST", "/v1/coordination", status, &media, &doc);
     let first = doc["steps"][0]["relative_phase_deg"].as_f64().unwrap();
@@ -147,13 +141,7 @@ async fn coordination_of_a_posted_trial() {
 
     let mut bad = body.clone();
     bad["hip"][3] = serde_json::json!(2e6);
-    let response = http
-        .post(server.url("/v1/coordination"))
-        .json(&bad)
-        .send()
-        .await
-        .unwrap();
-    let (status, media, problem) = json_response(response).await;
+    let (status, media, problem, _) = post(&server, "/v1/coordination", &bad).await;
     assert_eq!(status, 422, "{problem}");
     assert_eq!(problem["field"], "hip[3]");
     spec.check("POST", "/v1/coordination", status, &media, &problem);
@@ -175,13 +163,7 @@ async fn coordination_of_a_posted_trial() {
             "hip_height_m": 0.9, "shoulder_height_m": 1.45, "height_m": 1.8
         }
     });
-    let response = http
-        .post(server.url("/v1/coordination"))
-        .json(&markers)
-        .send()
-        .await
-        .unwrap();
-    let (status, media, doc) = json_response(response).await;
+    let (status, media, doc, _) = post(&server, "/v1/coordination", &markers).await;
     assert_eq!(status, 200, "{doc}");
     spec.check("POST", "/v1/coordination", status, &media, &doc);
     let first = doc["steps"][0]["relative_phase_deg"].as_f64().unwrap();
@@ -196,13 +178,7 @@ async fn coordination_of_a_posted_trial() {
     let mut far = markers.clone();
     far["markers"]["hip_ap_m"][5] = serde_json::json!(2.0);
     for (body, field) in [(both, "markers"), (far, "markers.hip_ap_m[5]")] {
-        let response = http
-            .post(server.url("/v1/coordination"))
-            .json(&body)
-            .send()
-            .await
-            .unwrap();
-        let (status, media, problem) = json_response(response).await;
+        let (status, media, problem, _) = post(&server, "/v1/coordination", &body).await;
         assert_eq!(status, 422, "{problem}");
         assert_eq!(problem["field"], field, "{problem}");
         spec.check("POST", "/v1/coordination", status, &media, &problem);

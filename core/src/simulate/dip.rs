@@ -38,9 +38,9 @@
 //! same classical RK4 step as the IC simulator ([`super::integrator`]), at
 //! most [`super::MAX_STEP_S`] per step and never across a sample.
 
-use super::integrator::{rk4_step, PiecewiseLinear};
+use super::integrator::{rk4_step, substeps, PiecewiseLinear};
 use super::stability::Instability;
-use super::{invalid, SimulationError, FALL_ANGLE_RAD, MAX_INTEGRATION_STEPS, MAX_STEP_S};
+use super::{invalid, SimulationError, FALL_ANGLE_RAD, MAX_STEP_S};
 use crate::anthropometrics::GRAVITY_M_PER_S2;
 use crate::cancel::Cancel;
 
@@ -188,17 +188,13 @@ pub fn simulate_tracking(
     }
     let n = target_m.len();
     let dt = 1.0 / sample_rate_hz;
-    let substeps_f = (dt / MAX_STEP_S).ceil().max(1.0);
-    let steps = substeps_f * n as f64;
-    if !steps.is_finite() || steps > MAX_INTEGRATION_STEPS as f64 {
-        return Err(invalid(
-            "stimulus",
-            format!(
-                "{n} samples at {sample_rate_hz} Hz need {steps:.3e} integration steps of at most {MAX_STEP_S} s, more than the {MAX_INTEGRATION_STEPS} allowed; simulate a shorter trial"
-            ),
-        ));
-    }
-    let substeps = substeps_f as usize;
+    let substeps = substeps(
+        n,
+        sample_rate_hz,
+        MAX_STEP_S,
+        "",
+        "; simulate a shorter trial",
+    )?;
     let h = dt / substeps as f64;
 
     let (mass, gravity) = body.matrices();

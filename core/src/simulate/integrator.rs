@@ -27,6 +27,30 @@ pub(super) struct PiecewiseLinear<'a> {
     pub(super) dt: f64,
 }
 
+/// RK4 steps per sample for `n` samples at `sample_rate_hz` with steps of at
+/// most `max_step_s`, refused before any work when the run would take more
+/// than [`MAX_INTEGRATION_STEPS`]; `bound` and `advice` complete the message
+/// (what else bounds the step, what to do).
+pub(super) fn substeps(
+    n: usize,
+    sample_rate_hz: f64,
+    max_step_s: f64,
+    bound: &str,
+    advice: &str,
+) -> Result<usize, SimulationError> {
+    let substeps = (1.0 / sample_rate_hz / max_step_s).ceil().max(1.0);
+    let steps = substeps * n as f64;
+    if !steps.is_finite() || steps > MAX_INTEGRATION_STEPS as f64 {
+        return Err(invalid(
+            "stimulus",
+            format!(
+                "{n} samples at {sample_rate_hz} Hz need {steps:.3e} integration steps of at most {MAX_STEP_S} s{bound}, more than the {MAX_INTEGRATION_STEPS} allowed{advice}"
+            ),
+        ));
+    }
+    Ok(substeps as usize)
+}
+
 /// One classical Runge–Kutta 4 step of ẋ = f(t, x) from `a` to `b`; `f`
 /// must be smooth on [a, b] (callers split steps at the inputs' kinks).
 pub(super) fn rk4_step<const N: usize>(
@@ -88,17 +112,13 @@ pub(super) fn integrate(
     }
     let n = stimulus_rad.len();
     let dt = 1.0 / sample_rate_hz;
-    let substeps_f = (dt / MAX_STEP_S.min(params.tau_d)).ceil().max(1.0);
-    let steps = substeps_f * n as f64;
-    if !steps.is_finite() || steps > MAX_INTEGRATION_STEPS as f64 {
-        return Err(invalid(
-            "stimulus",
-            format!(
-                "{n} samples at {sample_rate_hz} Hz need {steps:.3e} integration steps of at most {MAX_STEP_S} s (and at most tau_d), more than the {MAX_INTEGRATION_STEPS} allowed (about 5.5 h of simulated time); simulate fewer cycles"
-            ),
-        ));
-    }
-    let substeps = substeps_f as usize;
+    let substeps = substeps(
+        n,
+        sample_rate_hz,
+        MAX_STEP_S.min(params.tau_d),
+        " (and at most tau_d)",
+        " (about 5.5 h of simulated time); simulate fewer cycles",
+    )?;
     let h = dt / substeps as f64;
     let scaled = |rms: f64, stream: u64| -> Vec<f64> {
         if rms == 0.0 {
