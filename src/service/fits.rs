@@ -252,25 +252,26 @@ pub async fn post_fit(
 }
 
 /// What the store keeps of a fit: its target, model, the request as
-/// normalised and the report's canonical JSON (its members in key order,
-/// [`ReportMembers`], as the API answers with them); and those members,
-/// for the answer (so that the stored text is not parsed back).
+/// normalised and the report's canonical JSON (in field order: the
+/// parameters read back in the model's order, which the parameter table
+/// and the figures keep); and the report's members as the API answers with
+/// them ([`ReportMembers`]), so that the stored text is not parsed back.
 pub(super) fn new_fit(
     target: FitTarget,
     model: &dyn Model,
     request: &FitRequest,
     report: FitReport,
 ) -> Result<(NewFit, ReportMembers), ApiError> {
-    let members = ReportMembers::new(report)?;
+    let stored = serde_json::to_string(&report)
+        .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
     let new = NewFit {
         target,
         model: model.name().to_string(),
         request: request.normalised.to_string(),
-        report: serde_json::to_string(&members)
-            .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?,
+        report: stored,
         created_by_token: None,
     };
-    Ok((new, members))
+    Ok((new, ReportMembers::new(report)?))
 }
 
 /// Stores a fit as made by `caller` (the token id, when auth is on) and
