@@ -292,16 +292,24 @@ async fn snapshot(
         .await?)
 }
 
-/// Moves the model FRF of every fit report stored whole into `frf_model`,
-/// one row at a time.
-async fn compact_fit_models(tx: &deadpool_postgres::Transaction<'_>) -> Result<(), StoreError> {
-    let seqs: Vec<i64> = tx
-        .query("SELECT seq FROM fits ORDER BY seq", &[])
+/// The `seq` of every row of `table`, oldest first, for the migrations that
+/// rewrite rows one at a time.
+async fn seqs(
+    tx: &deadpool_postgres::Transaction<'_>,
+    table: &str,
+) -> Result<Vec<i64>, StoreError> {
+    Ok(tx
+        .query(&format!("SELECT seq FROM {table} ORDER BY seq"), &[])
         .await?
         .iter()
         .map(|r| r.get(0))
-        .collect();
-    for seq in seqs {
+        .collect())
+}
+
+/// Moves the model FRF of every fit report stored whole into `frf_model`,
+/// one row at a time.
+async fn compact_fit_models(tx: &deadpool_postgres::Transaction<'_>) -> Result<(), StoreError> {
+    for seq in seqs(tx, "fits").await? {
         let row = tx
             .query_one("SELECT report FROM fits WHERE seq = $1", &[&seq])
             .await?;
@@ -321,13 +329,7 @@ async fn compact_fit_models(tx: &deadpool_postgres::Transaction<'_>) -> Result<(
 /// Moves the signal arrays of every recording stored as JSON text into the
 /// BYTEA columns, one row at a time.
 async fn split_signals(tx: &deadpool_postgres::Transaction<'_>) -> Result<(), StoreError> {
-    let seqs: Vec<i64> = tx
-        .query("SELECT seq FROM recordings ORDER BY seq", &[])
-        .await?
-        .iter()
-        .map(|r| r.get(0))
-        .collect();
-    for seq in seqs {
+    for seq in seqs(tx, "recordings").await? {
         let row = tx
             .query_one("SELECT document FROM recordings WHERE seq = $1", &[&seq])
             .await?;

@@ -372,15 +372,18 @@ fn migrate(conn: &mut Connection) -> Result<(), OpenFailure> {
     Ok(())
 }
 
+/// The `seq` of every row of `table`, oldest first, for the migrations that
+/// rewrite rows one at a time.
+fn seqs(tx: &rusqlite::Transaction<'_>, table: &str) -> Result<Vec<i64>, StoreError> {
+    let mut statement = tx.prepare(&format!("SELECT seq FROM {table} ORDER BY seq"))?;
+    let rows = statement.query_map([], |r| r.get::<_, i64>(0))?;
+    Ok(rows.collect::<Result<Vec<_>, _>>()?)
+}
+
 /// Moves the signal arrays of every recording stored as JSON text into the
 /// BLOB columns, one row at a time (a recording is megabytes).
 fn split_signals(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
-    let seqs = {
-        let mut statement = tx.prepare("SELECT seq FROM recordings ORDER BY seq")?;
-        let rows = statement.query_map([], |r| r.get::<_, i64>(0))?;
-        rows.collect::<Result<Vec<_>, _>>()?
-    };
-    for seq in seqs {
+    for seq in seqs(tx, "recordings")? {
         let document: String = tx.query_row(
             "SELECT document FROM recordings WHERE seq = ?1",
             [seq],
@@ -405,12 +408,7 @@ fn split_signals(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
 /// Moves the model FRF of every fit report stored whole into `frf_model`,
 /// one row at a time.
 fn compact_fit_models(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
-    let seqs = {
-        let mut statement = tx.prepare("SELECT seq FROM fits ORDER BY seq")?;
-        let rows = statement.query_map([], |r| r.get::<_, i64>(0))?;
-        rows.collect::<Result<Vec<_>, _>>()?
-    };
-    for seq in seqs {
+    for seq in seqs(tx, "fits")? {
         let report: String =
             tx.query_row("SELECT report FROM fits WHERE seq = ?1", [seq], |r| {
                 r.get(0)
