@@ -31,6 +31,7 @@ use swayid_core::export::write_group_frf_table;
 use swayid_core::group::{check_group_size, GroupFrf};
 use swayid_core::model::model_by_name;
 use swayid_core::recording::Recording;
+use swayid_core::spectral::FrfOptions;
 
 /// `POST /v1/groups`: the members and how their FRFs are computed; stored
 /// as given (absent options stay absent).
@@ -115,6 +116,16 @@ async fn stored_members(
         })?);
     }
     Ok(members)
+}
+
+/// A stored group's member recordings and the FRF options its members'
+/// FRFs are computed with (for statistics over the members, not their mean).
+pub(super) async fn group_members(
+    state: &AppState,
+    group: &StoredGroup,
+) -> Result<(Vec<Arc<CachedRecording>>, FrfOptions), ApiError> {
+    let options = GroupRequest::stored(group)?.frf().options()?;
+    Ok((stored_members(state, group).await?, options))
 }
 
 /// (id, recording) pairs as the science core takes them.

@@ -11,11 +11,10 @@
 //! science core already takes FRF points on their own
 //! (`MemberSource::Frf`).
 
-use super::cache::CachedRecording;
 use super::error::ApiError;
 use super::extract::{content_type, from_value, parse_json, IdPath, RawBody, JSON};
 use super::fits::{with_stored_fields, FitRequest};
-use super::groups::{load_group, LoadedGroup};
+use super::members::{load_member, parse_member, Loaded, MemberRef};
 use super::recordings::{created_response, json_response, to_json};
 use super::AppState;
 use crate::store::{FitTarget, NewJointFit, StoredJointFit};
@@ -24,7 +23,6 @@ use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
 use serde::Deserialize;
 use serde_json::{Map, Value};
-use std::sync::Arc;
 use swayid_core::anthropometrics::Subject;
 use swayid_core::app::joint::{fit_joint_members, JointMember, MemberSource};
 use swayid_core::limits::{check_count, MAX_JOINT_MEMBERS};
@@ -41,30 +39,16 @@ struct MemberRequest {
     group_id: Option<String>,
 }
 
-/// Which stored document a member is.
-#[derive(Debug, Clone)]
-enum MemberRef {
-    Recording(String),
-    Group(String),
-}
-
 impl MemberRequest {
     fn source(&self, k: usize) -> Result<MemberRef, ApiError> {
-        match (&self.recording_id, &self.group_id) {
-            (Some(id), None) => Ok(MemberRef::Recording(id.clone())),
-            (None, Some(id)) => Ok(MemberRef::Group(id.clone())),
-            _ => Err(ApiError::invalid(format!(
-                "members[{k}]: give exactly one of recording_id, group_id"
-            ))
-            .with_field(format!("members[{k}]"))),
-        }
+        MemberRef::one_of(
+            &format!("members[{k}]"),
+            &[
+                ("recording_id", &self.recording_id),
+                ("group_id", &self.group_id),
+            ],
+        )
     }
-}
-
-/// A loaded member.
-enum Loaded {
-    Recording(Arc<CachedRecording>),
-    Group(Box<LoadedGroup>),
 }
 
 /// The request's parts: the members, `per_condition`, the fit request
@@ -91,13 +75,7 @@ impl JointRequest {
         check_count("members", members.len(), MAX_JOINT_MEMBERS)?;
         let mut parsed = Vec::with_capacity(members.len());
         for (k, member) in members.iter().enumerate() {
-            let request: MemberRequest =
-                from_value(member.clone()).map_err(|e| match &e.field {
-                    Some(inner) => ApiError::invalid(format!("members[{k}].{}", e.detail))
-                        .with_field(format!("members[{k}].{inner}")),
-                    None => ApiError::invalid(format!("members[{k}]: {}", e.detail))
-                        .with_field(format!("members[{k}]")),
-                })?;
+            let request: MemberRequest = parse_member(&format!("members[{k}]"), member.clone())?;
             let source = request.source(k)?;
             parsed.push((request, source));
         }
@@ -129,37 +107,14 @@ impl JointRequest {
     }
 }
 
-/// The members' documents, in order. An unknown id is the request body's
-/// fault: 422 naming `members[k].recording_id` or `members[k].group_id`.
+/// The members' documents, in order (unknown ids: [`load_member`]'s 422).
 async fn load_members(
     state: &AppState,
     members: &[(MemberRequest, MemberRef)],
 ) -> Result<Vec<Loaded>, ApiError> {
     let mut loaded = Vec::with_capacity(members.len());
     for (k, (_, source)) in members.iter().enumerate() {
-        let missing = |e: ApiError, field: &str, what: &str, id: &str| {
-            if e.status == StatusCode::NOT_FOUND {
-                ApiError::invalid(format!(
-                    "members[{k}].{field}: {what} {id:?} does not exist"
-                ))
-                .with_field(format!("members[{k}].{field}"))
-            } else {
-                e
-            }
-        };
-        loaded.push(match source {
-            MemberRef::Recording(id) => Loaded::Recording(
-                state
-                    .recording(id.clone())
-                    .await
-                    .map_err(|e| missing(e, "recording_id", "recording", id))?,
-            ),
-            MemberRef::Group(id) => Loaded::Group(Box::new(
-                load_group(state, id.clone())
-                    .await
-                    .map_err(|e| missing(e, "group_id", "group", id))?,
-            )),
-        });
+        loaded.push(load_member(state, &format!("members[{k}]"), source).await?);
     }
     Ok(loaded)
 }
@@ -256,6 +211,7 @@ pub async fn post_joint_fit(
                         let target = match source {
                             MemberRef::Recording(id) => FitTarget::Recording(id.clone()),
                             MemberRef::Group(id) => FitTarget::Group(id.clone()),
+                            MemberRef::Frf(id) => FitTarget::Frf(id.clone()),
                         };
                         (member.condition.clone(), target)
                     })

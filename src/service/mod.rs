@@ -31,11 +31,13 @@ pub mod coordination;
 pub mod error;
 pub mod extract;
 pub mod fits;
+pub mod frf_stats;
 pub mod frfs;
 pub mod groups;
 pub mod jobs;
 pub mod joint_fits;
 pub mod limits;
+pub mod members;
 pub mod metrics;
 pub mod plots;
 pub mod prts;
@@ -258,6 +260,16 @@ fn table() -> Vec<(Route, Handler)> {
             Method::GET,
             "/v1/joint-fits/{id}",
             joint_fits::get_joint_fit,
+        ),
+        endpoint(
+            Method::POST,
+            "/v1/frf-comparisons",
+            frf_stats::post_frf_comparison,
+        ),
+        endpoint(
+            Method::POST,
+            "/v1/frf-distances",
+            frf_stats::post_frf_distance,
         ),
         endpoint(
             Method::POST,
