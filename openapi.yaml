@@ -996,6 +996,92 @@ paths:
         "400": { $ref: "#/components/responses/BadRequest" }
         "404": { $ref: "#/components/responses/NotFound" }
 
+  /v1/frf-comparisons:
+    post:
+      summary: Whether two sets of FRFs differ (permutation test across subjects)
+      description: |
+        Sets a and b (two conditions, two groups of subjects), each member a
+        stored recording (its FRF computed with the request's FRF options),
+        stored FRF points (as given) or a group, which stands for each of its
+        member recordings (their FRFs computed with the group's own FRF
+        options): comparing two groups compares their subjects. Per frequency
+        the squared two-sample t of the sets' mean log H (log gain and phase
+        together, in units of the pooled scatter), over the band their sum;
+        p-values from relabellings of the subjects (every split when there
+        are no more than `permutations`, exact; else seeded random ones).
+        The band test is the one test of "do the sets differ"; per-frequency
+        p-values are Holm-adjusted (p_holm, the `reject` decision; family-wise
+        error rate α) with Benjamini–Hochberg q-values beside them for
+        exploration (docs/frf-statistics.md). Every FRF must be on one
+        frequency grid. The same document as `swayid compare-frfs`; nothing
+        is stored. An unknown id is a 422 naming the member's field
+        (a[1].recording_id); an error about one FRF of a group names the
+        group's member field.
+      operationId: postFrfComparison
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/FrfComparisonRequest" }
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "200":
+          description: The comparison.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/FrfComparison" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
+  /v1/frf-distances:
+    post:
+      summary: How far one FRF lies from a reference group (Mahalanobis per frequency)
+      description: |
+        Per frequency the Mahalanobis distance of the FRF's (log gain, phase)
+        to the reference members' mean, in units of their covariance (the
+        idea of the Eurobench posture benchmarks' human-likeness score, on
+        log H); over the band the root mean square (about √2 for a new member
+        of the reference population). The FRF is one recording or one stored
+        FRF points document; the reference members are as in
+        POST /v1/frf-comparisons (a group stands for its members), at least
+        three FRFs on the FRF's frequency grid. The same document as
+        `swayid frf-distance`; nothing is stored.
+      operationId: postFrfDistance
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/FrfDistanceRequest" }
+      responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "403": { $ref: "#/components/responses/Forbidden" }
+        "421": { $ref: "#/components/responses/Misdirected" }
+        "414": { $ref: "#/components/responses/UriTooLong" }
+        "431": { $ref: "#/components/responses/HeadersTooLarge" }
+        "500": { $ref: "#/components/responses/InternalError" }
+        "503": { $ref: "#/components/responses/Unavailable" }
+        "504": { $ref: "#/components/responses/JobTimeout" }
+        "408": { $ref: "#/components/responses/RequestTimeout" }
+        "200":
+          description: The distance.
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/FrfDistance" }
+        "400": { $ref: "#/components/responses/BadRequest" }
+        "413": { $ref: "#/components/responses/PayloadTooLarge" }
+        "415": { $ref: "#/components/responses/UnsupportedMediaType" }
+        "422": { $ref: "#/components/responses/Unprocessable" }
+
   /v1/simulations:
     post:
       summary: Simulate the balance loop driven by a PRTS
@@ -2530,6 +2616,114 @@ components:
         points_per_decade: { $ref: "#/components/schemas/FitRequest/properties/points_per_decade" }
         f_max_hz: { $ref: "#/components/schemas/FitRequest/properties/f_max_hz" }
         detrend: { $ref: "#/components/schemas/FitRequest/properties/detrend" }
+
+    FrfStatsMember:
+      type: object
+      description: "One stored source: a recording, FRF points, or a group (standing for each of its member recordings)."
+      additionalProperties: false
+      oneOf:
+        - { required: [recording_id], not: { anyOf: [{ required: [frf_id] }, { required: [group_id] }] } }
+        - { required: [frf_id], not: { anyOf: [{ required: [recording_id] }, { required: [group_id] }] } }
+        - { required: [group_id], not: { anyOf: [{ required: [recording_id] }, { required: [frf_id] }] } }
+      properties:
+        recording_id: { type: string, description: "A stored recording (POST /v1/recordings); its FRF is computed with the request's FRF options." }
+        frf_id: { type: string, description: "Stored FRF points (POST /v1/frfs), taken as given." }
+        group_id: { type: string, description: "A stored group (POST /v1/groups): each member recording's FRF, with the group's FRF options." }
+
+    FrfComparisonRequest:
+      type: object
+      description: "Two sets of at least two FRFs each after groups are expanded, at most 1000 each; relabellings × FRFs × frequencies at most 10⁹."
+      additionalProperties: false
+      required: [a, b]
+      properties:
+        a: { type: array, minItems: 1, maxItems: 1000, items: { $ref: "#/components/schemas/FrfStatsMember" }, description: "The first set." }
+        b: { type: array, minItems: 1, maxItems: 1000, items: { $ref: "#/components/schemas/FrfStatsMember" }, description: "The second set, on the same frequency grid." }
+        permutations: { type: integer, minimum: 1, maximum: 100000, default: 10000, description: "Random relabellings of the subjects; when the sets have no more distinct splits, every split is enumerated and p is exact." }
+        seed: { type: integer, minimum: 0, default: 1, description: "Seed of the relabellings (ChaCha8)." }
+        alpha: { type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05, description: "Significance level of reject." }
+        binning: { $ref: "#/components/schemas/FitRequest/properties/binning" }
+        points_per_decade: { $ref: "#/components/schemas/FitRequest/properties/points_per_decade" }
+        f_max_hz: { $ref: "#/components/schemas/FitRequest/properties/f_max_hz" }
+        detrend: { $ref: "#/components/schemas/FitRequest/properties/detrend" }
+
+    FrfDistanceRequest:
+      type: object
+      description: "One FRF and a reference group of at least three FRFs after groups are expanded (at most 1000)."
+      additionalProperties: false
+      required: [frf, reference]
+      properties:
+        frf:
+          type: object
+          description: "The FRF measured: one recording or one FRF points document."
+          additionalProperties: false
+          oneOf:
+            - { required: [recording_id], not: { required: [frf_id] } }
+            - { required: [frf_id], not: { required: [recording_id] } }
+          properties:
+            recording_id: { $ref: "#/components/schemas/FrfStatsMember/properties/recording_id" }
+            frf_id: { $ref: "#/components/schemas/FrfStatsMember/properties/frf_id" }
+        reference: { type: array, minItems: 1, maxItems: 1000, items: { $ref: "#/components/schemas/FrfStatsMember" }, description: "The reference group, on the FRF's frequency grid." }
+        binning: { $ref: "#/components/schemas/FitRequest/properties/binning" }
+        points_per_decade: { $ref: "#/components/schemas/FitRequest/properties/points_per_decade" }
+        f_max_hz: { $ref: "#/components/schemas/FitRequest/properties/f_max_hz" }
+        detrend: { $ref: "#/components/schemas/FitRequest/properties/detrend" }
+
+    FrfComparison:
+      type: object
+      description: "The permutation test, as swayid compare-frfs prints it."
+      additionalProperties: false
+      required: [a, b, permutations, exact, seed, alpha, band, frequencies]
+      properties:
+        a: { type: array, items: { type: string }, description: "The first set's FRFs by name (recording or FRF points id; a group's member recordings)." }
+        b: { type: array, items: { type: string }, description: "The second set's FRFs by name." }
+        permutations: { type: integer, description: "Relabellings the p-values come from (all distinct splits when exact)." }
+        exact: { type: boolean, description: "Whether every split was enumerated." }
+        seed: { type: integer, minimum: 0 }
+        alpha: { type: number }
+        band:
+          type: object
+          additionalProperties: false
+          required: [statistic, p_value, reject]
+          properties:
+            statistic: { type: number, description: "Σ over frequencies of the squared t (unitless)." }
+            p_value: { type: number, minimum: 0, maximum: 1 }
+            reject: { type: boolean, description: "p_value ≤ alpha." }
+        frequencies:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [f_hz, gain_ratio, phase_difference_deg, statistic, p_value, p_holm, q_bh, reject]
+            properties:
+              f_hz: { type: number, description: "Frequency, in Hz." }
+              gain_ratio: { type: number, description: "Geometric-mean gain of a over that of b (unitless)." }
+              phase_difference_deg: { type: number, description: "Mean phase of a minus that of b, in degrees." }
+              statistic: { type: number, description: "Squared two-sample t of the mean log H (unitless)." }
+              p_value: { type: number, minimum: 0, maximum: 1, description: "Unadjusted." }
+              p_holm: { type: number, minimum: 0, maximum: 1, description: "Holm-adjusted (family-wise error rate)." }
+              q_bh: { type: number, minimum: 0, maximum: 1, description: "Benjamini–Hochberg q-value (false discovery rate), for exploration." }
+              reject: { type: boolean, description: "p_holm ≤ alpha." }
+
+    FrfDistance:
+      type: object
+      description: "The Mahalanobis distance, as swayid frf-distance prints it."
+      additionalProperties: false
+      required: [frf, reference, distance, frequencies]
+      properties:
+        frf: { type: string, description: "The FRF measured, by name." }
+        reference: { type: array, items: { type: string }, description: "The reference group's FRFs by name." }
+        distance: { type: number, minimum: 0, description: "Root mean square over frequencies of the per-frequency distance (unitless; about √2 for a member of the reference population)." }
+        frequencies:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [f_hz, distance, gain_ratio, phase_difference_deg]
+            properties:
+              f_hz: { type: number, description: "Frequency, in Hz." }
+              distance: { type: number, minimum: 0, description: "Mahalanobis distance of (log gain, phase), in units of the reference's spread." }
+              gain_ratio: { type: number, description: "The FRF's gain over the reference's geometric-mean gain (unitless)." }
+              phase_difference_deg: { type: number, description: "The FRF's phase minus the reference's mean phase, in degrees." }
 
     ConditionFit:
       type: object

@@ -30,6 +30,7 @@ mod service_api;
 mod service_auth;
 mod service_binary_uploads;
 mod service_fits;
+mod service_frf_stats;
 mod service_frfs;
 mod service_groups;
 mod service_joint_fits;

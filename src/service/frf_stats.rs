@@ -369,13 +369,18 @@ pub async fn post_frf_distance(
         detrend: request.detrend,
     }
     .options()?;
-    let frf = count_member(&state, "frf".into(), request.frf).await?;
-    if frf.group.is_some() {
+    let source = member_ref("frf", request.frf)?;
+    if let MemberRef::Group(_) = source {
         return Err(ApiError::invalid(
             "frf.group_id: a group is several FRFs; the FRF measured against the reference is one recording_id or frf_id",
         )
         .with_field("frf.group_id"));
     }
+    let frf = Counted {
+        field: "frf".into(),
+        source,
+        group: None,
+    };
     let reference = count_set(&state, "reference", request.reference).await?;
     check_reference_size(expanded_len(&reference)).map_err(|e| ApiError::from_input(&e))?;
     let frf = resolve_set(&state, vec![frf], &frf_options).await?;
