@@ -214,6 +214,20 @@ async fn frf_comparison_and_distance_agree_with_the_cli() {
         .abs()
         / http["distance"].as_f64().unwrap();
     assert!(relative < 1e-9, "{from_points} against {http}");
+    // Three points in two dimensions are an affine image of an equilateral
+    // triangle, so each lies at the same Mahalanobis distance from their
+    // mean, and the n − 1 = 2 degrees of freedom sum to 2·2: D² = 4/3 for a
+    // member of its own three-member reference, at every frequency.
+    let mut own = request.clone();
+    own["reference"][2] = json!({"recording_id": ids[3]});
+    let (status, _, own, _) = post(&server, "/v1/frf-distances", &own).await;
+    assert_eq!(status, 200, "{own}");
+    let expected = 2.0 / 3f64.sqrt();
+    for f in own["frequencies"].as_array().unwrap() {
+        let d = f["distance"].as_f64().unwrap();
+        assert!((d - expected).abs() < 1e-9, "{f}");
+    }
+    assert!((own["distance"].as_f64().unwrap() - expected).abs() < 1e-9);
     server.stop().await;
 }
 

@@ -64,28 +64,6 @@ fn member_ref(field: &str, value: Value) -> Result<MemberRef, ApiError> {
     )
 }
 
-/// The FRF options of a request, for its recording members.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FrfFields {
-    binning: Option<String>,
-    points_per_decade: Option<f64>,
-    f_max_hz: Option<f64>,
-    detrend: Option<String>,
-}
-
-impl FrfFields {
-    fn options(self) -> Result<FrfOptions, ApiError> {
-        FrfQuery {
-            binning: self.binning,
-            points_per_decade: self.points_per_decade,
-            f_max_hz: self.f_max_hz,
-            detrend: self.detrend,
-        }
-        .options()
-    }
-}
-
 fn default_permutations() -> usize {
     DEFAULT_PERMUTATIONS
 }
@@ -211,7 +189,7 @@ async fn resolve_set(
                     resolved.push(Resolved {
                         field: field.clone(),
                         name: id.clone(),
-                        what: Data::Recording(recording, group_options.clone()),
+                        what: Data::Recording(recording, group_options),
                     });
                 }
             }
@@ -228,7 +206,7 @@ async fn resolve_set(
                         .recording(source.id().to_string())
                         .await
                         .map_err(missing)?,
-                    options.clone(),
+                    *options,
                 ),
             }),
         }
@@ -325,7 +303,7 @@ pub async fn post_frf_comparison(
         seed: request.seed,
         alpha: request.alpha,
     };
-    let frf_options = FrfFields {
+    let frf_options = FrfQuery {
         binning: request.binning,
         points_per_decade: request.points_per_decade,
         f_max_hz: request.f_max_hz,
@@ -362,7 +340,7 @@ pub async fn post_frf_distance(
 ) -> Result<Response, ApiError> {
     content_type(&headers, &[JSON])?;
     let request: DistanceRequest = parse_json(&bytes)?;
-    let frf_options = FrfFields {
+    let frf_options = FrfQuery {
         binning: request.binning,
         points_per_decade: request.points_per_decade,
         f_max_hz: request.f_max_hz,
