@@ -238,7 +238,22 @@ async fn frf_statistics_refuse_bad_members_naming_the_field() {
     let server = TestServer::start(&dir.path().join("e.db")).await;
     let one = simulated(&server, 0.9, 1).await;
     let two = simulated(&server, 0.8, 2).await;
+    // A group whose members' FRFs end at 1 Hz, against recordings' to 2.1 Hz.
+    let (status, _, group, _) = post(
+        &server,
+        "/v1/groups",
+        &json!({"recording_ids": [one, two], "label": "short", "f_max_hz": 1.0}),
+    )
+    .await;
+    assert_eq!(status, 201, "{group}");
+    let short = group["id"].as_str().unwrap();
     let cases = [
+        (
+            "/v1/frf-comparisons",
+            json!({"a": [{"recording_id": one}, {"recording_id": two}], "b": [{"group_id": short}], "f_max_hz": 2.1}),
+            "b[0].group_id",
+            "b[0] is recording",
+        ),
         (
             "/v1/frf-comparisons",
             json!({"a": [{"recording_id": one}, {"recording_id": "nope"}], "b": [{"recording_id": two}, {"recording_id": one}]}),

@@ -153,6 +153,7 @@ async fn count_member(state: &AppState, field: String, value: Value) -> Result<C
     })
 }
 
+/// The FRFs a set stands for, its groups expanded.
 fn expanded_len(set: &[Counted]) -> usize {
     set.iter().map(Counted::frfs).sum()
 }
@@ -166,6 +167,7 @@ struct Resolved {
     what: Data,
 }
 
+/// A recording with the FRF options of its FRF, or FRF points as given.
 enum Data {
     Recording(Arc<CachedRecording>, FrfOptions),
     Points(Box<FrfPoints>),
