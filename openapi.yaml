@@ -2281,7 +2281,7 @@ components:
         points_per_decade: { type: number, minimum: 1, maximum: 1000, default: 10, description: "With binning=log (alone it selects log)." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency, in Hz." }
         detrend: { type: string, enum: [none, mean, linear], default: mean, description: "What is taken out of the response before its spectra (see GET /v1/recordings/{id}/frf)." }
-        bootstrap: { type: integer, minimum: 1, maximum: 2000, description: "Cycle bootstrap (not in the seed paper): this many resamples (200 is usual, at most 2000) of the analysed cycles, drawn with replacement; each resample's FRF is refitted from the optimum (one start), and the report gains ci95_bootstrap (percentile 95 % intervals) and bootstrap. Deterministic for a bootstrap_seed. Needs at least 2 analysed cycles (else a 422 naming bootstrap). Left out: no bootstrap, and the report is as without it." }
+        bootstrap: { type: integer, minimum: 1, maximum: 2000, description: "Cycle bootstrap (not in the seed paper): this many resamples (200 is usual, at most 2000) of the analysed cycles, drawn with replacement; each resample's FRF is refitted from the optimum (one start), and the report gains ci95_bootstrap (percentile 95 % intervals), ci95_bootstrap_basic (basic 95 % intervals), bootstrap_bias and bootstrap. Deterministic for a bootstrap_seed. Needs at least 2 analysed cycles (else a 422 naming bootstrap). Left out: no bootstrap, and the report is as without it." }
         bootstrap_seed: { type: integer, minimum: 0, maximum: 18446744073709551615, default: 0, description: "Seed of the bootstrap's draws (resample i draws from stream i of a ChaCha8 generator with this seed); only with bootstrap." }
       dependentRequired:
         bootstrap_seed: [bootstrap]
@@ -2399,6 +2399,19 @@ components:
             items: { type: number }
             minItems: 2
             maxItems: 2
+        ci95_bootstrap_basic:
+          type: object
+          description: "Only with bootstrap in the request: per free parameter (in model order), the basic (reverse-percentile) 95 % interval [2θ̂ − q97.5, 2θ̂ − q2.5] from the same resamples (Davison & Hinkley 1997, eq. 5.6; θ̂ the reported value, q the percentiles of ci95_bootstrap), in the parameter's unit; null when no resample's refit succeeded. It takes off a bias the refits repeat where the percentile interval doubles it; its coverage is in docs/sem-calibration.md."
+          additionalProperties:
+            type: [array, "null"]
+            items: { type: number }
+            minItems: 2
+            maxItems: 2
+        bootstrap_bias:
+          type: object
+          description: "Only with bootstrap in the request: per free parameter (in model order), the bootstrap's bias estimate, the mean of the resamples' estimates minus the reported value (Efron & Tibshirani 1993, eq. 10.2), in the parameter's unit; null when no resample's refit succeeded."
+          additionalProperties:
+            type: [number, "null"]
         bootstrap:
           type: object
           description: "Only with bootstrap in the request."

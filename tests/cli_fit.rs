@@ -186,8 +186,14 @@ fn bootstrap_flags_add_intervals_and_nothing_else() {
     }
     let mut rest = booted.clone();
     let object = rest.as_object_mut().unwrap();
-    object.remove("bootstrap");
-    object.remove("ci95_bootstrap");
+    for member in [
+        "bootstrap",
+        "ci95_bootstrap",
+        "ci95_bootstrap_basic",
+        "bootstrap_bias",
+    ] {
+        assert!(object.remove(member).is_some(), "{member}");
+    }
     assert_eq!(rest, plain);
     // The same seed, the same intervals; `--bootstrap` alone is 200 resamples
     // of seed 0.
@@ -213,7 +219,9 @@ fn bootstrap_flags_add_intervals_and_nothing_else() {
     );
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(
-        text.contains("bootstrap: 12 resamples (seed 0, 0 failed); percentile 95 % intervals:"),
+        text.contains(
+            "bootstrap: 12 resamples (seed 0, 0 failed); 95 % intervals (percentile, basic) and bias:"
+        ),
         "{text}"
     );
     // Errors name the flags.

@@ -381,6 +381,8 @@ async fn a_bootstrap_fit_reports_its_intervals_and_only_recordings_take_one() {
     let (status, _, again, _) = post(&server, &fits, &request).await;
     assert_eq!(status, 201);
     assert_eq!(again["ci95_bootstrap"], fit["ci95_bootstrap"]);
+    assert_eq!(fit["ci95_bootstrap_basic"].as_object().unwrap().len(), 6);
+    assert_eq!(fit["bootstrap_bias"].as_object().unwrap().len(), 6);
     let (status, _, read) = get(
         &server,
         &format!("/v1/fits/{}", fit["id"].as_str().unwrap()),
@@ -390,7 +392,14 @@ async fn a_bootstrap_fit_reports_its_intervals_and_only_recordings_take_one() {
     assert_eq!(read["ci95_bootstrap"], fit["ci95_bootstrap"]);
     // Without bootstrap the report has neither member.
     let (_, _, plain, _) = post(&server, &fits, &json!({"starts": 2})).await;
-    assert!(plain.get("ci95_bootstrap").is_none() && plain.get("bootstrap").is_none());
+    for member in [
+        "ci95_bootstrap",
+        "ci95_bootstrap_basic",
+        "bootstrap_bias",
+        "bootstrap",
+    ] {
+        assert!(plain.get(member).is_none(), "{member}");
+    }
     // A group's mean FRF has no cycles to resample.
     let (status, _, group, _) = post(
         &server,

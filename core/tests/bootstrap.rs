@@ -98,16 +98,20 @@ fn identical_cycles_give_zero_width_intervals_at_the_optimum() {
         (12, 3, 0)
     );
     let intervals = fit.ci95_bootstrap.as_ref().unwrap();
-    assert_eq!(intervals.0.len(), 6);
+    let basic = fit.ci95_bootstrap_basic.as_ref().unwrap();
+    let bias = fit.bootstrap_bias.as_ref().unwrap();
+    assert_eq!((intervals.0.len(), basic.0.len(), bias.0.len()), (6, 6, 6));
     for p in &fit.parameters.0 {
-        let [lo, hi] = intervals.get(&p.id).unwrap();
         let tolerance = 1e-6 * p.value.abs();
-        assert!(
-            (lo - p.value).abs() <= tolerance && (hi - p.value).abs() <= tolerance,
-            "{}: [{lo}, {hi}] vs {}",
-            p.id,
-            p.value
-        );
+        for [lo, hi] in [intervals.get(&p.id).unwrap(), basic.get(&p.id).unwrap()] {
+            assert!(
+                (lo - p.value).abs() <= tolerance && (hi - p.value).abs() <= tolerance,
+                "{}: [{lo}, {hi}] vs {}",
+                p.id,
+                p.value
+            );
+        }
+        assert!(bias.get(&p.id).unwrap().abs() <= tolerance, "{}", p.id);
     }
 }
 
@@ -158,14 +162,40 @@ fn a_bootstrap_is_deterministic_for_a_seed_whatever_the_threads() {
         &Cancel::never(),
     )
     .unwrap();
-    assert_eq!(report.ci95_bootstrap.as_ref(), Some(&one.0));
+    assert_eq!(report.ci95_bootstrap.as_ref(), Some(&one.0.percentile));
+    assert_eq!(report.ci95_bootstrap_basic.as_ref(), Some(&one.0.basic));
+    assert_eq!(report.bootstrap_bias.as_ref(), Some(&one.0.bias));
+    // The basic interval is the percentile interval reflected about the
+    // estimate.
+    for p in &report.parameters.0 {
+        let [lo, hi] = one.0.percentile.get(&p.id).unwrap();
+        let [basic_lo, basic_hi] = one.0.basic.get(&p.id).unwrap();
+        let tolerance = 1e-9 * p.value.abs();
+        assert!(
+            (basic_lo - (2.0 * p.value - hi)).abs() <= tolerance,
+            "{}",
+            p.id
+        );
+        assert!(
+            (basic_hi - (2.0 * p.value - lo)).abs() <= tolerance,
+            "{}",
+            p.id
+        );
+        assert!(one.0.bias.get(&p.id).unwrap().is_finite(), "{}", p.id);
+    }
     // Without a bootstrap nothing in the report changes; with one, only
-    // the two new members are added.
+    // the four new members are added.
     let json = serde_json::to_value(&report).unwrap();
     let mut plain = json.clone();
     let object = plain.as_object_mut().unwrap();
-    assert!(object.remove("ci95_bootstrap").is_some());
-    assert!(object.remove("bootstrap").is_some());
+    for member in [
+        "ci95_bootstrap",
+        "ci95_bootstrap_basic",
+        "bootstrap_bias",
+        "bootstrap",
+    ] {
+        assert!(object.remove(member).is_some(), "{member}");
+    }
     assert_eq!(plain, serde_json::to_value(&fit).unwrap());
     assert_eq!(json["bootstrap"]["seed"], 5);
     // The report reads back from its text with its intervals (a `Value`
@@ -197,12 +227,12 @@ fn a_single_analysed_cycle_cannot_be_resampled() {
     assert!(e.to_string().contains("1 analysed cycle"), "{e}");
 }
 
-/// Per method (eq. 7 `sem`, `sem_residual`, bootstrap), per parameter: how
-/// many 95 % intervals held the truth, and how many were missing.
+/// Per method ([`METHODS`]), per parameter: how many 95 % intervals held
+/// the truth, and how many were missing.
 #[derive(Default)]
 struct Coverage {
-    covered: [[usize; 6]; 3],
-    missing: [[usize; 6]; 3],
+    covered: [[usize; 6]; METHODS.len()],
+    missing: [[usize; 6]; METHODS.len()],
     recordings: usize,
     failed_resamples: usize,
     /// Relative width of the bootstrap interval over 2 × 1.96 `sem_residual`.
@@ -210,7 +240,21 @@ struct Coverage {
     bootstrap_seconds: Vec<f64>,
 }
 
-const METHODS: [&str; 3] = ["eq. 7 `sem`", "`sem_residual`", "bootstrap"];
+/// The intervals compared: eq. 7 and `sem_residual` as θ̂ ± 1.96·SEM; the
+/// bootstrap's percentile and basic intervals as reported, and each with
+/// its deviations from θ̂ scaled by sqrt(m/(m − 1)) for m analysed cycles
+/// (resampling m units gives the plug-in variance, (m − 1)/m of the
+/// unbiased one; Davison & Hinkley 1997, §5.2 and §3.2.1).
+const METHODS: [&str; 6] = [
+    "eq. 7 `sem`",
+    "`sem_residual`",
+    "bootstrap percentile (`ci95_bootstrap`)",
+    "bootstrap basic (`ci95_bootstrap_basic`)",
+    "percentile, expanded sqrt(m/(m − 1))",
+    "basic, expanded sqrt(m/(m − 1))",
+];
+/// Index of the percentile interval in [`METHODS`].
+const PERCENTILE: usize = 2;
 /// The two-sided 95 % normal quantile.
 const Z95: f64 = 1.959963984540054;
 
@@ -218,7 +262,11 @@ fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage 
     let mut c = Coverage::default();
     for seed in seeds {
         if seed % 25 == 0 {
-            eprintln!("seed {seed}: bootstrap covered {:?}", c.covered[2]);
+            eprintln!(
+                "seed {seed}: percentile covered {:?}, basic {:?}",
+                c.covered[PERCENTILE],
+                c.covered[PERCENTILE + 1]
+            );
         }
         let recording = simulated(Some(&PASMA), true, seed);
         let RecordingFit { frf, mut fit } = fitted(&recording);
@@ -237,16 +285,29 @@ fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage 
         c.recordings += 1;
         c.failed_resamples += fit.bootstrap.unwrap().failed;
         let intervals = fit.ci95_bootstrap.as_ref().unwrap();
+        let basic = fit.ci95_bootstrap_basic.as_ref().unwrap();
+        let m = frf.cycles_analysed as f64;
+        let expansion = (m / (m - 1.0)).sqrt();
         for (i, (p, truth)) in fit.parameters.0.iter().zip(PASMA).enumerate() {
             let normal = |sem: Option<f64>| sem.map(|s| [p.value - Z95 * s, p.value + Z95 * s]);
-            let found = [normal(p.sem), normal(p.sem_residual), intervals.get(&p.id)];
+            let expanded = |interval: Option<[f64; 2]>| {
+                interval.map(|ends| ends.map(|e| p.value + expansion * (e - p.value)))
+            };
+            let found = [
+                normal(p.sem),
+                normal(p.sem_residual),
+                intervals.get(&p.id),
+                basic.get(&p.id),
+                expanded(intervals.get(&p.id)),
+                expanded(basic.get(&p.id)),
+            ];
             for (m, interval) in found.iter().enumerate() {
                 match interval {
                     Some([lo, hi]) => c.covered[m][i] += usize::from(*lo <= truth && truth <= *hi),
                     None => c.missing[m][i] += 1,
                 }
             }
-            if let (Some([lo, hi]), Some(s)) = (found[2], p.sem_residual) {
+            if let (Some([lo, hi]), Some(s)) = (found[PERCENTILE], p.sem_residual) {
                 c.width_ratios[i].push((hi - lo) / (2.0 * Z95 * s));
             }
         }
@@ -274,14 +335,14 @@ fn short_coverage_check_bootstrap_intervals_mostly_hold_the_truth() {
     // zero-width interval never does). Eq. 7's intervals (2–4× too wide)
     // hold the truth every time.
     let c = coverage(1..=8, 40);
-    let well: usize = c.covered[2][..4].iter().sum();
+    let well: usize = c.covered[PERCENTILE][..4].iter().sum();
     assert!(
         well >= 24,
         "bootstrap covered {well} of 32: {:?}",
         c.covered
     );
     assert_eq!(c.covered[0][..4], [8, 8, 8, 8], "eq. 7: {:?}", c.covered[0]);
-    assert_eq!(c.missing, [[0; 6]; 3]);
+    assert_eq!(c.missing, [[0; 6]; METHODS.len()]);
     assert!(c.failed_resamples < 8 * 40 / 10, "{}", c.failed_resamples);
 }
 

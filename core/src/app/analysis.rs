@@ -174,7 +174,8 @@ fn harmonic_band(frf: &Frf, options: &FitOptions) -> FitOptions {
 
 /// The cycle bootstrap ([`crate::fit::bootstrap`]) of `fit`, the fit of
 /// `model` with `options` to `frf`, the FRF of `recording`: its
-/// `ci95_bootstrap` and `bootstrap` are set. Each resample's FRF is that of
+/// `ci95_bootstrap`, `ci95_bootstrap_basic`, `bootstrap_bias` and
+/// `bootstrap` are set. Each resample's FRF is that of
 /// the cycles drawn ([`CycleSpectra`]); the refits run on every core the
 /// process may use.
 pub fn bootstrap_fit(
@@ -206,7 +207,9 @@ pub fn bootstrap_fit(
         bootstrap,
         cancel,
     )?;
-    fit.ci95_bootstrap = Some(intervals);
+    fit.ci95_bootstrap = Some(intervals.percentile);
+    fit.ci95_bootstrap_basic = Some(intervals.basic);
+    fit.bootstrap_bias = Some(intervals.bias);
     fit.bootstrap = Some(summary);
     Ok(())
 }

@@ -1,5 +1,5 @@
-//! The cycle bootstrap: percentile 95 % intervals of the fitted parameters
-//! from refits to resampled FRFs. A resample draws as many cycles as were
+//! The cycle bootstrap: percentile and basic 95 % intervals and the bias
+//! estimate of the fitted parameters from refits to resampled FRFs. A resample draws as many cycles as were
 //! analysed, with replacement, from the analysed cycles; its FRF is that of
 //! the cycles drawn (the caller's `frf_of`, e.g.
 //! [`crate::spectral::CycleSpectra::frf_points`]); the model is refitted to
@@ -107,19 +107,21 @@ pub struct BootstrapSummary {
     pub failed: usize,
 }
 
-/// Percentile 95 % intervals of the free parameters, in model order,
-/// serialised as a map from identifier to `[lower, upper]` in the
-/// parameter's unit (null when no resample succeeded).
+/// A value per free parameter, in model order, serialised as a map from
+/// identifier to the value (null when no resample succeeded).
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Intervals(pub Vec<(String, Option<[f64; 2]>)>);
+pub struct ByParameter<T>(pub Vec<(String, Option<T>)>);
 
-impl Intervals {
-    pub fn get(&self, id: &str) -> Option<[f64; 2]> {
+/// 95 % intervals `[lower, upper]` in each parameter's unit.
+pub type Intervals = ByParameter<[f64; 2]>;
+
+impl<T: Copy> ByParameter<T> {
+    pub fn get(&self, id: &str) -> Option<T> {
         self.0.iter().find(|(i, _)| i == id).and_then(|(_, v)| *v)
     }
 }
 
-impl Serialize for Intervals {
+impl<T: Serialize> Serialize for ByParameter<T> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let mut map = serializer.serialize_map(Some(self.0.len()))?;
         for (id, interval) in &self.0 {
@@ -129,24 +131,55 @@ impl Serialize for Intervals {
     }
 }
 
-impl<'de> Deserialize<'de> for Intervals {
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for ByParameter<T> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct IntervalsVisitor;
-        impl<'de> Visitor<'de> for IntervalsVisitor {
-            type Value = Intervals;
+        struct ByParameterVisitor<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for ByParameterVisitor<T> {
+            type Value = ByParameter<T>;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a map from parameter identifier to [lower, upper]")
+                f.write_str("a map from parameter identifier to a value or null")
             }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Intervals, A::Error> {
-                let mut intervals = Vec::new();
-                while let Some(entry) = map.next_entry::<String, Option<[f64; 2]>>()? {
-                    intervals.push(entry);
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<ByParameter<T>, A::Error> {
+                let mut values = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Option<T>>()? {
+                    values.push(entry);
                 }
-                Ok(Intervals(intervals))
+                Ok(ByParameter(values))
             }
         }
-        deserializer.deserialize_map(IntervalsVisitor)
+        deserializer.deserialize_map(ByParameterVisitor(std::marker::PhantomData))
     }
+}
+
+/// What the bootstrap gives per free parameter.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BootstrapIntervals {
+    /// Percentile intervals [q₂.₅, q₉₇.₅] of the resamples' estimates
+    /// (Efron & Tibshirani 1993, ch. 13).
+    pub percentile: Intervals,
+    /// Basic (reverse-percentile) intervals [2θ̂ − q₉₇.₅, 2θ̂ − q₂.₅]
+    /// (Davison & Hinkley 1997, eq. 5.6): they take the resamples'
+    /// deviations θ* − θ̂ as those of θ̂ from the truth, so a bias the
+    /// estimator adds at each refit is taken off rather than added again.
+    pub basic: Intervals,
+    /// The bootstrap's bias estimate, mean(θ*) − θ̂ (Efron & Tibshirani
+    /// 1993, eq. 10.2).
+    pub bias: ByParameter<f64>,
+}
+
+/// One parameter's percentile and basic 95 % intervals and bias estimate
+/// from its estimate `estimate` and the resamples' `values` (not empty;
+/// sorted here).
+fn summarise(estimate: f64, values: &mut [f64]) -> ([f64; 2], [f64; 2], f64) {
+    values.sort_by(f64::total_cmp);
+    let tail = (1.0 - LEVEL) / 2.0;
+    let [lo, hi] = [percentile(values, tail), percentile(values, 1.0 - tail)];
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    (
+        [lo, hi],
+        [2.0 * estimate - hi, 2.0 * estimate - lo],
+        mean - estimate,
+    )
 }
 
 /// The cycles resample `index` of `seed` draws: `cycles` indices in
@@ -189,7 +222,7 @@ pub fn bootstrap(
     resampling: &Resampling,
     bootstrap: &Bootstrap,
     cancel: &Cancel,
-) -> Result<(Intervals, BootstrapSummary), FitError> {
+) -> Result<(BootstrapIntervals, BootstrapSummary), FitError> {
     let Resampling {
         cycles,
         frf_of,
@@ -252,19 +285,17 @@ pub fn bootstrap(
             estimates.push(values);
         }
     }
-    let tail = (1.0 - LEVEL) / 2.0;
-    let intervals = free
-        .iter()
-        .map(|&(i, id)| {
-            let mut values: Vec<f64> = estimates.iter().map(|v| v[i]).collect();
-            values.sort_by(f64::total_cmp);
-            let interval = (!values.is_empty())
-                .then(|| [percentile(&values, tail), percentile(&values, 1.0 - tail)]);
-            (id.to_owned(), interval)
-        })
-        .collect();
+    let mut out = BootstrapIntervals::default();
+    for &(i, id) in &free {
+        let mut values: Vec<f64> = estimates.iter().map(|v| v[i]).collect();
+        let found =
+            (!values.is_empty()).then(|| summarise(report.parameters.0[i].value, &mut values));
+        out.percentile.0.push((id.to_owned(), found.map(|f| f.0)));
+        out.basic.0.push((id.to_owned(), found.map(|f| f.1)));
+        out.bias.0.push((id.to_owned(), found.map(|f| f.2)));
+    }
     Ok((
-        Intervals(intervals),
+        out,
         BootstrapSummary {
             resamples,
             seed: bootstrap.seed,
@@ -285,6 +316,38 @@ mod tests {
         assert!((percentile(&sorted, 0.025) - 1.1).abs() < 1e-12);
         assert!((percentile(&sorted, 0.975) - 9.4).abs() < 1e-12);
         assert_eq!(percentile(&[7.0], 0.025), 7.0);
+    }
+
+    #[test]
+    fn basic_intervals_reflect_the_percentiles_about_the_estimate() {
+        // Resamples 3, 1, 10, 2, 4 of an estimate 2.5: sorted 1, 2, 3, 4, 10;
+        // percentiles 1.1 and 9.4 (positions 0.1 and 3.9); basic
+        // [2·2.5 − 9.4, 2·2.5 − 1.1] = [−4.4, 3.9]; mean 4, bias 4 − 2.5 = 1.5.
+        let mut values = [3.0, 1.0, 10.0, 2.0, 4.0];
+        let (percentile, basic, bias) = summarise(2.5, &mut values);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(
+            close(percentile[0], 1.1) && close(percentile[1], 9.4),
+            "{percentile:?}"
+        );
+        assert!(close(basic[0], -4.4) && close(basic[1], 3.9), "{basic:?}");
+        assert!(close(bias, 1.5), "{bias}");
+        // Resamples symmetric about the estimate: both intervals agree.
+        let mut symmetric = [9.0, 11.0, 10.0, 8.0, 12.0];
+        let (percentile, basic, bias) = summarise(10.0, &mut symmetric);
+        assert!(close(percentile[0], 8.1) && close(percentile[1], 11.9));
+        assert!(close(basic[0], 8.1) && close(basic[1], 11.9), "{basic:?}");
+        assert!(close(bias, 0.0));
+    }
+
+    #[test]
+    fn by_parameter_maps_read_back_in_order_with_nulls() {
+        let text = r#"{"Wp":-0.25,"Kp":null,"Kd":1.5}"#;
+        let bias: ByParameter<f64> = serde_json::from_str(text).unwrap();
+        assert_eq!(bias.get("Wp"), Some(-0.25));
+        assert_eq!(bias.get("Kp"), None);
+        assert_eq!(bias.0[2].0, "Kd");
+        assert_eq!(serde_json::to_string(&bias).unwrap(), text);
     }
 
     #[test]

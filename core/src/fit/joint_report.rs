@@ -201,6 +201,8 @@ impl JointFitReport {
             frf_model: fit.frf_model.clone(),
             warnings: fit.warnings.clone(),
             ci95_bootstrap: None,
+            ci95_bootstrap_basic: None,
+            bootstrap_bias: None,
             bootstrap: None,
             outputs: None,
         })

@@ -621,6 +621,8 @@ impl Fitted<'_> {
             frf_model,
             warnings: Vec::new(),
             ci95_bootstrap: None,
+            ci95_bootstrap_basic: None,
+            bootstrap_bias: None,
             bootstrap: None,
             outputs: None,
         };

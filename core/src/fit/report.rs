@@ -145,6 +145,18 @@ pub struct FitReport {
     /// unless a bootstrap was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ci95_bootstrap: Option<super::bootstrap::Intervals>,
+    /// Basic (reverse-percentile) 95 % intervals from the same resamples,
+    /// [2θ̂ − q₉₇.₅, 2θ̂ − q₂.₅] (Davison & Hinkley 1997, eq. 5.6): unlike
+    /// the percentile interval they take off a bias the refits repeat
+    /// rather than doubling it (docs/sem-calibration.md); left out with
+    /// `ci95_bootstrap`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ci95_bootstrap_basic: Option<super::bootstrap::Intervals>,
+    /// The bootstrap's bias estimate per free parameter, mean of the
+    /// resamples' estimates − the estimate, in the parameter's unit; left
+    /// out with `ci95_bootstrap`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bootstrap_bias: Option<super::bootstrap::ByParameter<f64>>,
     /// The bootstrap's resamples, seed and failed refits; left out with
     /// `ci95_bootstrap`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
