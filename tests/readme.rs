@@ -620,11 +620,16 @@ fn the_command_line_tour_runs_as_written() {
                 let c: serde_json::Value = serde_json::from_str(&stdout).unwrap();
                 assert_eq!(c["exact"], true, "{c}");
                 assert_eq!(c["permutations"], 6);
-                let p = c["band"]["p_value"].as_f64().unwrap();
-                assert!(
-                    p >= 2.0 / 6.0 - 1e-12 && ((6.0 * p) - (6.0 * p).round()).abs() < 1e-9,
-                    "{p}"
-                );
+                // Both band statistics (omnibus and level) so; Holm over the
+                // two doubles the smaller, so no rejection with 2 + 2.
+                for statistic in ["omnibus", "level"] {
+                    let p = c["band"][statistic]["p_value"].as_f64().unwrap();
+                    assert!(
+                        p >= 2.0 / 6.0 - 1e-12 && ((6.0 * p) - (6.0 * p).round()).abs() < 1e-9,
+                        "{statistic}: {p}"
+                    );
+                    assert!(c["band"][statistic]["p_holm"].as_f64().unwrap() >= p);
+                }
                 assert_eq!(c["band"]["reject"], false);
                 // Odd harmonics of 0.05 Hz up to 2.05 Hz: 21 frequencies.
                 let frequencies = c["frequencies"].as_array().unwrap();

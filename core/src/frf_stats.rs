@@ -49,8 +49,25 @@
 //! (A and B swapped, for equal sizes) counts whatever the rounding of the
 //! sums.
 //!
-//! Multiple comparisons: the band test is the one test of "do the sets
-//! differ"; it needs no correction. The per-frequency p-values are adjusted
+//! Over the band there are two statistics, both fixed before any data, on
+//! the same relabellings. The *omnibus* T = Σ_k T_k detects any difference,
+//! but spends its evidence on K directions (2K degrees of freedom). The
+//! *level* T_level is T_k's formula applied to each member's band mean of
+//! log H, w = Σ_k z_k / K: it detects a common complex factor on H at every
+//! frequency, with 2 degrees of freedom. That is the change a
+//! proprioceptive weight makes: in the independent-channel model the
+//! response to a support-surface tilt is Wp times a loop term that does
+//! not contain Wp (Peterka 2002; the seed paper's eq. 3), so a Wp change
+//! moves ln|H| by ln(Wp_B/Wp_A) at every frequency, and the sum of 21
+//! squared t's dilutes what one band mean concentrates. (The isotropic
+//! form, one pooled variance of the complex w rather than a 2 × 2
+//! covariance, keeps T_level defined when the band means spread along one
+//! line, as T_k's is.) The decision: the sets differ when either
+//! statistic's p, Holm-adjusted over the two, is at most α (Holm 1979:
+//! family-wise error ≤ α whatever the dependence between the two).
+//!
+//! Multiple comparisons: the band decision is the one test of "do the
+//! sets differ", corrected over its two statistics as above. The per-frequency p-values are adjusted
 //! by Holm's step-down method (Holm 1979, Scand. J. Stat. 6:65), which keeps
 //! the family-wise error rate at α under any dependence between frequencies
 //! (neighbouring harmonics share remnant noise, so they are dependent), and
@@ -177,13 +194,27 @@ impl Default for ComparisonOptions {
     }
 }
 
-/// The test over the band.
+/// One statistic over the band.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BandStatistic {
+    /// The statistic (unitless; see [`BandTest`]).
+    pub statistic: f64,
+    /// Its permutation p-value, unadjusted.
+    pub p_value: f64,
+    /// Holm-adjusted over the two band statistics.
+    pub p_holm: f64,
+}
+
+/// The test over the band: two statistics, chosen before any data, and one
+/// decision (see the module documentation).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BandTest {
-    /// T = Σ_k T_k (unitless).
-    pub statistic: f64,
-    pub p_value: f64,
-    /// p ≤ α.
+    /// T = Σ_k T_k: any difference, frequency by frequency.
+    pub omnibus: BandStatistic,
+    /// T_level, the squared t of the band-mean log H: a common factor on H
+    /// at every frequency (the change a Wp change makes).
+    pub level: BandStatistic,
+    /// Either statistic's Holm-adjusted p ≤ α: the sets differ.
     pub reject: bool,
 }
 
@@ -454,24 +485,23 @@ fn difference_and_variance(
     (mean_a - mean_b, (within / (n - 2.0)).max(VARIANCE_FLOOR))
 }
 
-/// T_k per frequency and their sum for the split whose first set is
-/// `chosen` (indices into `z`), written into `per_frequency`.
+/// T of every column of `z` (the K frequencies, then the band mean) for
+/// the split whose first set is `chosen` (indices into `z`), written into
+/// `per_column`; returns the omnibus T = Σ_k T_k over the frequencies.
 fn split_statistic(
     z: &[Vec<Complex64>],
     totals: &Totals,
     chosen: &[usize],
-    per_frequency: &mut [f64],
+    per_column: &mut [f64],
 ) -> f64 {
     let (n, n_a) = (z.len() as f64, chosen.len() as f64);
     let scale = 1.0 / n_a + 1.0 / (n - n_a);
-    let mut band = 0.0;
-    for (k, t) in per_frequency.iter_mut().enumerate() {
+    for (k, t) in per_column.iter_mut().enumerate() {
         let sum_a: Complex64 = chosen.iter().map(|&i| z[i][k]).sum();
         let (d, variance) = difference_and_variance(sum_a, totals.z[k], totals.squares[k], n_a, n);
         *t = d.norm_sqr() / (variance * scale);
-        band += *t;
     }
-    band
+    per_column[..per_column.len() - 1].iter().sum()
 }
 
 /// Whether T* counts as at least T.
@@ -548,19 +578,25 @@ pub fn compare_frfs(
             z.push(log_relative(member, || set.member(index), &centres)?);
         }
     }
+    // The band mean of z, w = Σ_k z_k / K, as one more column: T_level is
+    // T_k's formula on w, and each relabelling computes both at once.
+    for member in &mut z {
+        let w = member.iter().sum::<Complex64>() / k as f64;
+        member.push(w);
+    }
     let n = z.len();
     let totals = Totals {
-        z: (0..k).map(|i| z.iter().map(|m| m[i]).sum()).collect(),
-        squares: (0..k)
+        z: (0..=k).map(|i| z.iter().map(|m| m[i]).sum()).collect(),
+        squares: (0..=k)
             .map(|i| z.iter().map(|m| m[i].norm_sqr()).sum())
             .collect(),
     };
     let observed: Vec<usize> = (0..a.len()).collect();
-    let mut t_k = vec![0.0; k];
+    let mut t_k = vec![0.0; k + 1];
     let t = split_statistic(&z, &totals, &observed, &mut t_k);
-    let mut scratch = vec![0.0; k];
+    let mut scratch = vec![0.0; k + 1];
     let mut band_count = 0usize;
-    let mut counts = vec![0usize; k];
+    let mut counts = vec![0usize; k + 1];
     let mut tally = |band: f64, per: &[f64]| {
         band_count += usize::from(at_least(band, t));
         for ((count, &s), &o) in counts.iter_mut().zip(per).zip(&t_k) {
@@ -610,9 +646,11 @@ pub fn compare_frfs(
             (1 + count) as f64 / (1 + used) as f64
         }
     };
-    let p_k: Vec<f64> = counts.iter().map(|&c| p(c)).collect();
+    let p_k: Vec<f64> = counts[..k].iter().map(|&c| p(c)).collect();
     let p_holm = holm(&p_k);
     let q_bh = benjamini_hochberg(&p_k);
+    let band_p = [p(band_count), p(counts[k])];
+    let band_holm = holm(&band_p);
     let (n_a, n_b) = (a.len() as f64, b.len() as f64);
     let frequencies = (0..k)
         .map(|i| {
@@ -630,7 +668,6 @@ pub fn compare_frfs(
             }
         })
         .collect();
-    let band_p = p(band_count);
     Ok(FrfComparison {
         a: a.iter().map(|m| m.name.clone()).collect(),
         b: b.iter().map(|m| m.name.clone()).collect(),
@@ -639,9 +676,17 @@ pub fn compare_frfs(
         seed: options.seed,
         alpha: options.alpha,
         band: BandTest {
-            statistic: t,
-            p_value: band_p,
-            reject: band_p <= options.alpha,
+            omnibus: BandStatistic {
+                statistic: t,
+                p_value: band_p[0],
+                p_holm: band_holm[0],
+            },
+            level: BandStatistic {
+                statistic: t_k[k],
+                p_value: band_p[1],
+                p_holm: band_holm[1],
+            },
+            reject: band_holm.iter().any(|&p| p <= options.alpha),
         },
         frequencies,
     })

@@ -17,7 +17,7 @@ use rand_distr::{Distribution, Normal};
 use swayid_core::anthropometrics::{BodySize, Subject};
 use swayid_core::app::simulation::SimulationRequest;
 use swayid_core::cancel::Cancel;
-use swayid_core::frf_stats::{compare_frfs, ComparisonOptions, FrfMember};
+use swayid_core::frf_stats::{compare_frfs, BandTest, ComparisonOptions, FrfMember};
 use swayid_core::spectral::{frequency_response, FrfOptions};
 
 /// Subjects per set.
@@ -27,6 +27,9 @@ const SUBJECTS: usize = 10;
 const PERMUTATIONS: usize = 1000;
 
 const ALPHA: f64 = 0.05;
+
+/// PRTS cycles per recording, the first skipped as the transient.
+const CYCLES: usize = 4;
 
 /// The population, mean and between-subject SD of each parameter drawn:
 /// about Pasma et al. (2017)'s group values (Kp 944 N·m/rad, Kd
@@ -53,7 +56,7 @@ fn subject_frf(rng: &mut ChaCha8Rng, wp_shift: f64, name: String, seed: u64) -> 
             mass_kg: 75.0,
             height_m: 1.8,
         }));
-        request.cycles = 4;
+        request.cycles = CYCLES;
         request.sample_rate_hz = 100.0;
         request.noise_torque_rms_nm = 3.0;
         request.noise_sensor_rms = 0.03;
@@ -80,12 +83,12 @@ fn subject_frf(rng: &mut ChaCha8Rng, wp_shift: f64, name: String, seed: u64) -> 
 /// relabellings are seeded by `rep` (and the shift), so any repetition can
 /// be rerun on its own.
 fn rejects(rep: u64, wp_shift: f64) -> bool {
-    rejects_timed(rep, wp_shift).0
+    band_test(rep, wp_shift).0.reject
 }
 
-/// [`rejects`], with the time the comparison itself took (not the
-/// simulations).
-fn rejects_timed(rep: u64, wp_shift: f64) -> (bool, std::time::Duration) {
+/// The band test of repetition `rep` (see [`rejects`]), with the time the
+/// comparison itself took (not the simulations).
+fn band_test(rep: u64, wp_shift: f64) -> (BandTest, std::time::Duration) {
     let stream = if wp_shift == 0.0 { 0 } else { 1 };
     let mut rng = ChaCha8Rng::seed_from_u64(rep);
     rng.set_stream(stream);
@@ -107,7 +110,7 @@ fn rejects_timed(rep: u64, wp_shift: f64) -> (bool, std::time::Duration) {
     let took = started.elapsed();
     // C(20, 10) = 184 756 splits: drawn, not enumerated.
     assert!(!comparison.exact);
-    (comparison.band.reject, took)
+    (comparison.band, took)
 }
 
 /// Rejections over repetitions `reps`.
@@ -140,14 +143,22 @@ fn size_and_power_over_1000_repetitions() {
         .unwrap_or(1000);
     let started = std::time::Instant::now();
     let mut comparing = std::time::Duration::ZERO;
+    // Rejections by the decision, and by each band statistic alone at α
+    // (reported, not the decision: the decision is Holm over the two).
     let mut count = |shift: f64| {
-        (0..reps)
-            .filter(|&rep| {
-                let (reject, took) = rejects_timed(rep, shift);
-                comparing += took;
-                reject
-            })
-            .count()
+        let mut rejected = [0usize; 3];
+        for rep in 0..reps {
+            let (band, took) = band_test(rep, shift);
+            comparing += took;
+            for (r, reject) in rejected.iter_mut().zip([
+                band.reject,
+                band.omnibus.p_value <= ALPHA,
+                band.level.p_value <= ALPHA,
+            ]) {
+                *r += usize::from(reject);
+            }
+        }
+        rejected
     };
     let null = count(0.0);
     let power = count(0.2);
@@ -156,17 +167,29 @@ fn size_and_power_over_1000_repetitions() {
         comparing.as_secs_f64() * 1e3 / (2 * reps) as f64
     );
     let n = reps as f64;
-    let (size, detected) = (null as f64 / n, power as f64 / n);
-    let se = |p: f64| (p * (1.0 - p) / n).sqrt();
+    let se = |count: usize| {
+        let p = count as f64 / n;
+        (p * (1.0 - p) / n).sqrt()
+    };
+    for (i, what) in ["decision (Holm over both)", "omnibus alone", "level alone"]
+        .iter()
+        .enumerate()
+    {
+        println!(
+            "{what}: null {}/{reps} rejected = {:.2} % ± {:.2} % (binomial SE); Wp + 0.2: {}/{reps} = {:.2} % ± {:.2} %",
+            null[i],
+            100.0 * null[i] as f64 / n,
+            100.0 * se(null[i]),
+            power[i],
+            100.0 * power[i] as f64 / n,
+            100.0 * se(power[i]),
+        );
+    }
     println!(
-        "null: {null}/{reps} rejected = {:.2} % ± {:.2} % (binomial SE); Wp + 0.2: {power}/{reps} = {:.2} % ± {:.2} %; {} subjects per set, {PERMUTATIONS} relabellings, α = {ALPHA}, seeds 0..{reps}; {:.0} s",
-        100.0 * size,
-        100.0 * se(size),
-        100.0 * detected,
-        100.0 * se(detected),
-        SUBJECTS,
+        "{SUBJECTS} subjects per set, {CYCLES} cycles, {PERMUTATIONS} relabellings, α = {ALPHA}, seeds 0..{reps}; {:.0} s",
         started.elapsed().as_secs_f64()
     );
+    let (size, detected) = (null[0] as f64 / n, power[0] as f64 / n);
     // 5 ± 2.1 %: three binomial SEs of 1000 tests at α = 0.05 (of n tests:
     // 3·sqrt(0.05·0.95/n)).
     let bound = 3.0 * (ALPHA * (1.0 - ALPHA) / n).sqrt();

@@ -58,6 +58,14 @@ fn two_plus_two_enumerated_by_hand() {
     //   {P,R}|{Q,S}: d = 0.15 − 0.15 = 0                           → T₂ = 0
     //   {P,S}|{Q,R}: d = 0.1 − 0.2 = −0.1, SS = 4·0.01 = 0.04      → T₂ = 0.01/0.02 = 0.5
     // and T = T₁ + T₂ = 58, 0.08, 0.5.
+    // The level statistic is T_k's formula on each member's band mean
+    // w = (z₁ + z₂)/2: P (0, 0), Q (0.1, 0.05), R (0.5, 0.15), S (0.6, 0.1):
+    //   {P,Q}|{R,S}: d = (0.05, 0.025) − (0.55, 0.125) = (−0.5, −0.1), |d|² = 0.26,
+    //     SS = 2·(0.05² + 0.025²)·2 = 0.0125 → T_level = 0.26/0.00625 = 41.6
+    //   {P,R}|{Q,S}: d = (−0.1, 0), |d|² = 0.01,
+    //     SS = 2·(0.25² + 0.075²) + 2·(0.25² + 0.025²) = 0.2625 → 0.01/0.13125 = 8/105
+    //   {P,S}|{Q,R}: d = (0, −0.05), |d|² = 0.0025,
+    //     SS = 2·(0.3² + 0.05²) + 2·(0.2² + 0.05²) = 0.27 → 0.0025/0.135 = 1/54
     let [p, q, r, s] = subjects();
     let c = compare_frfs(
         &[p.clone(), q.clone()],
@@ -68,13 +76,15 @@ fn two_plus_two_enumerated_by_hand() {
     .unwrap();
     assert!(c.exact);
     assert_eq!(c.permutations, 6);
-    assert!(
-        (c.band.statistic - 58.0).abs() < 1e-9,
-        "{}",
-        c.band.statistic
-    );
-    // T* ≥ 58 for the split and its mirror: 2/6.
-    assert!((c.band.p_value - 2.0 / 6.0).abs() < 1e-15);
+    let (omnibus, level) = (&c.band.omnibus, &c.band.level);
+    assert!((omnibus.statistic - 58.0).abs() < 1e-9, "{omnibus:?}");
+    assert!((level.statistic - 41.6).abs() < 1e-9, "{level:?}");
+    // T* ≥ 58 (and T*_level ≥ 41.6) for the split and its mirror: 2/6 each;
+    // Holm over the two: 2 · 1/3 = 2/3 each, so no rejection.
+    assert!((omnibus.p_value - 2.0 / 6.0).abs() < 1e-15);
+    assert!((level.p_value - 2.0 / 6.0).abs() < 1e-15);
+    assert!((omnibus.p_holm - 2.0 / 3.0).abs() < 1e-15);
+    assert!((level.p_holm - 2.0 / 3.0).abs() < 1e-15);
     assert!(!c.band.reject);
     let (f1, f2) = (&c.frequencies[0], &c.frequencies[1]);
     assert!((f1.statistic - 50.0).abs() < 1e-9 && (f2.statistic - 8.0).abs() < 1e-9);
@@ -88,10 +98,14 @@ fn two_plus_two_enumerated_by_hand() {
 
     // {P,R} against {Q,S}: T = 0.08, reached by all six (58, 58, 0.5, 0.5,
     // 0.08, 0.08): p = 1; at 0.1 Hz T₁ = 0.08 by 50, 50, 0.08, 0.08: 4/6; at
-    // 0.2 Hz T₂ = 0 by all six: 1.
+    // 0.2 Hz T₂ = 0 by all six: 1. T_level = 8/105 by 41.6, 41.6, 8/105,
+    // 8/105 (not 1/54): 4/6; Holm over (1, 4/6): min(1, 2·4/6) = 1, then 1.
     let c = compare_frfs(&[p, r], &[q, s], &exact_options(), &Cancel::never()).unwrap();
-    assert!((c.band.statistic - 0.08).abs() < 1e-9);
-    assert!((c.band.p_value - 1.0).abs() < 1e-15);
+    assert!((c.band.omnibus.statistic - 0.08).abs() < 1e-9);
+    assert!((c.band.omnibus.p_value - 1.0).abs() < 1e-15);
+    assert!((c.band.level.statistic - 8.0 / 105.0).abs() < 1e-9);
+    assert!((c.band.level.p_value - 4.0 / 6.0).abs() < 1e-15);
+    assert!((c.band.level.p_holm - 1.0).abs() < 1e-15);
     assert!((c.frequencies[0].p_value - 4.0 / 6.0).abs() < 1e-15);
     assert!((c.frequencies[1].p_value - 1.0).abs() < 1e-15);
 }
@@ -128,12 +142,12 @@ fn random_relabellings_approach_the_exact_p() {
     .unwrap();
     assert!(exact.exact && exact.permutations == 12_870);
     // An exact p is a multiple of 1/12 870, here a moderate one.
-    let k = exact.band.p_value * 12_870.0;
+    let k = exact.band.omnibus.p_value * 12_870.0;
     assert!((k - k.round()).abs() < 1e-6, "{k}");
     assert!(
-        exact.band.p_value > 0.05 && exact.band.p_value < 0.5,
+        exact.band.omnibus.p_value > 0.05 && exact.band.omnibus.p_value < 0.5,
         "{}",
-        exact.band.p_value
+        exact.band.omnibus.p_value
     );
     let options = ComparisonOptions {
         permutations: 12_000,
@@ -143,10 +157,10 @@ fn random_relabellings_approach_the_exact_p() {
     let random = compare_frfs(&a, &b, &options, &Cancel::never()).unwrap();
     assert!(!random.exact);
     assert!(
-        (random.band.p_value - exact.band.p_value).abs() < 0.0137,
+        (random.band.omnibus.p_value - exact.band.omnibus.p_value).abs() < 0.0137,
         "{} vs {}",
-        random.band.p_value,
-        exact.band.p_value
+        random.band.omnibus.p_value,
+        exact.band.omnibus.p_value
     );
     // The same seed gives the same p bit for bit; another seed another one.
     assert_eq!(
@@ -158,8 +172,9 @@ fn random_relabellings_approach_the_exact_p() {
         compare_frfs(&a, &b, &other, &Cancel::never())
             .unwrap()
             .band
+            .omnibus
             .p_value,
-        random.band.p_value
+        random.band.omnibus.p_value
     );
 }
 
@@ -168,7 +183,9 @@ fn a_clear_difference_is_rejected() {
     // Six against six, B's gain 1.5 times A's (0.405 nepers) with a spread
     // of 0.05 within each set: of the C(12, 6) = 924 splits only the
     // observed one and its mirror (A and B swapped, the same T) reach T:
-    // p = 2/924 when enumerated.
+    // p = 2/924 when enumerated. The same holds for the band means (gain
+    // shift + 0.005·i, phase 0.005·i: the same separation), so Holm over
+    // the two gives 2 · 2/924 each, below 0.05.
     let set = |shift: f64| -> Vec<FrfMember> {
         (0..6)
             .map(|i| {
@@ -191,7 +208,9 @@ fn a_clear_difference_is_rejected() {
     )
     .unwrap();
     assert!(c.exact);
-    assert!((c.band.p_value - 2.0 / 924.0).abs() < 1e-15);
+    assert!((c.band.omnibus.p_value - 2.0 / 924.0).abs() < 1e-15);
+    assert!((c.band.level.p_value - 2.0 / 924.0).abs() < 1e-15);
+    assert!((c.band.level.p_holm - 4.0 / 924.0).abs() < 1e-15);
     assert!(c.band.reject && c.frequencies.iter().all(|f| f.reject));
     assert!((c.frequencies[0].gain_ratio - 1.0 / 1.5).abs() < 1e-12);
 }
