@@ -29,7 +29,7 @@ const PERMUTATIONS: usize = 1000;
 const ALPHA: f64 = 0.05;
 
 /// PRTS cycles per recording, the first skipped as the transient.
-const CYCLES: usize = 4;
+const CYCLES: usize = 6;
 
 /// The population, mean and between-subject SD of each parameter drawn:
 /// about Pasma et al. (2017)'s group values (Kp 944 N·m/rad, Kd
