@@ -28,7 +28,10 @@ const PERMUTATIONS: usize = 1000;
 
 const ALPHA: f64 = 0.05;
 
-/// PRTS cycles per recording, the first skipped as the transient.
+/// PRTS cycles per recording, the first skipped as the transient: the seed
+/// paper's trials are six complete repetitions of the prts-80 (2 min).
+/// (With 4 the test's power was 72.5 % over 80 repetitions, below the 80 %
+/// asked: docs/frf-statistics.md.)
 const CYCLES: usize = 6;
 
 /// The population, mean and between-subject SD of each parameter drawn:
@@ -44,7 +47,7 @@ const POPULATION: [(&str, f64, f64); 4] = [
 ];
 
 /// One simulated subject's FRF: parameters drawn from [`POPULATION`] (Wp
-/// moved by `wp_shift`), prts-80 at 1° peak to peak, 4 cycles at 100 Hz
+/// moved by `wp_shift`), prts-80 at 1° peak to peak, [`CYCLES`] at 100 Hz
 /// (the first skipped), pink noise of 3 N·m on the torque and 0.03° on the
 /// sensed angle (as docs/sem-calibration.md's study), every odd harmonic up
 /// to 2.05 Hz (the fit band: 21 points).
