@@ -30,8 +30,8 @@ const ALPHA: f64 = 0.05;
 
 /// PRTS cycles per recording, the first skipped as the transient: the seed
 /// paper's trials are six complete repetitions of the prts-80 (2 min).
-/// (With 4 the test's power was 72.5 % over 80 repetitions, below the 80 %
-/// asked: docs/frf-statistics.md.)
+/// (With 4 the power was 72.5 % over 80 repetitions, with 6 84 % over
+/// 100: docs/frf-statistics.md.)
 const CYCLES: usize = 6;
 
 /// The population, mean and between-subject SD of each parameter drawn:
