@@ -2701,11 +2701,16 @@ components:
         band:
           type: object
           additionalProperties: false
-          required: [statistic, p_value, reject]
+          required: [omnibus, level, reject]
+          description: "The band test: two statistics on the same relabellings, each p-value exact under exchangeability; the sets differ when either Holm-adjusted p (over the two) is ≤ alpha."
           properties:
-            statistic: { type: number, description: "Σ over frequencies of the squared t (unitless)." }
-            p_value: { type: number, minimum: 0, maximum: 1 }
-            reject: { type: boolean, description: "p_value ≤ alpha." }
+            omnibus:
+              $ref: "#/components/schemas/FrfBandStatistic"
+              description: "Σ over frequencies of the squared t (unitless): any difference in shape."
+            level:
+              $ref: "#/components/schemas/FrfBandStatistic"
+              description: "The squared t of each subject's band-mean log H (unitless): a shift of the whole FRF, as a sensory-weight change makes (eq. 3: Wp scales H at every frequency)."
+            reject: { type: boolean, description: "Either statistic's p_holm ≤ alpha." }
         frequencies:
           type: array
           items:
@@ -2721,6 +2726,15 @@ components:
               p_holm: { type: number, minimum: 0, maximum: 1, description: "Holm-adjusted (family-wise error rate)." }
               q_bh: { type: number, minimum: 0, maximum: 1, description: "Benjamini–Hochberg q-value (false discovery rate), for exploration." }
               reject: { type: boolean, description: "p_holm ≤ alpha." }
+
+    FrfBandStatistic:
+      type: object
+      additionalProperties: false
+      required: [statistic, p_value, p_holm]
+      properties:
+        statistic: { type: number, description: "Unitless." }
+        p_value: { type: number, minimum: 0, maximum: 1, description: "Unadjusted." }
+        p_holm: { type: number, minimum: 0, maximum: 1, description: "Holm-adjusted over the two band statistics." }
 
     FrfDistance:
       type: object
