@@ -113,12 +113,15 @@ async fn frf_comparison_and_distance_agree_with_the_cli() {
         assert_eq!(http[key], cli[key], "{key}");
     }
     assert_eq!(http["band"]["reject"], cli["band"]["reject"]);
-    close(
-        &http["band"]["statistic"],
-        &cli["band"]["statistic"],
-        "band statistic",
-    );
-    close(&http["band"]["p_value"], &cli["band"]["p_value"], "band p");
+    for statistic in ["omnibus", "level"] {
+        for key in ["statistic", "p_value", "p_holm"] {
+            close(
+                &http["band"][statistic][key],
+                &cli["band"][statistic][key],
+                &format!("band {statistic} {key}"),
+            );
+        }
+    }
     same_numbers(
         &http,
         &cli,
