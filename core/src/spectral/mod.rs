@@ -837,10 +837,18 @@ fn point(spectra: &Spectra, members: Vec<usize>, quantiles: &mut FQuantiles) -> 
     // Peterka 2002 (after Otnes & Enochson): ν = 2 × cycles × harmonics,
     // r = sqrt(2 (1 − γ²) F_0.95(2, ν − 2) / (ν − 2) · Φ_BS,BS / Φ_SS,SS).
     let nu = 2 * spectra.cycles * members.len();
-    let (gain_ci95, phase_ci95_deg) = match quantiles.get(nu) {
-        Some(f) => {
+    // A line whose stimulus power is so small beside the sway's that the
+    // band's radius overflows has no band to give: left out, as for a
+    // single cycle, rather than written with an infinite bound.
+    let radius = quantiles
+        .get(nu)
+        .map(|f| {
             let dof = (nu - 2) as f64;
-            let r = (2.0 * (1.0 - coherence) * f / dof * syy / sxx).sqrt();
+            (2.0 * (1.0 - coherence) * f / dof * syy / sxx).sqrt()
+        })
+        .filter(|r| (gain + r).is_finite());
+    let (gain_ci95, phase_ci95_deg) = match radius {
+        Some(r) => {
             let half_phase = if r < gain {
                 (r / gain).asin().to_degrees()
             } else {
