@@ -9,14 +9,14 @@
 //! `cargo test --release -p swayid-core --test tests calibration_study -- --ignored --nocapture`.
 
 use swayid_core::anthropometrics::Subject;
-use swayid_core::app::analysis::{bootstrap_fit, fit_recording, RecordingFit};
+use swayid_core::app::analysis::{bootstrap_fit, fit_recording, AnalysisError, RecordingFit};
 use swayid_core::app::simulation::SimulationRequest;
 use swayid_core::cancel::Cancel;
 use swayid_core::fit::bootstrap::{bootstrap, draw, Bootstrap, Resampling};
-use swayid_core::fit::{FitOptions, FrfData};
+use swayid_core::fit::{FitOptions, FitReport, FrfData};
 use swayid_core::model::{ic::Ic, Model, REFERENCE_BODY};
 use swayid_core::recording::Recording;
-use swayid_core::spectral::{CycleSpectra, FrfOptions};
+use swayid_core::spectral::{CycleSpectra, Frf, FrfOptions};
 use swayid_core::units::AngleUnit;
 
 /// Pasma et al. (2017): Wp, Kp (N·m/rad), Kd (N·m·s/rad), τD (s), τF (s),
@@ -59,6 +59,28 @@ fn fitted(recording: &Recording) -> RecordingFit {
     .unwrap()
 }
 
+/// The app's cycle bootstrap of `fit` (the IC fit of `frf`, `recording`'s
+/// FRF, with default options): `resamples` draws seeded by `seed`. Its
+/// error is `bootstrap_fit`'s own, passed on as it is.
+#[allow(clippy::result_large_err)]
+fn ic_bootstrap(
+    recording: &Recording,
+    frf: &Frf,
+    fit: &mut FitReport,
+    resamples: usize,
+    seed: u64,
+) -> Result<(), AnalysisError> {
+    bootstrap_fit(
+        recording,
+        frf,
+        fit,
+        &Ic,
+        &FitOptions::default(),
+        &Bootstrap { resamples, seed },
+        &Cancel::never(),
+    )
+}
+
 #[test]
 fn identical_cycles_give_zero_width_intervals_at_the_optimum() {
     // Every analysed cycle the same samples: each resample's cross and auto
@@ -78,20 +100,7 @@ fn identical_cycles_give_zero_width_intervals_at_the_optimum() {
     recording.subject = simulation.subject;
     let RecordingFit { frf, mut fit } = fitted(&recording);
     assert_eq!(frf.cycles_analysed, 4);
-    let asked = Bootstrap {
-        resamples: 12,
-        seed: 3,
-    };
-    bootstrap_fit(
-        &recording,
-        &frf,
-        &mut fit,
-        &Ic,
-        &FitOptions::default(),
-        &asked,
-        &Cancel::never(),
-    )
-    .unwrap();
+    ic_bootstrap(&recording, &frf, &mut fit, 12, 3).unwrap();
     let summary = fit.bootstrap.unwrap();
     assert_eq!(
         (summary.resamples, summary.seed, summary.failed),
@@ -149,19 +158,7 @@ fn a_bootstrap_is_deterministic_for_a_seed_whatever_the_threads() {
     assert_eq!(draw(5, 0, spectra.cycles()).len(), frf.cycles_analysed);
     // The app's call gives the same intervals.
     let mut report = fit.clone();
-    bootstrap_fit(
-        &recording,
-        &frf,
-        &mut report,
-        &Ic,
-        &FitOptions::default(),
-        &Bootstrap {
-            resamples: 16,
-            seed: 5,
-        },
-        &Cancel::never(),
-    )
-    .unwrap();
+    ic_bootstrap(&recording, &frf, &mut report, 16, 5).unwrap();
     assert_eq!(report.ci95_bootstrap.as_ref(), Some(&one.0.percentile));
     assert_eq!(report.ci95_bootstrap_basic.as_ref(), Some(&one.0.basic));
     assert_eq!(report.bootstrap_bias.as_ref(), Some(&one.0.bias));
@@ -210,19 +207,7 @@ fn a_single_analysed_cycle_cannot_be_resampled() {
     let mut recording = simulated(None, true, 2);
     recording.skip_cycles = 5;
     let RecordingFit { frf, mut fit } = fitted(&recording);
-    let e = bootstrap_fit(
-        &recording,
-        &frf,
-        &mut fit,
-        &Ic,
-        &FitOptions::default(),
-        &Bootstrap {
-            resamples: 10,
-            seed: 0,
-        },
-        &Cancel::never(),
-    )
-    .unwrap_err();
+    let e = ic_bootstrap(&recording, &frf, &mut fit, 10, 0).unwrap_err();
     assert_eq!(swayid_core::InputError::field(&e), "bootstrap");
     assert!(e.to_string().contains("1 analysed cycle"), "{e}");
 }
@@ -271,16 +256,7 @@ fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage 
         let recording = simulated(Some(&PASMA), true, seed);
         let RecordingFit { frf, mut fit } = fitted(&recording);
         let started = std::time::Instant::now();
-        bootstrap_fit(
-            &recording,
-            &frf,
-            &mut fit,
-            &Ic,
-            &FitOptions::default(),
-            &Bootstrap { resamples, seed },
-            &Cancel::never(),
-        )
-        .unwrap();
+        ic_bootstrap(&recording, &frf, &mut fit, resamples, seed).unwrap();
         c.bootstrap_seconds.push(started.elapsed().as_secs_f64());
         c.recordings += 1;
         c.failed_resamples += fit.bootstrap.unwrap().failed;
