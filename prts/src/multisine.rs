@@ -456,12 +456,22 @@ pub fn schroeder_phases(amplitudes: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The DFT grid of one period: FFT plans and a spectrum buffer.
+/// The DFT grid of one period: FFT plans and the buffers one evaluation of
+/// the crest-factor search works in, kept so that an evaluation allocates
+/// nothing.
 struct Grid {
     n: usize,
     forward: std::sync::Arc<dyn realfft::RealToComplex<f64>>,
     inverse: std::sync::Arc<dyn realfft::ComplexToReal<f64>>,
     spectrum: Vec<Complex<f64>>,
+    /// Scratch of both transforms (the larger of the two plans' needs).
+    fft_scratch: Vec<Complex<f64>>,
+    /// e^{jφ} of each line: the synthesis and the gradient share them.
+    phasors: Vec<Complex<f64>>,
+    /// The period of the phases last evaluated.
+    signal: Vec<f64>,
+    /// (x/s)^(p−1) per sample, then the transform's input (overwritten).
+    weights: Vec<f64>,
 }
 
 impl Grid {
@@ -470,11 +480,16 @@ impl Grid {
         let forward = planner.plan_fft_forward(n);
         let inverse = planner.plan_fft_inverse(n);
         let spectrum = forward.make_output_vec();
+        let scratch_len = forward.get_scratch_len().max(inverse.get_scratch_len());
         Grid {
             n,
             forward,
             inverse,
             spectrum,
+            fft_scratch: vec![Complex::new(0.0, 0.0); scratch_len],
+            phasors: Vec::new(),
+            signal: vec![0.0; n],
+            weights: vec![0.0; n],
         }
     }
 
@@ -486,17 +501,44 @@ impl Grid {
         phases: &[f64],
         factor: impl Fn(u64) -> Complex<f64>,
     ) -> Vec<f64> {
+        self.set_phasors(phases);
+        self.synthesise_from_phasors(harmonics, amplitudes, factor);
+        self.signal.clone()
+    }
+
+    fn set_phasors(&mut self, phases: &[f64]) {
+        self.phasors.clear();
+        self.phasors
+            .extend(phases.iter().map(|&phi| Complex::from_polar(1.0, phi)));
+    }
+
+    /// [`Grid::synthesise`] into `self.signal`, from the phasors already set.
+    fn synthesise_from_phasors(
+        &mut self,
+        harmonics: &[u64],
+        amplitudes: &[f64],
+        factor: impl Fn(u64) -> Complex<f64>,
+    ) {
         self.spectrum.fill(Complex::new(0.0, 0.0));
-        for ((&k, &a), &phase) in harmonics.iter().zip(amplitudes).zip(phases) {
+        for ((&k, &a), &phasor) in harmonics.iter().zip(amplitudes).zip(&self.phasors) {
             // The unnormalised inverse sums both halves of the Hermitian
             // spectrum: a/2 on bin k gives a cos(…). Every k is below n/2.
-            self.spectrum[k as usize] = Complex::from_polar(a / 2.0, phase) * factor(k);
+            self.spectrum[k as usize] = phasor * (a / 2.0) * factor(k);
         }
-        let mut out = self.inverse.make_output_vec();
         // The lengths are the plan's and bins 0 and n/2 are zero, so the
         // transform cannot fail.
-        let _ = self.inverse.process(&mut self.spectrum, &mut out);
-        out
+        let _ = self.inverse.process_with_scratch(
+            &mut self.spectrum,
+            &mut self.signal,
+            &mut self.fft_scratch,
+        );
+    }
+
+    /// The forward DFT of `signal` (overwritten) into `self.spectrum`.
+    fn analyse(&mut self, signal: &mut [f64]) {
+        let _ =
+            self.forward
+                .process_with_scratch(signal, &mut self.spectrum, &mut self.fft_scratch);
     }
 
     /// The crest-factor optimisation from `phases` (whose signal is
@@ -539,7 +581,7 @@ impl Grid {
             // away from the amplitude spectrum.
             let level = rms * (crest - CLIP_DEPTH * (crest - 1.0));
             signal.iter_mut().for_each(|v| *v = v.clamp(-level, level));
-            let _ = self.forward.process(&mut signal, &mut self.spectrum);
+            self.analyse(&mut signal);
             for (phase, &k) in phases.iter_mut().zip(harmonics) {
                 let x = self.spectrum[k as usize];
                 if x.norm_sqr() > 0.0 {
@@ -670,46 +712,117 @@ impl Grid {
         gradient: &mut [f64],
         best: &mut Best,
     ) -> f64 {
-        let signal = self.synthesise(harmonics, amplitudes, phases, |_| 1.0.into());
-        // (x/s)^(p−1) = (x/s)^p / (x/s), with p = 2^m reached by m squarings:
-        // a loop the compiler vectorises, where powi calls out per sample.
-        let squarings = p.trailing_zeros();
-        let inverse_scale = 1.0 / scale;
-        let mut weights: Vec<f64> = signal
-            .iter()
-            .map(|&x| {
-                let y = x * inverse_scale;
-                let mut power = y;
-                for _ in 0..squarings {
-                    power *= power;
-                }
-                if y == 0.0 {
-                    0.0
-                } else {
-                    power / y
-                }
-            })
-            .collect();
-        let sum: f64 = weights
-            .iter()
-            .zip(&signal)
-            .map(|(w, x)| w * x / scale)
-            .sum();
-        best.offer(phases, &signal);
+        self.set_phasors(phases);
+        self.synthesise_from_phasors(harmonics, amplitudes, |_| 1.0.into());
+        let pass = lp_pass(
+            &self.signal,
+            &mut self.weights,
+            p.trailing_zeros(),
+            1.0 / scale,
+        );
+        best.offer_measured(pass.crest_factor(self.n), phases, &self.signal);
         // ∂/∂φ_k ln(S)/p = (1/S) Σ w_n ∂(x_n/s)/∂φ_k with
         // ∂x_n/∂φ_k = −a_k sin(2πkn/N + φ_k) = −a_k Im(e^{j(2πkn/N + φ_k)}):
         // the sum over n is the conjugate of the forward DFT of w at bin k.
-        let _ = self.forward.process(&mut weights, &mut self.spectrum);
-        for (((g, &k), &a), &phi) in gradient
+        let mut weights = std::mem::take(&mut self.weights);
+        self.analyse(&mut weights);
+        self.weights = weights;
+        let sum = pass.sum_power;
+        for (((g, &k), &a), &phasor) in gradient
             .iter_mut()
             .zip(harmonics)
             .zip(amplitudes)
-            .zip(phases)
+            .zip(&self.phasors)
         {
             let w = self.spectrum[k as usize].conj();
-            *g = -(a / scale) * (Complex::from_polar(1.0, phi) * w).im / sum;
+            *g = -(a / scale) * (phasor * w).im / sum;
         }
         sum.ln() / f64::from(p)
+    }
+}
+
+/// What one pass over a period gives the L_p objective: Σ (x/s)^p, and the
+/// peak and Σ x² of the crest factor.
+struct LpPass {
+    sum_power: f64,
+    peak: f64,
+    sum_squares: f64,
+}
+
+impl LpPass {
+    fn crest_factor(&self, n: usize) -> f64 {
+        let rms = (self.sum_squares / n.max(1) as f64).sqrt();
+        if rms > 0.0 {
+            self.peak / rms
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Lanes of [`lp_pass`]'s sums: independent running sums the compiler keeps
+/// in vector registers, where one running sum is a chain of dependent adds
+/// as long as the period.
+const LANES: usize = 8;
+
+/// The weights (x/s)^(p−1) of the L_p gradient into `weights`, for p = 2^m
+/// (`squarings` = m), with the sums of one pass over `signal`. y^(p−1) is
+/// y · y² · y⁴ ⋯ y^(p/2): m − 1 squarings and as many products, no
+/// division, and 0 at y = 0.
+fn lp_pass(signal: &[f64], weights: &mut [f64], squarings: u32, inverse_scale: f64) -> LpPass {
+    let mut sums = LaneSums::default();
+    let mut chunks = signal.chunks_exact(LANES);
+    let mut weight_chunks = weights.chunks_exact_mut(LANES);
+    for (x, w) in (&mut chunks).zip(&mut weight_chunks) {
+        sums.add_block(x, w, squarings, inverse_scale);
+    }
+    sums.add_block(
+        chunks.remainder(),
+        weight_chunks.into_remainder(),
+        squarings,
+        inverse_scale,
+    );
+    LpPass {
+        sum_power: sums.power.iter().sum(),
+        peak: sums.peak.iter().fold(0.0, |m, &v| m.max(v)),
+        sum_squares: sums.squares.iter().sum(),
+    }
+}
+
+/// [`lp_pass`]'s running sums, one per lane.
+#[derive(Default)]
+struct LaneSums {
+    power: [f64; LANES],
+    peak: [f64; LANES],
+    squares: [f64; LANES],
+}
+
+impl LaneSums {
+    /// Up to [`LANES`] samples: each step runs over all lanes at once, so
+    /// the loops have a fixed length the compiler turns into vector code.
+    fn add_block(&mut self, x: &[f64], w: &mut [f64], squarings: u32, inverse_scale: f64) {
+        let len = x.len().min(w.len()).min(LANES);
+        let mut y = [0.0; LANES];
+        for lane in 0..len {
+            y[lane] = x[lane] * inverse_scale;
+        }
+        let mut power = y;
+        let mut weight = y;
+        for _ in 1..squarings {
+            for lane in 0..LANES {
+                power[lane] *= power[lane];
+                weight[lane] *= power[lane];
+            }
+        }
+        for lane in 0..len {
+            w[lane] = weight[lane];
+            self.power[lane] += weight[lane] * y[lane];
+            let magnitude = x[lane].abs();
+            if magnitude > self.peak[lane] {
+                self.peak[lane] = magnitude;
+            }
+            self.squares[lane] += x[lane] * x[lane];
+        }
     }
 }
 
@@ -723,7 +836,11 @@ struct Best {
 impl Best {
     /// Keeps `signal` if its crest factor is lower; says whether it was.
     fn offer(&mut self, phases: &[f64], signal: &[f64]) -> bool {
-        let crest = crest_factor(signal);
+        self.offer_measured(crest_factor(signal), phases, signal)
+    }
+
+    /// [`Best::offer`] with the signal's crest factor already known.
+    fn offer_measured(&mut self, crest: f64, phases: &[f64], signal: &[f64]) -> bool {
         let lower = crest < self.crest * (1.0 - 1e-9);
         if lower {
             self.crest = crest;
