@@ -143,6 +143,7 @@ async fn a_failing_write_in_a_batch_loses_none_of_the_others_and_leaves_nothing(
                     model: "ic".into(),
                     request: "{}".into(),
                     report: "{}".into(),
+                    frf_model: None,
                     created_by_token: None,
                 })
                 .await

@@ -109,6 +109,7 @@ async fn a_version_1_database_is_migrated_keeping_recordings_and_fits() {
             model: "ic".into(),
             request: "{}".into(),
             report: "{}".into(),
+            frf_model: None,
             created_by_token: None,
         })
         .await
@@ -208,6 +209,7 @@ async fn frf_points_keep_their_document_and_fits_and_take_them_along() {
             model: "ic".into(),
             request: "{}".into(),
             report: r#"{"cost":1}"#.into(),
+            frf_model: None,
             created_by_token: None,
         })
         .await
@@ -241,6 +243,7 @@ async fn frf_points_keep_their_document_and_fits_and_take_them_along() {
                 model: "ic".into(),
                 request: "{}".into(),
                 report: "{}".into(),
+                frf_model: None,
                 created_by_token: None,
             })
             .await

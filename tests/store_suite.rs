@@ -125,6 +125,7 @@ fn fit_of(target: FitTarget, report: &str) -> NewFit {
         model: "ic".into(),
         request: r#"{"model":"ic"}"#.into(),
         report: report.into(),
+        frf_model: None,
         created_by_token: None,
     }
 }
@@ -727,6 +728,7 @@ async fn what_a_token_stored_names_it_and_the_size_grows_with_the_signals(backen
     );
     let fit = store
         .insert_fit(NewFit {
+            frf_model: None,
             created_by_token: Some("00000000ffffffff".into()),
             ..fit_of(FitTarget::Group(group.id), "{}")
         })

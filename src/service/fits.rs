@@ -12,7 +12,7 @@ use super::recordings::{
     FrfQuery,
 };
 use super::AppState;
-use crate::store::{FitTarget, NewFit, StoredFit};
+use crate::store::{fit_model, FitTarget, NewFit, StoredFit};
 use axum::extract::State;
 use axum::http::{HeaderMap, StatusCode};
 use axum::response::Response;
@@ -175,8 +175,10 @@ impl Serialize for ReportMembers {
 }
 
 impl ReportMembers {
-    /// `report` as the API writes it (see the type's documentation).
-    fn new(mut report: FitReport) -> Result<Self, ApiError> {
+    /// `report` with `frf_model` as its model FRF, as the API writes it
+    /// (see the type's documentation); `report`'s own `frf_model` is not
+    /// written.
+    fn new(report: &FitReport, frf_model: &[FrfPoint]) -> Result<Self, ApiError> {
         let writing = |e: serde_json::Error| ApiError::internal(format!("writing JSON: {e}"));
         /// A model FRF point with its members in key order.
         #[derive(Serialize)]
@@ -185,8 +187,8 @@ impl ReportMembers {
             im: f64,
             re: f64,
         }
-        struct Points(Vec<FrfPoint>);
-        impl Serialize for Points {
+        struct Points<'a>(&'a [FrfPoint]);
+        impl Serialize for Points<'_> {
             fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
                 serializer.collect_seq(self.0.iter().map(|p| Point {
                     f_hz: p.f_hz,
@@ -195,8 +197,8 @@ impl ReportMembers {
                 }))
             }
         }
-        let frf_model = Points(std::mem::take(&mut report.frf_model));
-        let Value::Object(object) = serde_json::to_value(&report).map_err(writing)? else {
+        let frf_model = Points(frf_model);
+        let Value::Object(object) = serde_json::to_value(report).map_err(writing)? else {
             return Err(ApiError::internal(
                 "a fit report did not serialise as an object",
             ));
@@ -287,24 +289,30 @@ pub async fn post_fit(
 /// What the store keeps of a fit: its target, model, the request as
 /// normalised and the report's canonical JSON (in field order: the
 /// parameters read back in the model's order, which the parameter table
-/// and the figures keep); and the report's members as the API answers with
-/// them ([`ReportMembers`]), so that the stored text is not parsed back.
+/// and the figures keep) with its model FRF handed over apart, as values
+/// (`store::fit_model`: the points are written as text once, for the
+/// answer, and never read back); and the report's members as the API
+/// answers with them ([`ReportMembers`]), so that the stored text is not
+/// parsed back.
 pub(super) fn new_fit(
     target: FitTarget,
     model: &dyn Model,
     request: &FitRequest,
-    report: FitReport,
+    mut report: FitReport,
 ) -> Result<(NewFit, ReportMembers), ApiError> {
+    let frf_model = std::mem::take(&mut report.frf_model);
     let stored = serde_json::to_string(&report)
         .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
+    let members = ReportMembers::new(&report, &frf_model)?;
     let new = NewFit {
         target,
         model: model.name().to_string(),
         request: request.normalised.to_string(),
         report: stored,
+        frf_model: Some(fit_model::model_values(&frf_model)),
         created_by_token: None,
     };
-    Ok((new, ReportMembers::new(report)?))
+    Ok((new, members))
 }
 
 /// Stores a fit as made by `caller` (the token id, when auth is on) and

@@ -4,10 +4,14 @@
 //! instead of about 75, which is most of a stored fit. The report reads back
 //! byte for byte as it was given: the array is taken out only when writing
 //! its values back gives exactly its text, and it goes back in at the same
-//! place.
+//! place. The service, which has the points, hands them over apart
+//! ([`model_values`]), so that a new fit's points are neither written as
+//! text for the store nor read back from it.
 
-use super::{f64_bytes, f64_values, StoreError};
+use super::{f64_bytes, f64_values, NewFit, StoreError};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+use swayid_core::fit::FrfPoint;
 
 /// The key whose array is taken out, as it appears in the report's text.
 const KEY: &str = "\"frf_model\":[";
@@ -37,6 +41,28 @@ pub fn split_report(report: &str) -> Option<(String, Vec<u8>)> {
     let values: Vec<f64> = points.iter().flat_map(|p| [p.f_hz, p.re, p.im]).collect();
     let rest = format!("{}[]{}", &report[..start], &report[end + 1..]);
     Some((rest, f64_bytes(&values).into_owned()))
+}
+
+/// The values [`split_report`] takes out of a report whose `frf_model` is
+/// `points` (f_hz, re, im per point), read off the points instead of their
+/// text. A report written with its `frf_model` emptied, with these beside
+/// it, reads back through [`join_report`] as the report written whole: the
+/// points are written back as [`FrfPoint`] writes them.
+pub fn model_values(points: &[FrfPoint]) -> Vec<f64> {
+    points.iter().flat_map(|p| [p.f_hz, p.re, p.im]).collect()
+}
+
+/// What a store keeps of `new`'s report: the text without the model FRF
+/// and the points' bytes, or the text whole when it has no points to take
+/// out.
+pub fn stored_report(new: &NewFit) -> (Cow<'_, str>, Option<Cow<'_, [u8]>>) {
+    match &new.frf_model {
+        Some(values) => (Cow::Borrowed(new.report.as_str()), Some(f64_bytes(values))),
+        None => match split_report(&new.report) {
+            Some((rest, model)) => (Cow::Owned(rest), Some(Cow::Owned(model))),
+            None => (Cow::Borrowed(new.report.as_str()), None),
+        },
+    }
 }
 
 /// The report as it was given to [`split_report`]: `rest` with the points
@@ -97,6 +123,58 @@ mod tests {
         let report = r#"{"frf_model":[{"f_hz":0.05,"re":0.1,"im":-0.30000000000000004},{"f_hz":0.15,"re":-2.5e-310,"im":1e+300}]}"#;
         let (rest, model) = split_report(report).unwrap();
         assert_eq!(join_report(rest, Some(&model), "f").unwrap(), report);
+    }
+
+    #[test]
+    fn points_handed_over_apart_read_back_as_the_report_written_whole() {
+        #[derive(Serialize)]
+        struct Report {
+            cost: f64,
+            frf_model: Vec<FrfPoint>,
+            warnings: Vec<String>,
+        }
+        let points = vec![
+            FrfPoint {
+                f_hz: 0.05,
+                re: -1.25e-7,
+                im: 3.0,
+            },
+            FrfPoint {
+                f_hz: 0.15,
+                re: -0.0,
+                im: 0.30000000000000004,
+            },
+            FrfPoint {
+                f_hz: 499.95,
+                re: -2.5e-310,
+                im: 1e300,
+            },
+        ];
+        let mut report = Report {
+            cost: 0.5,
+            frf_model: points.clone(),
+            warnings: vec!["x".into()],
+        };
+        let whole = serde_json::to_string(&report).unwrap();
+        report.frf_model.clear();
+        let new = NewFit {
+            target: super::super::FitTarget::Frf("f".into()),
+            model: "ic".into(),
+            request: "{}".into(),
+            report: serde_json::to_string(&report).unwrap(),
+            frf_model: Some(model_values(&points)),
+            created_by_token: None,
+        };
+        let (rest, model) = stored_report(&new);
+        assert_eq!(rest, r#"{"cost":0.5,"frf_model":[],"warnings":["x"]}"#);
+        // What the store would have taken out of the whole text itself.
+        let (split_rest, split_model) = split_report(&whole).unwrap();
+        assert_eq!(rest, split_rest);
+        assert_eq!(model.as_deref(), Some(split_model.as_slice()));
+        assert_eq!(
+            join_report(rest.into_owned(), model.as_deref(), "f").unwrap(),
+            whole
+        );
     }
 
     #[test]

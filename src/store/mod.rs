@@ -268,7 +268,14 @@ pub struct NewFit {
     pub target: FitTarget,
     pub model: String,
     pub request: String,
+    /// The fit report's JSON; with [`NewFit::frf_model`] its `frf_model`
+    /// array is empty and the points are there instead.
     pub report: String,
+    /// The report's model FRF already apart from its text, as
+    /// [`fit_model::model_values`] gives it (the caller had the points and
+    /// wrote the rest without them: `fit_model.rs`); `None` when the text
+    /// holds them, and the store takes them out itself.
+    pub frf_model: Option<Vec<f64>>,
     /// The id of the access token that stored it, if any.
     pub created_by_token: Option<String>,
 }
@@ -370,7 +377,9 @@ pub trait Store: Send + Sync + 'static {
     /// Deletes FRF points and their fits.
     fn delete_frf(&self, id: String) -> StoreFuture<'_, ()>;
     /// Stores a fit of an existing recording, group or FRF under a new id
-    /// (NotFound if the target is not there).
+    /// (NotFound if the target is not there). The stored fit it answers
+    /// with holds the report as given (without its model FRF when that
+    /// came apart); reading the fit back gives it whole.
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit>;
     fn get_fit(&self, id: String) -> StoreFuture<'_, StoredFit>;
     /// The fits of a recording, group or FRF, oldest first (NotFound if the

@@ -22,7 +22,7 @@
 //! failure is `Unavailable`; a foreign key violated by a racing delete is
 //! `NotFound` or `InUse`, as the check before it would have said.
 
-use super::fit_model::{join_report, split_report};
+use super::fit_model::{join_report, split_report, stored_report};
 use super::migrations::{self, split_document, MIGRATIONS};
 use super::{
     f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewJointFit, NewRecording,
@@ -31,7 +31,6 @@ use super::{
     MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use deadpool_postgres::{Manager, ManagerConfig, Pool, PoolError, RecyclingMethod, Runtime};
-use std::borrow::Cow;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -972,10 +971,8 @@ impl Store for PgStore {
                 return Err(target_not_found(new.target));
             }
             let (recording_id, group_id, frf_id) = target_columns(&new.target);
-            let (report, frf_model) = match split_report(&new.report) {
-                Some((rest, model)) => (Cow::Owned(rest), Some(model)),
-                None => (Cow::Borrowed(new.report.as_str()), None),
-            };
+            let (report, frf_model) = stored_report(&new);
+            let frf_model = frf_model.as_deref();
             let inserted = tx
                 .query_one(
                     &format!(

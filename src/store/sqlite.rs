@@ -22,7 +22,7 @@
 //! the writer checkpoints with `TRUNCATE`. The WAL file is then at most the
 //! limit plus the largest single write.
 
-use super::fit_model::{join_report, split_report};
+use super::fit_model::{join_report, split_report, stored_report};
 use super::migrations::{self, split_document, MIGRATIONS};
 pub use super::sqlite_writer::WriteLimits;
 use super::sqlite_writer::{Answered, Writer};
@@ -33,7 +33,6 @@ use super::{
     MAX_PAGE_LIMIT, SWAYID_VERSION,
 };
 use rusqlite::{params, Connection, ErrorCode, OpenFlags, OptionalExtension, TransactionBehavior};
-use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -65,6 +64,15 @@ const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
 /// 1000 pages) would copy and fsync the database file inside nearly every
 /// insert; this amortises it over several.
 pub const DEFAULT_WAL_LIMIT_BYTES: u64 = 32 * 1024 * 1024;
+
+/// The writer connection's page cache, in KiB (SQLite's default is 2 MiB
+/// per connection): room for a 2-minute 1 kHz recording's two signals
+/// (3.84 MB) and the rest of its batch, so that the pages its zero BLOBs
+/// were written to are still in memory when [`fill_blob`] writes the
+/// signals into them. With the default, the first signal's pages have been
+/// spilled to the WAL by then and are read back from it and written again.
+/// A fixed cost of the store, not of each upload: pages are reused.
+const WRITER_CACHE_KIB: i64 = 16 * 1024;
 
 /// SQLite's page size (the default), in bytes.
 const PAGE_BYTES: u64 = 4096;
@@ -275,6 +283,7 @@ fn open_writer(path: &Path, wal_limit_bytes: u64) -> Result<Connection, OpenFail
         ))));
     }
     migrate(&mut writer)?;
+    writer.pragma_update(None, "cache_size", -WRITER_CACHE_KIB)?;
     Ok(writer)
 }
 
@@ -424,6 +433,30 @@ fn compact_fit_models(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> 
     Ok(())
 }
 
+/// A zero-filled BLOB as long as `bytes`, for [`fill_blob`] to write into:
+/// bound as a value, the bytes would be copied by SQLite (rusqlite binds
+/// with `SQLITE_TRANSIENT`) and copied again into the row's record, two
+/// copies of the signal in memory before any page is written; a zero BLOB
+/// is written to its pages without being built in memory.
+fn zero_blob(bytes: &[u8]) -> Result<rusqlite::blob::ZeroBlob, StoreError> {
+    i32::try_from(bytes.len())
+        .map(rusqlite::blob::ZeroBlob)
+        .map_err(|_| {
+            StoreError::Database(format!(
+                "a signal of {} bytes is longer than a SQLite BLOB can be",
+                bytes.len()
+            ))
+        })
+}
+
+/// Writes `bytes` into the [`zero_blob`] of `column` in the recording
+/// `seq`, in place (incremental BLOB I/O, inside the write's transaction).
+fn fill_blob(conn: &Connection, column: &str, seq: i64, bytes: &[u8]) -> Result<(), StoreError> {
+    let mut blob = conn.blob_open(rusqlite::MAIN_DB, "recordings", column, seq, false)?;
+    blob.write_at(bytes, 0)?;
+    Ok(())
+}
+
 fn new_id() -> String {
     uuid::Uuid::new_v4().to_string()
 }
@@ -546,7 +579,8 @@ fn group_not_found(id: String) -> StoreError {
 
 fn recording_exists(conn: &Connection, id: &str) -> Result<bool, StoreError> {
     Ok(conn
-        .query_row("SELECT 1 FROM recordings WHERE id = ?1", [id], |_| Ok(()))
+        .prepare_cached("SELECT 1 FROM recordings WHERE id = ?1")?
+        .query_row([id], |_| Ok(()))
         .optional()?
         .is_some())
 }
@@ -584,25 +618,33 @@ impl Store for SqliteStore {
         let bytes = new.document.len() + new.summary.len() + 8 * samples;
         self.write(bytes, move |conn| {
             let id = new_id();
-            let created_at: String = conn.query_row(
-                &format!(
+            let stimulus = new.signals.stimulus.as_deref().map(f64_bytes);
+            let response = f64_bytes(&new.signals.response);
+            // Prepared once per connection: the writes a service makes most.
+            let (created_at, seq): (String, i64) = conn
+                .prepare_cached(&format!(
                     "INSERT INTO recordings
                          (id, created_at, label, condition, summary, document, stimulus, response,
                           created_by_token)
-                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5, ?6, ?7, ?8) RETURNING created_at"
-                ),
-                params![
-                    id,
-                    new.label,
-                    new.condition,
-                    new.summary,
-                    new.document,
-                    new.signals.stimulus.as_deref().map(f64_bytes),
-                    f64_bytes(&new.signals.response),
-                    new.created_by_token
-                ],
-                |r| r.get(0),
-            )?;
+                     VALUES (?1, {NOW}, ?2, ?3, ?4, ?5, ?6, ?7, ?8) RETURNING created_at, seq"
+                ))?
+                .query_row(
+                    params![
+                        id,
+                        new.label,
+                        new.condition,
+                        new.summary,
+                        new.document,
+                        stimulus.as_deref().map(zero_blob).transpose()?,
+                        zero_blob(&response)?,
+                        new.created_by_token
+                    ],
+                    |r| Ok((r.get(0)?, r.get(1)?)),
+                )?;
+            if let Some(stimulus) = &stimulus {
+                fill_blob(conn, "stimulus", seq, stimulus)?;
+            }
+            fill_blob(conn, "response", seq, &response)?;
             Ok(RecordingMeta {
                 id,
                 created_at,
@@ -855,16 +897,13 @@ impl Store for SqliteStore {
                 return Err(target_not_found(new.target));
             }
             let (recording_id, group_id, frf_id) = target_columns(&new.target);
-            let (report, frf_model) = match split_report(&new.report) {
-                Some((rest, model)) => (Cow::Owned(rest), Some(model)),
-                None => (Cow::Borrowed(new.report.as_str()), None),
-            };
-            let created_at: String = conn.query_row(
+            let (report, frf_model) = stored_report(&new);
+            let created_at: String = conn.prepare_cached(
                 &format!(
                     "INSERT INTO fits (id, recording_id, group_id, frf_id, created_at, model, swayid_version, request, report, created_by_token, frf_model)
                      VALUES (?1, ?2, ?3, ?4, {NOW}, ?5, ?6, ?7, ?8, ?9, ?10) RETURNING created_at"
-                ),
-                params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, report, new.created_by_token, frf_model],
+                ))?.query_row(
+                params![id, recording_id, group_id, frf_id, new.model, SWAYID_VERSION, new.request, report, new.created_by_token, frf_model.as_deref()],
                 |r| r.get(0),
             )?;
             Ok(StoredFit {
