@@ -145,26 +145,9 @@ fn size_and_power_over_1000_repetitions() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1000);
     let started = std::time::Instant::now();
-    let mut comparing = std::time::Duration::ZERO;
-    // Rejections by the decision, and by each band statistic alone at α
-    // (reported, not the decision: the decision is Holm over the two).
-    let mut count = |shift: f64| {
-        let mut rejected = [0usize; 3];
-        for rep in 0..reps {
-            let (band, took) = band_test(rep, shift);
-            comparing += took;
-            for (r, reject) in rejected.iter_mut().zip([
-                band.reject,
-                band.omnibus.p_value <= ALPHA,
-                band.level.p_value <= ALPHA,
-            ]) {
-                *r += usize::from(reject);
-            }
-        }
-        rejected
-    };
-    let null = count(0.0);
-    let power = count(0.2);
+    let (null, null_comparing) = count_rejections(reps, 0.0);
+    let (power, power_comparing) = count_rejections(reps, 0.2);
+    let comparing = null_comparing + power_comparing;
     println!(
         "compare_frfs alone: {:.2} ms per comparison (10 + 10 FRFs, 21 frequencies, {PERMUTATIONS} relabellings)",
         comparing.as_secs_f64() * 1e3 / (2 * reps) as f64
@@ -198,4 +181,43 @@ fn size_and_power_over_1000_repetitions() {
     let bound = 3.0 * (ALPHA * (1.0 - ALPHA) / n).sqrt();
     assert!((size - ALPHA).abs() <= bound, "size {size}");
     assert!(detected >= 0.8, "power {detected}");
+}
+
+/// Rejections over repetitions 0..`reps` by the decision and by each band
+/// statistic alone at α (reported, not the decision: the decision is Holm
+/// over the two), with the time the comparisons took. Each repetition is
+/// seeded by its index alone, so the repetitions are spread over the
+/// machine's cores, in interleaved shares, without changing any count.
+fn count_rejections(reps: u64, shift: f64) -> ([usize; 3], std::time::Duration) {
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()) as u64;
+    std::thread::scope(|scope| {
+        let shares: Vec<_> = (0..workers)
+            .map(|worker| {
+                scope.spawn(move || {
+                    let mut rejected = [0usize; 3];
+                    let mut comparing = std::time::Duration::ZERO;
+                    for rep in (worker..reps).step_by(workers as usize) {
+                        let (band, took) = band_test(rep, shift);
+                        comparing += took;
+                        for (r, reject) in rejected.iter_mut().zip([
+                            band.reject,
+                            band.omnibus.p_value <= ALPHA,
+                            band.level.p_value <= ALPHA,
+                        ]) {
+                            *r += usize::from(reject);
+                        }
+                    }
+                    (rejected, comparing)
+                })
+            })
+            .collect();
+        shares.into_iter().fold(
+            ([0usize; 3], std::time::Duration::ZERO),
+            |(mut total, time), share| {
+                let (rejected, comparing) = share.join().unwrap();
+                total.iter_mut().zip(rejected).for_each(|(t, r)| *t += r);
+                (total, time + comparing)
+            },
+        )
+    })
 }
