@@ -2372,7 +2372,7 @@ components:
         points_per_decade: { type: number, minimum: 1, maximum: 1000, default: 10, description: "With binning=log (alone it selects log)." }
         f_max_hz: { type: number, exclusiveMinimum: 0, description: "Highest FRF frequency, in Hz." }
         detrend: { type: string, enum: [none, mean, linear], default: mean, description: "What is taken out of the response before its spectra (see GET /v1/recordings/{id}/frf)." }
-        bootstrap: { type: integer, minimum: 1, maximum: 2000, description: "Cycle bootstrap (not in the seed paper): this many resamples (200 is usual, at most 2000) of the analysed cycles, drawn with replacement; each resample's FRF is refitted from the optimum (one start), and the report gains ci95_bootstrap (percentile 95 % intervals), ci95_bootstrap_basic (basic 95 % intervals), bootstrap_bias and bootstrap. Deterministic for a bootstrap_seed. Needs at least 2 analysed cycles (else a 422 naming bootstrap). Left out: no bootstrap, and the report is as without it." }
+        bootstrap: { type: integer, minimum: 1, maximum: 2000, description: "Cycle bootstrap (not in the seed paper): this many resamples (200 is usual, at most 2000) of the analysed cycles, drawn with replacement; each resample's FRF is refitted from the optimum (one start), and the report gains ci95_bootstrap (percentile 95 % intervals), ci95_bootstrap_basic (basic 95 % intervals), ci95_bootstrap_expanded (the basic ones widened for the few cycles resampled), bootstrap_bias and bootstrap. Deterministic for a bootstrap_seed. Needs at least 2 analysed cycles (else a 422 naming bootstrap). Left out: no bootstrap, and the report is as without it." }
         bootstrap_seed: { type: integer, minimum: 0, maximum: 18446744073709551615, default: 0, description: "Seed of the bootstrap's draws (resample i draws from stream i of a ChaCha8 generator with this seed); only with bootstrap." }
       dependentRequired:
         bootstrap_seed: [bootstrap]
@@ -2493,6 +2493,14 @@ components:
         ci95_bootstrap_basic:
           type: object
           description: "Only with bootstrap in the request: per free parameter (in model order), the basic (reverse-percentile) 95 % interval [2θ̂ − q97.5, 2θ̂ − q2.5] from the same resamples (Davison & Hinkley 1997, eq. 5.6; θ̂ the reported value, q the percentiles of ci95_bootstrap), in the parameter's unit; null when no resample's refit succeeded. It takes off a bias the refits repeat where the percentile interval doubles it; its coverage is in docs/sem-calibration.md."
+          additionalProperties:
+            type: [array, "null"]
+            items: { type: number }
+            minItems: 2
+            maxItems: 2
+        ci95_bootstrap_expanded:
+          type: object
+          description: "Only with bootstrap in the request: per free parameter (in model order), ci95_bootstrap_basic widened for the few cycles resampled: each end's distance from the reported value times sqrt(m/(m − 1))·t_{m−1}(0.975)/z(0.975) for m analysed cycles (1.584 for 5; the plug-in variance of m resampled units, Davison & Hinkley 1997 §5.2, and Student's t of m − 1 degrees of freedom, as Hesterberg 2015's expanded percentile interval), in the parameter's unit; null when no resample's refit succeeded. On 2-minute prts-80 trials it covers Wp, Kp, Kd and τD 88–96 % of the time (docs/sem-calibration.md), where the percentile and basic intervals cover 69.5–92 %."
           additionalProperties:
             type: [array, "null"]
             items: { type: number }

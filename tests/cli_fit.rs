@@ -190,6 +190,7 @@ fn bootstrap_flags_add_intervals_and_nothing_else() {
         "bootstrap",
         "ci95_bootstrap",
         "ci95_bootstrap_basic",
+        "ci95_bootstrap_expanded",
         "bootstrap_bias",
     ] {
         assert!(object.remove(member).is_some(), "{member}");
@@ -220,7 +221,7 @@ fn bootstrap_flags_add_intervals_and_nothing_else() {
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(
         text.contains(
-            "bootstrap: 12 resamples (seed 0, 0 failed); 95 % intervals (percentile, basic) and bias:"
+            "bootstrap: 12 resamples (seed 0, 0 failed); 95 % intervals (percentile, basic, expanded basic) and bias:"
         ),
         "{text}"
     );

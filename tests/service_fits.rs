@@ -382,6 +382,7 @@ async fn a_bootstrap_fit_reports_its_intervals_and_only_recordings_take_one() {
     assert_eq!(status, 201);
     assert_eq!(again["ci95_bootstrap"], fit["ci95_bootstrap"]);
     assert_eq!(fit["ci95_bootstrap_basic"].as_object().unwrap().len(), 6);
+    assert_eq!(fit["ci95_bootstrap_expanded"].as_object().unwrap().len(), 6);
     assert_eq!(fit["bootstrap_bias"].as_object().unwrap().len(), 6);
     let (status, _, read) = get(
         &server,
@@ -395,6 +396,7 @@ async fn a_bootstrap_fit_reports_its_intervals_and_only_recordings_take_one() {
     for member in [
         "ci95_bootstrap",
         "ci95_bootstrap_basic",
+        "ci95_bootstrap_expanded",
         "bootstrap_bias",
         "bootstrap",
     ] {

@@ -27,11 +27,25 @@ const PASMA: [f64; 6] = [0.8, 944.0, 314.0, 0.097, 17.4, 0.0018];
 const TORQUE_NOISE_NM: f64 = 3.0;
 const SENSOR_NOISE_RAD: f64 = 5e-4;
 
-/// prts-80, 1° peak to peak, 6 cycles at 100 Hz (a 2-minute trial), the
-/// reference body, the first cycle skipped; `parameters` by id (else the
-/// model's defaults), pink noise of `seed` when `noisy`.
+/// The study's trial: 6 cycles of prts-80 (2 minutes), the first skipped.
+const CYCLES: usize = 6;
+
+/// prts-80, 1° peak to peak, [`CYCLES`] cycles at 100 Hz (a 2-minute
+/// trial), the reference body, the first cycle skipped; `parameters` by id
+/// (else the model's defaults), pink noise of `seed` when `noisy`.
 fn simulated(parameters: Option<&[f64; 6]>, noisy: bool, seed: u64) -> Recording {
+    simulated_cycles(parameters, noisy, seed, CYCLES)
+}
+
+/// [`simulated`] with `cycles` cycles.
+fn simulated_cycles(
+    parameters: Option<&[f64; 6]>,
+    noisy: bool,
+    seed: u64,
+    cycles: usize,
+) -> Recording {
     let mut request = SimulationRequest::new(Subject::Body(REFERENCE_BODY));
+    request.cycles = cycles;
     request.unit = AngleUnit::Rad;
     request.amplitude_pp = 1f64.to_radians();
     if let Some(values) = parameters {
@@ -108,11 +122,24 @@ fn identical_cycles_give_zero_width_intervals_at_the_optimum() {
     );
     let intervals = fit.ci95_bootstrap.as_ref().unwrap();
     let basic = fit.ci95_bootstrap_basic.as_ref().unwrap();
+    let expanded = fit.ci95_bootstrap_expanded.as_ref().unwrap();
     let bias = fit.bootstrap_bias.as_ref().unwrap();
-    assert_eq!((intervals.0.len(), basic.0.len(), bias.0.len()), (6, 6, 6));
+    assert_eq!(
+        (
+            intervals.0.len(),
+            basic.0.len(),
+            expanded.0.len(),
+            bias.0.len()
+        ),
+        (6, 6, 6, 6)
+    );
     for p in &fit.parameters.0 {
         let tolerance = 1e-6 * p.value.abs();
-        for [lo, hi] in [intervals.get(&p.id).unwrap(), basic.get(&p.id).unwrap()] {
+        for [lo, hi] in [
+            intervals.get(&p.id).unwrap(),
+            basic.get(&p.id).unwrap(),
+            expanded.get(&p.id).unwrap(),
+        ] {
             assert!(
                 (lo - p.value).abs() <= tolerance && (hi - p.value).abs() <= tolerance,
                 "{}: [{lo}, {hi}] vs {}",
@@ -161,13 +188,28 @@ fn a_bootstrap_is_deterministic_for_a_seed_whatever_the_threads() {
     ic_bootstrap(&recording, &frf, &mut report, 16, 5).unwrap();
     assert_eq!(report.ci95_bootstrap.as_ref(), Some(&one.0.percentile));
     assert_eq!(report.ci95_bootstrap_basic.as_ref(), Some(&one.0.basic));
+    assert_eq!(
+        report.ci95_bootstrap_expanded.as_ref(),
+        Some(&one.0.expanded)
+    );
     assert_eq!(report.bootstrap_bias.as_ref(), Some(&one.0.bias));
     // The basic interval is the percentile interval reflected about the
-    // estimate.
+    // estimate; the expanded one is the basic one with its ends' distances
+    // from the estimate times sqrt(5/4)·t₄(0.975)/z(0.975) = 1.5837842021560775
+    // (scipy.stats) for the 5 analysed cycles.
+    assert_eq!(frf.cycles_analysed, 5);
     for p in &report.parameters.0 {
         let [lo, hi] = one.0.percentile.get(&p.id).unwrap();
         let [basic_lo, basic_hi] = one.0.basic.get(&p.id).unwrap();
+        let [expanded_lo, expanded_hi] = one.0.expanded.get(&p.id).unwrap();
         let tolerance = 1e-9 * p.value.abs();
+        for (expanded, basic) in [(expanded_lo, basic_lo), (expanded_hi, basic_hi)] {
+            assert!(
+                (expanded - (p.value + 1.5837842021560775 * (basic - p.value))).abs() <= tolerance,
+                "{}",
+                p.id
+            );
+        }
         assert!(
             (basic_lo - (2.0 * p.value - hi)).abs() <= tolerance,
             "{}",
@@ -181,13 +223,14 @@ fn a_bootstrap_is_deterministic_for_a_seed_whatever_the_threads() {
         assert!(one.0.bias.get(&p.id).unwrap().is_finite(), "{}", p.id);
     }
     // Without a bootstrap nothing in the report changes; with one, only
-    // the four new members are added.
+    // the five new members are added.
     let json = serde_json::to_value(&report).unwrap();
     let mut plain = json.clone();
     let object = plain.as_object_mut().unwrap();
     for member in [
         "ci95_bootstrap",
         "ci95_bootstrap_basic",
+        "ci95_bootstrap_expanded",
         "bootstrap_bias",
         "bootstrap",
     ] {
@@ -226,24 +269,27 @@ struct Coverage {
 }
 
 /// The intervals compared: eq. 7 and `sem_residual` as θ̂ ± 1.96·SEM; the
-/// bootstrap's percentile and basic intervals as reported, and each with
-/// its deviations from θ̂ scaled by sqrt(m/(m − 1)) for m analysed cycles
-/// (resampling m units gives the plug-in variance, (m − 1)/m of the
-/// unbiased one; Davison & Hinkley 1997, §5.2 and §3.2.1).
-const METHODS: [&str; 6] = [
+/// bootstrap's percentile, basic and expanded basic intervals as reported;
+/// and the percentile and basic intervals with their deviations from θ̂
+/// scaled by sqrt(m/(m − 1)) alone for m analysed cycles (resampling m
+/// units gives the plug-in variance, (m − 1)/m of the unbiased one;
+/// Davison & Hinkley 1997, §5.2 and §3.2.1), the reported expanded
+/// interval's first factor without its second, t_{m−1}/z.
+const METHODS: [&str; 7] = [
     "eq. 7 `sem`",
     "`sem_residual`",
     "bootstrap percentile (`ci95_bootstrap`)",
     "bootstrap basic (`ci95_bootstrap_basic`)",
-    "percentile, expanded sqrt(m/(m − 1))",
-    "basic, expanded sqrt(m/(m − 1))",
+    "bootstrap expanded basic (`ci95_bootstrap_expanded`)",
+    "percentile, sqrt(m/(m − 1)) only",
+    "basic, sqrt(m/(m − 1)) only",
 ];
 /// Index of the percentile interval in [`METHODS`].
 const PERCENTILE: usize = 2;
 /// The two-sided 95 % normal quantile.
 const Z95: f64 = 1.959963984540054;
 
-fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage {
+fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize, cycles: usize) -> Coverage {
     let mut c = Coverage::default();
     for seed in seeds {
         if seed % 25 == 0 {
@@ -253,7 +299,7 @@ fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage 
                 c.covered[PERCENTILE + 1]
             );
         }
-        let recording = simulated(Some(&PASMA), true, seed);
+        let recording = simulated_cycles(Some(&PASMA), true, seed, cycles);
         let RecordingFit { frf, mut fit } = fitted(&recording);
         let started = std::time::Instant::now();
         ic_bootstrap(&recording, &frf, &mut fit, resamples, seed).unwrap();
@@ -262,6 +308,7 @@ fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage 
         c.failed_resamples += fit.bootstrap.unwrap().failed;
         let intervals = fit.ci95_bootstrap.as_ref().unwrap();
         let basic = fit.ci95_bootstrap_basic.as_ref().unwrap();
+        let reported_expanded = fit.ci95_bootstrap_expanded.as_ref().unwrap();
         let m = frf.cycles_analysed as f64;
         let expansion = (m / (m - 1.0)).sqrt();
         for (i, (p, truth)) in fit.parameters.0.iter().zip(PASMA).enumerate() {
@@ -274,6 +321,7 @@ fn coverage(seeds: std::ops::RangeInclusive<u64>, resamples: usize) -> Coverage 
                 normal(p.sem_residual),
                 intervals.get(&p.id),
                 basic.get(&p.id),
+                reported_expanded.get(&p.id),
                 expanded(intervals.get(&p.id)),
                 expanded(basic.get(&p.id)),
             ];
@@ -310,7 +358,7 @@ fn short_coverage_check_bootstrap_intervals_mostly_hold_the_truth() {
     // well-identified parameters' 32 intervals must hold the truth (a
     // zero-width interval never does). Eq. 7's intervals (2–4× too wide)
     // hold the truth every time.
-    let c = coverage(1..=8, 40);
+    let c = coverage(1..=8, 40, CYCLES);
     let well: usize = c.covered[PERCENTILE][..4].iter().sum();
     assert!(
         well >= 24,
@@ -333,14 +381,19 @@ fn count_from_env(name: &str, default: u64) -> u64 {
 #[test]
 #[ignore = "the study behind docs/sem-calibration.md: 200 recordings × 200 resamples (~minutes in release)"]
 fn calibration_study() {
-    // SWAYID_STUDY_SEEDS and SWAYID_STUDY_RESAMPLES change the size.
-    let last = count_from_env("SWAYID_STUDY_SEEDS", 200);
+    // SWAYID_STUDY_SEEDS and SWAYID_STUDY_RESAMPLES change the size,
+    // SWAYID_STUDY_FIRST the first seed (another set of recordings),
+    // SWAYID_STUDY_CYCLES the trial (cycles recorded, the first skipped).
+    let count = count_from_env("SWAYID_STUDY_SEEDS", 200).max(1);
+    let first = count_from_env("SWAYID_STUDY_FIRST", 1);
+    let last = first + count - 1;
     let resamples = count_from_env("SWAYID_STUDY_RESAMPLES", 200) as usize;
-    let seeds = 1..=last;
+    let cycles = count_from_env("SWAYID_STUDY_CYCLES", CYCLES as u64) as usize;
+    let seeds = first..=last;
     let n = seeds.clone().count() as f64;
-    let c = coverage(seeds, resamples);
+    let c = coverage(seeds, resamples, cycles);
     println!(
-        "{} recordings (seeds 1–{last}), {resamples} resamples each; failed resamples: {}",
+        "{} recordings (seeds {first}–{last}) of {cycles} cycles, {resamples} resamples each; failed resamples: {}",
         c.recordings, c.failed_resamples
     );
     println!(

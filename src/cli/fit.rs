@@ -61,9 +61,12 @@ pub struct FitArgs {
     pub fit: FitOptionArgs,
     /// Cycle bootstrap: draw the analysed cycles with replacement N times
     /// (200 when no N is given), refit each resample's FRF from the optimum
-    /// and report percentile and basic 95 % intervals per parameter
-    /// (`ci95_bootstrap`, `ci95_bootstrap_basic`) and the bias estimate
-    /// (`bootstrap_bias`). A recording only: FRF points have no cycles.
+    /// and report percentile, basic and expanded basic 95 % intervals per
+    /// parameter (`ci95_bootstrap`, `ci95_bootstrap_basic`,
+    /// `ci95_bootstrap_expanded`: the basic one widened for the few cycles
+    /// resampled, the one calibrated on 2-minute trials) and the bias
+    /// estimate (`bootstrap_bias`). A recording only: FRF points have no
+    /// cycles.
     #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = DEFAULT_RESAMPLES_TEXT)]
     pub bootstrap: Option<usize>,
     /// Seed of the bootstrap's draws (default 0): the same seed gives the
@@ -282,7 +285,7 @@ fn table(report: &FitReport) -> String {
     if let (Some(intervals), Some(b)) = (&report.ci95_bootstrap, &report.bootstrap) {
         let _ = writeln!(
             out,
-            "bootstrap: {} resamples (seed {}, {} failed); 95 % intervals (percentile, basic) and bias:",
+            "bootstrap: {} resamples (seed {}, {} failed); 95 % intervals (percentile, basic, expanded basic) and bias:",
             b.resamples, b.seed, b.failed
         );
         let interval_text = |interval: Option<[f64; 2]>| {
@@ -290,12 +293,17 @@ fn table(report: &FitReport) -> String {
         };
         for (id, interval) in &intervals.0 {
             let basic = report.ci95_bootstrap_basic.as_ref().and_then(|b| b.get(id));
+            let expanded = report
+                .ci95_bootstrap_expanded
+                .as_ref()
+                .and_then(|b| b.get(id));
             let bias = report.bootstrap_bias.as_ref().and_then(|b| b.get(id));
             let _ = writeln!(
                 out,
-                "  {id:<8} {}  basic {}  bias {}",
+                "  {id:<8} {}  basic {}  expanded {}  bias {}",
                 interval_text(*interval),
                 interval_text(basic),
+                interval_text(expanded),
                 number(bias)
             );
         }

@@ -174,8 +174,8 @@ fn harmonic_band(frf: &Frf, options: &FitOptions) -> FitOptions {
 
 /// The cycle bootstrap ([`crate::fit::bootstrap`]) of `fit`, the fit of
 /// `model` with `options` to `frf`, the FRF of `recording`: its
-/// `ci95_bootstrap`, `ci95_bootstrap_basic`, `bootstrap_bias` and
-/// `bootstrap` are set. Each resample's FRF is that of
+/// `ci95_bootstrap`, `ci95_bootstrap_basic`, `ci95_bootstrap_expanded`,
+/// `bootstrap_bias` and `bootstrap` are set. Each resample's FRF is that of
 /// the cycles drawn ([`CycleSpectra`]); the refits run on every core the
 /// process may use.
 pub fn bootstrap_fit(
@@ -209,6 +209,7 @@ pub fn bootstrap_fit(
     )?;
     fit.ci95_bootstrap = Some(intervals.percentile);
     fit.ci95_bootstrap_basic = Some(intervals.basic);
+    fit.ci95_bootstrap_expanded = Some(intervals.expanded);
     fit.bootstrap_bias = Some(intervals.bias);
     fit.bootstrap = Some(summary);
     Ok(())

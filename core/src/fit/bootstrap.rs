@@ -1,5 +1,6 @@
-//! The cycle bootstrap: percentile and basic 95 % intervals and the bias
-//! estimate of the fitted parameters from refits to resampled FRFs. A resample draws as many cycles as were
+//! The cycle bootstrap: percentile, basic and expanded basic 95 % intervals
+//! and the bias estimate of the fitted parameters from refits to resampled
+//! FRFs. A resample draws as many cycles as were
 //! analysed, with replacement, from the analysed cycles; its FRF is that of
 //! the cycles drawn (the caller's `frf_of`, e.g.
 //! [`crate::spectral::CycleSpectra::frf_points`]); the model is refitted to
@@ -162,24 +163,62 @@ pub struct BootstrapIntervals {
     /// deviations θ* − θ̂ as those of θ̂ from the truth, so a bias the
     /// estimator adds at each refit is taken off rather than added again.
     pub basic: Intervals,
+    /// The basic intervals widened for the few cycles resampled: each end's
+    /// deviation from θ̂ times [`small_sample_expansion`] of the cycles
+    /// analysed.
+    pub expanded: Intervals,
     /// The bootstrap's bias estimate, mean(θ*) − θ̂ (Efron & Tibshirani
     /// 1993, eq. 10.2).
     pub bias: ByParameter<f64>,
 }
 
-/// One parameter's percentile and basic 95 % intervals and bias estimate
-/// from its estimate `estimate` and the resamples' `values` (not empty;
-/// sorted here).
-fn summarise(estimate: f64, values: &mut [f64]) -> ([f64; 2], [f64; 2], f64) {
+/// The factor by which the bootstrap's deviations from θ̂ are widened when
+/// m units (cycles) are resampled: sqrt(m/(m − 1)) · t_{m−1}(0.975) /
+/// z(0.975). Resampling m units gives the plug-in variance, (m − 1)/m of
+/// the unbiased one (Davison & Hinkley 1997, §5.2), and an estimate from m
+/// units studentised by its own spread follows Student's t with m − 1
+/// degrees of freedom, not the normal law the bootstrap quantiles mimic:
+/// Hesterberg (2015, *What teachers should know about the bootstrap*, The
+/// American Statistician 69(4)) widens the percentile interval by the same
+/// two factors ("expanded percentile interval", there by moving the
+/// percentiles out). 1.584 for the 5 analysed cycles of a 2-minute prts-80
+/// trial, 1.192 for 11; `None` below 2 cycles.
+pub fn small_sample_expansion(cycles: usize) -> Option<f64> {
+    use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
+    if cycles < 2 {
+        return None;
+    }
+    let m = cycles as f64;
+    let tail = 1.0 - (1.0 - LEVEL) / 2.0;
+    let t = StudentsT::new(0.0, 1.0, m - 1.0).ok()?.inverse_cdf(tail);
+    let z = Normal::standard().inverse_cdf(tail);
+    Some((m / (m - 1.0)).sqrt() * t / z)
+}
+
+/// One parameter's 95 % intervals and bias estimate from its estimate
+/// `estimate` and the resamples' `values` (not empty; sorted here), the
+/// basic interval also widened by `expansion`.
+fn summarise(estimate: f64, values: &mut [f64], expansion: f64) -> Summary {
     values.sort_by(f64::total_cmp);
     let tail = (1.0 - LEVEL) / 2.0;
     let [lo, hi] = [percentile(values, tail), percentile(values, 1.0 - tail)];
     let mean = values.iter().sum::<f64>() / values.len() as f64;
-    (
-        [lo, hi],
-        [2.0 * estimate - hi, 2.0 * estimate - lo],
-        mean - estimate,
-    )
+    let basic = [2.0 * estimate - hi, 2.0 * estimate - lo];
+    Summary {
+        percentile: [lo, hi],
+        basic,
+        expanded: basic.map(|end| estimate + expansion * (end - estimate)),
+        bias: mean - estimate,
+    }
+}
+
+/// [`summarise`]'s answer for one parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Summary {
+    percentile: [f64; 2],
+    basic: [f64; 2],
+    expanded: [f64; 2],
+    bias: f64,
 }
 
 /// The cycles resample `index` of `seed` draws: `cycles` indices in
@@ -285,14 +324,22 @@ pub fn bootstrap(
             estimates.push(values);
         }
     }
+    // At least 2 cycles are drawn from (the caller's check), so the factor
+    // exists; 1 would leave the basic interval as it is.
+    let expansion = small_sample_expansion(cycles).unwrap_or(1.0);
     let mut out = BootstrapIntervals::default();
     for &(i, id) in &free {
         let mut values: Vec<f64> = estimates.iter().map(|v| v[i]).collect();
-        let found =
-            (!values.is_empty()).then(|| summarise(report.parameters.0[i].value, &mut values));
-        out.percentile.0.push((id.to_owned(), found.map(|f| f.0)));
-        out.basic.0.push((id.to_owned(), found.map(|f| f.1)));
-        out.bias.0.push((id.to_owned(), found.map(|f| f.2)));
+        let found = (!values.is_empty())
+            .then(|| summarise(report.parameters.0[i].value, &mut values, expansion));
+        out.percentile
+            .0
+            .push((id.to_owned(), found.map(|f| f.percentile)));
+        out.basic.0.push((id.to_owned(), found.map(|f| f.basic)));
+        out.expanded
+            .0
+            .push((id.to_owned(), found.map(|f| f.expanded)));
+        out.bias.0.push((id.to_owned(), found.map(|f| f.bias)));
     }
     Ok((
         out,
@@ -322,22 +369,44 @@ mod tests {
     fn basic_intervals_reflect_the_percentiles_about_the_estimate() {
         // Resamples 3, 1, 10, 2, 4 of an estimate 2.5: sorted 1, 2, 3, 4, 10;
         // percentiles 1.1 and 9.4 (positions 0.1 and 3.9); basic
-        // [2·2.5 − 9.4, 2·2.5 − 1.1] = [−4.4, 3.9]; mean 4, bias 4 − 2.5 = 1.5.
+        // [2·2.5 − 9.4, 2·2.5 − 1.1] = [−4.4, 3.9]; mean 4, bias 4 − 2.5 = 1.5;
+        // widened by 2: [2.5 − 2·6.9, 2.5 + 2·1.4] = [−11.3, 5.3].
         let mut values = [3.0, 1.0, 10.0, 2.0, 4.0];
-        let (percentile, basic, bias) = summarise(2.5, &mut values);
+        let found = summarise(2.5, &mut values, 2.0);
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
-        assert!(
-            close(percentile[0], 1.1) && close(percentile[1], 9.4),
-            "{percentile:?}"
-        );
-        assert!(close(basic[0], -4.4) && close(basic[1], 3.9), "{basic:?}");
-        assert!(close(bias, 1.5), "{bias}");
-        // Resamples symmetric about the estimate: both intervals agree.
+        let [lo, hi] = found.percentile;
+        assert!(close(lo, 1.1) && close(hi, 9.4), "{found:?}");
+        let [lo, hi] = found.basic;
+        assert!(close(lo, -4.4) && close(hi, 3.9), "{found:?}");
+        let [lo, hi] = found.expanded;
+        assert!(close(lo, -11.3) && close(hi, 5.3), "{found:?}");
+        assert!(close(found.bias, 1.5), "{found:?}");
+        // Resamples symmetric about the estimate: percentile and basic
+        // intervals agree.
         let mut symmetric = [9.0, 11.0, 10.0, 8.0, 12.0];
-        let (percentile, basic, bias) = summarise(10.0, &mut symmetric);
-        assert!(close(percentile[0], 8.1) && close(percentile[1], 11.9));
-        assert!(close(basic[0], 8.1) && close(basic[1], 11.9), "{basic:?}");
-        assert!(close(bias, 0.0));
+        let found = summarise(10.0, &mut symmetric, 1.0);
+        assert!(close(found.percentile[0], 8.1) && close(found.percentile[1], 11.9));
+        assert!(close(found.basic[0], 8.1) && close(found.basic[1], 11.9));
+        assert_eq!(found.expanded, found.basic);
+        assert!(close(found.bias, 0.0));
+    }
+
+    #[test]
+    fn the_expansion_is_the_plug_in_and_student_factors() {
+        // sqrt(m/(m − 1)) · t_{m−1}(0.975) / z(0.975), with t and z from
+        // scipy.stats (t.ppf(0.975, 4) = 2.7764451051977987, t.ppf(0.975,
+        // 10) = 2.2281388519649385, t.ppf(0.975, 1) = 12.706204736432095,
+        // norm.ppf(0.975) = 1.959963984540054).
+        for (cycles, factor) in [
+            (5, 1.5837842021560775),
+            (11, 1.1923136145998676),
+            (2, 9.168172071676302),
+        ] {
+            let found = small_sample_expansion(cycles).unwrap();
+            assert!((found - factor).abs() < 1e-9 * factor, "{cycles}: {found}");
+        }
+        assert_eq!(small_sample_expansion(1), None);
+        assert_eq!(small_sample_expansion(0), None);
     }
 
     #[test]

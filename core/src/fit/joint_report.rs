@@ -202,6 +202,7 @@ impl JointFitReport {
             warnings: fit.warnings.clone(),
             ci95_bootstrap: None,
             ci95_bootstrap_basic: None,
+            ci95_bootstrap_expanded: None,
             bootstrap_bias: None,
             bootstrap: None,
             outputs: None,

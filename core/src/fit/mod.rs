@@ -622,6 +622,7 @@ impl Fitted<'_> {
             warnings: Vec::new(),
             ci95_bootstrap: None,
             ci95_bootstrap_basic: None,
+            ci95_bootstrap_expanded: None,
             bootstrap_bias: None,
             bootstrap: None,
             outputs: None,

@@ -152,6 +152,14 @@ pub struct FitReport {
     /// `ci95_bootstrap`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ci95_bootstrap_basic: Option<super::bootstrap::Intervals>,
+    /// The basic intervals widened for the few cycles resampled (each end's
+    /// deviation from θ̂ times sqrt(m/(m − 1))·t_{m−1}(0.975)/z(0.975) for
+    /// m analysed cycles, [`super::bootstrap::small_sample_expansion`]): the
+    /// bootstrap interval whose coverage meets 95 ± 3 % for Wp, Kp, Kd and
+    /// τD on 2-minute trials (docs/sem-calibration.md); left out with
+    /// `ci95_bootstrap`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ci95_bootstrap_expanded: Option<super::bootstrap::Intervals>,
     /// The bootstrap's bias estimate per free parameter, mean of the
     /// resamples' estimates − the estimate, in the parameter's unit; left
     /// out with `ci95_bootstrap`.
