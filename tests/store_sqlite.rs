@@ -305,3 +305,49 @@ async fn a_version_6_database_has_its_fit_models_moved_to_bytes() {
         .unwrap();
     assert_eq!(untouched, None);
 }
+
+#[tokio::test]
+async fn the_checkpoint_runs_beside_the_writer_and_the_data_reaches_the_file() {
+    // WAL limit 8 MiB: a checkpoint pass once 4 MiB have been stored, on the
+    // checkpointer's thread. Twelve recordings of 80 000 samples (640 000
+    // bytes of BLOB each) are 7.68 MB: one pass is due after the seventh,
+    // and the WAL never exceeds the limit, so the writer's own `TRUNCATE`
+    // checkpoint never runs: whatever reaches the database file, the pass
+    // copied.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.db");
+    let limit = 8 * 1024 * 1024;
+    let store = SqliteStore::open_with_wal_limit(&path, limit).unwrap();
+    let recording = |k: usize| swayid::store::NewRecording {
+        label: Some(format!("r{k}")),
+        condition: None,
+        summary: "{}".into(),
+        document: "{}".into(),
+        signals: swayid::store::Signals {
+            stimulus: None,
+            response: vec![k as f64; 80_000].into(),
+        },
+        created_by_token: None,
+    };
+    let mut ids = Vec::new();
+    for k in 0..12 {
+        ids.push(store.insert_recording(recording(k)).await.unwrap().id);
+    }
+    // The pass runs on its own thread: wait for it and for the file to
+    // hold the seven recordings stored before it was due (10 s at most).
+    let file = || std::fs::metadata(&path).unwrap().len();
+    let started = std::time::Instant::now();
+    while (store.checkpoints() < 1 || file() < 7 * 640_000)
+        && started.elapsed() < std::time::Duration::from_secs(10)
+    {
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    assert!(store.checkpoints() >= 1, "{} passes", store.checkpoints());
+    assert!(file() >= 7 * 640_000, "database file {} bytes", file());
+    let wal = std::fs::metadata(store.wal_path()).map_or(0, |m| m.len());
+    assert!(wal <= limit, "WAL {wal} bytes");
+    for (k, id) in ids.into_iter().enumerate() {
+        let stored = store.get_recording(id).await.unwrap();
+        assert_eq!(stored.signals.response[..], vec![k as f64; 80_000][..]);
+    }
+}

@@ -21,6 +21,7 @@ pub mod fit_model;
 pub mod migrations;
 pub mod postgres;
 pub mod sqlite;
+mod sqlite_checkpoint;
 mod sqlite_writer;
 
 pub use postgres::PgStore;

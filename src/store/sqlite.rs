@@ -15,17 +15,20 @@
 //! [`StoreError::Unavailable`], and in both cases nothing was kept.
 //!
 //! The WAL stays bounded by a limit ([`DEFAULT_WAL_LIMIT_BYTES`], or the one
-//! given to [`SqliteStore::open_with_wal_limit`]): SQLite checkpoints it
-//! whenever it holds half the limit (`wal_autocheckpoint`), and once the file
-//! is larger than the limit after a write (a checkpoint cannot rewind while
-//! readers hold old snapshots, and SQLite never shrinks the file by itself)
-//! the writer checkpoints with `TRUNCATE`. The WAL file is then at most the
-//! limit plus the largest single write.
+//! given to [`SqliteStore::open_with_wal_limit`]): a checkpointer thread
+//! copies it into the database file whenever half the limit has been stored
+//! since its last pass, beside the writes rather than inside a commit as
+//! SQLite's automatic checkpoint would (`sqlite_checkpoint.rs`), and once
+//! the file is larger than the limit after a write (a checkpoint cannot
+//! rewind while readers hold old snapshots, and SQLite never shrinks the
+//! file by itself) the writer checkpoints with `TRUNCATE`. The WAL file is
+//! then at most the limit plus the largest single write.
 
 use super::fit_model::{join_report, split_report, stored_report};
 use super::migrations::{self, split_document, MIGRATIONS};
+use super::sqlite_checkpoint::{checkpoint_passive, Checkpointer};
 pub use super::sqlite_writer::WriteLimits;
-use super::sqlite_writer::{Answered, Writer};
+use super::sqlite_writer::{Answered, BatchDone, Writer};
 use super::{
     f64_bytes, f64_values, FitTarget, FrfMeta, NewFit, NewFrf, NewGroup, NewJointFit, NewRecording,
     NewToken, Page, RecordingMeta, RecordingQuery, Signals, Store, StoreError, StoreFuture,
@@ -89,7 +92,10 @@ pub struct SqliteStore {
 
 struct Inner {
     path: PathBuf,
+    /// Declared before the checkpointer: dropped first, it commits what is
+    /// queued before the checkpointer stops.
     writer: Writer,
+    checkpointer: Arc<Checkpointer>,
     readers: Vec<Mutex<Connection>>,
     next_reader: AtomicUsize,
     /// The last write failed for want of space or access; readiness probes
@@ -165,35 +171,46 @@ impl SqliteStore {
                 Err(OpenFailure::Store(e)) => return Err(e),
             }
         };
+        // The bulk of each checkpoint runs on its own thread
+        // (`sqlite_checkpoint.rs`), never inside a commit.
+        writer.pragma_update(None, "wal_autocheckpoint", 0)?;
         let readers = (0..READERS)
             .map(|_| connect(&path, wal_limit_bytes).map(Mutex::new))
             .collect::<Result<Vec<_>, _>>()?;
+        let checkpointer = Arc::new(Checkpointer::start(
+            connect(&path, wal_limit_bytes)?,
+            wal_limit_bytes / 2,
+        )?);
         let write_failed = Arc::new(AtomicBool::new(false));
         let after_batch = {
             let write_failed = Arc::clone(&write_failed);
+            let checkpointer = Arc::clone(&checkpointer);
             let wal = wal_file(&path);
-            Box::new(
-                move |conn: &Connection, answers: &[Answered], committed: bool| {
-                    // Readiness follows the last answer, as if the writes had
-                    // been committed one by one.
-                    for answer in answers {
-                        match answer {
-                            Answered::Stored => write_failed.store(false, Ordering::Relaxed),
-                            Answered::Refused => write_failed.store(true, Ordering::Relaxed),
-                            Answered::Failed => {}
-                        }
+            Box::new(move |conn: &Connection, batch: &BatchDone<'_>| {
+                // Readiness follows the last answer, as if the writes had
+                // been committed one by one.
+                for answer in batch.answers {
+                    match answer {
+                        Answered::Stored => write_failed.store(false, Ordering::Relaxed),
+                        Answered::Refused => write_failed.store(true, Ordering::Relaxed),
+                        Answered::Failed => {}
                     }
-                    if committed {
-                        bound_wal(conn, &wal, wal_limit_bytes);
+                }
+                if batch.committed {
+                    checkpointer.stored(batch.bytes as u64);
+                    if checkpointer.pass_finished() {
+                        checkpoint_passive(conn);
                     }
-                },
-            )
+                    bound_wal(conn, &wal, wal_limit_bytes);
+                }
+            })
         };
         let writer = Writer::start(writer, limits, after_batch)?;
         Ok(SqliteStore {
             inner: Arc::new(Inner {
                 path,
                 writer,
+                checkpointer,
                 readers,
                 next_reader: AtomicUsize::new(0),
                 write_failed,
@@ -206,6 +223,13 @@ impl SqliteStore {
     /// write that was waiting when it began.
     pub fn write_batches(&self) -> u64 {
         self.inner.writer.batches()
+    }
+
+    /// WAL checkpoint passes the checkpointer thread has run since the
+    /// store was opened (at most one per half WAL limit of bytes stored:
+    /// what is stored while a pass runs counts towards the next).
+    pub fn checkpoints(&self) -> u64 {
+        self.inner.checkpointer.checkpoints()
     }
 
     /// The WAL file (`<db>-wal`).

@@ -200,9 +200,18 @@ impl Shared {
     }
 }
 
-/// Called after every batch with the answers given, in order, and whether
-/// the batch committed.
-pub(super) type AfterBatch = Box<dyn FnMut(&Connection, &[Answered], bool) + Send>;
+/// What the writer did with one batch, after answering it.
+pub(super) struct BatchDone<'a> {
+    /// The answers given, in order.
+    pub answers: &'a [Answered],
+    /// Whether the batch committed.
+    pub committed: bool,
+    /// About how many bytes its writes stored (their queued sizes).
+    pub bytes: usize,
+}
+
+/// Called after every batch.
+pub(super) type AfterBatch = Box<dyn FnMut(&Connection, &BatchDone<'_>) + Send>;
 
 /// The handle on the writer thread; dropping it lets the thread commit
 /// what is queued and waits for it to close the connection.
@@ -281,11 +290,19 @@ fn write_loop(shared: &Shared, mut conn: Connection, mut after_batch: AfterBatch
     while let Some(mut batch) = shared.next_batch() {
         let error = run_batch(&mut conn, &mut batch).err();
         shared.batches.fetch_add(1, Ordering::Relaxed);
+        let bytes = batch.iter().map(|job| job.bytes).sum();
         let answers: Vec<Answered> = batch
             .into_iter()
             .map(|job| job.pending.answer(error.as_ref()))
             .collect();
-        after_batch(&conn, &answers, error.is_none());
+        after_batch(
+            &conn,
+            &BatchDone {
+                answers: &answers,
+                committed: error.is_none(),
+                bytes,
+            },
+        );
     }
 }
 
