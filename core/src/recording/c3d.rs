@@ -86,6 +86,104 @@ fn check_header(bytes: &[u8]) -> Result<(), RecordingError> {
     }
 }
 
+/// Checks that the analog channels the parameter section declares
+/// (`ANALOG:USED`) times the samples per channel per frame (header word 10)
+/// are the analog samples per frame the header announces (word 3). The
+/// parser allocates frames × samples per channel × channels before it makes
+/// this same check, so a file that declares thousands of channels would
+/// have it allocate gigabytes first; with the check, the analog grid holds
+/// at most the values the data section has room for. Conservative: every
+/// `USED` parameter of a group named `ANALOG` counts, the largest decides,
+/// and a parameter section that cannot be walked to its end is refused.
+fn check_analog_size(bytes: &[u8]) -> Result<(), RecordingError> {
+    let refuse = |message: &str| Err(c3d_error("file", message));
+    let Some(parameters) = usize::from(bytes[0])
+        .checked_sub(1)
+        .and_then(|block| bytes.get(block * 512..))
+        .filter(|section| section.len() >= 4)
+    else {
+        return refuse("the header points at no parameter section");
+    };
+    // Processor type 86 (MIPS) stores integers big-endian; 84 (Intel) and 85
+    // (DEC) little-endian (the C3D standard, §2.3).
+    let big_endian = parameters[3] == 86;
+    let word = |pair: [u8; 2]| {
+        if big_endian {
+            u16::from_be_bytes(pair)
+        } else {
+            u16::from_le_bytes(pair)
+        }
+    };
+    let Some(used) = analog_used(parameters, word) else {
+        return refuse("its parameter section cannot be read to its end");
+    };
+    let header_word = |i: usize| u64::from(word([bytes[2 * i - 2], bytes[2 * i - 1]]));
+    let (per_frame, per_channel) = (header_word(3), header_word(10));
+    if u64::from(used) * per_channel > per_frame {
+        return refuse(&format!(
+            "the parameter ANALOG:USED ({used} channels) times the header's {per_channel} samples per channel is more than the {per_frame} analog samples per frame the header announces"
+        ));
+    }
+    Ok(())
+}
+
+/// The largest `USED` parameter (read as the parser reads it: one 16-bit
+/// integer, as unsigned) of any group named `ANALOG` in the parameter
+/// section `section` (its first four bytes the section's header), 0 when
+/// there is none; `None` when the records cannot be walked to the last one
+/// (C3D standard, §3: each record is a signed name length, a signed group
+/// id, the name, a 16-bit offset to the next record from that offset's own
+/// position, 0 for the last; a parameter's data follows as its type, its
+/// dimensions and its values).
+fn analog_used(section: &[u8], word: impl Fn([u8; 2]) -> u16) -> Option<u16> {
+    let mut groups: Vec<(u8, String)> = Vec::new();
+    let mut used: Vec<(u8, u16)> = Vec::new();
+    let mut at = 4usize;
+    loop {
+        let name_length = usize::from((*section.get(at)? as i8).unsigned_abs());
+        if name_length == 0 {
+            break;
+        }
+        let id = *section.get(at + 1)? as i8;
+        let name = std::str::from_utf8(section.get(at + 2..at + 2 + name_length)?)
+            .unwrap_or("")
+            .trim()
+            .to_ascii_uppercase();
+        let offset_at = at + 2 + name_length;
+        let next = usize::from(word([
+            *section.get(offset_at)?,
+            *section.get(offset_at + 1)?,
+        ]));
+        if id < 0 {
+            groups.push((id.unsigned_abs(), name));
+        } else if name == "USED" {
+            let kind = *section.get(offset_at + 2)? as i8;
+            let dimensions = usize::from(*section.get(offset_at + 3)?);
+            let data = offset_at + 4 + dimensions;
+            if kind == 2 {
+                let value = word([*section.get(data)?, *section.get(data + 1)?]);
+                used.push((id.unsigned_abs(), value));
+            }
+        }
+        if next == 0 {
+            break;
+        }
+        at = offset_at + next;
+    }
+    let analog: Vec<u8> = groups
+        .iter()
+        .filter(|(_, name)| name == "ANALOG")
+        .map(|(id, _)| *id)
+        .collect();
+    Some(
+        used.iter()
+            .filter(|(group, _)| analog.contains(group))
+            .map(|&(_, value)| value)
+            .max()
+            .unwrap_or(0),
+    )
+}
+
 fn position(labels: &[String], wanted: &str) -> Option<usize> {
     labels
         .iter()
@@ -99,6 +197,7 @@ impl Recording {
         options: &InputOptions,
     ) -> Result<Recording, RecordingError> {
         check_header(bytes)?;
+        check_analog_size(bytes)?;
         // The parser indexes into the file by its own header; a file that
         // contradicts itself is refused here rather than panicking.
         let parsed = std::panic::catch_unwind(|| {

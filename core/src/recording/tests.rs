@@ -892,6 +892,40 @@ fn c3d_analog_channels_give_both_signals_at_the_analog_rate() {
 }
 
 #[test]
+fn c3d_analog_channels_beyond_the_header_are_refused_before_the_parser_allocates() {
+    // The fixture: 2 channels (ANALOG:USED), 2 samples per channel per
+    // frame, 4 analog samples per frame in the header (fixtures/make_c3d.py).
+    let fixture = c3d_fixture();
+    let word = |bytes: &[u8], i: usize| u16::from_le_bytes([bytes[2 * i - 2], bytes[2 * i - 1]]);
+    assert_eq!((word(&fixture, 3), word(&fixture, 10)), (4, 2));
+    // Ten times the samples per channel: 2 × 20 = 40 announced against 4.
+    let mut lying = fixture.clone();
+    lying[18..20].copy_from_slice(&20u16.to_le_bytes());
+    let e =
+        Recording::from_bytes(&lying, RecordingFormat::C3d, &InputOptions::default()).unwrap_err();
+    assert_eq!(e.field(), "file", "{e}");
+    assert!(
+        e.to_string().contains(
+            "ANALOG:USED (2 channels) times the header's 20 samples per channel is more than the 4 analog samples per frame"
+        ),
+        "{e}"
+    );
+    // A parameter section whose first record's offset runs off the file.
+    let mut cut = fixture;
+    let section = 512 * (usize::from(cut[0]) - 1);
+    let name_length = usize::from((cut[section + 4] as i8).unsigned_abs());
+    let offset = section + 6 + name_length;
+    cut[offset..offset + 2].copy_from_slice(&u16::MAX.to_le_bytes());
+    let e =
+        Recording::from_bytes(&cut, RecordingFormat::C3d, &InputOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("parameter section cannot be read to its end"),
+        "{e}"
+    );
+}
+
+#[test]
 fn c3d_markers_give_the_platform_angle_and_the_sway_at_the_frame_rate() {
     let options = InputOptions {
         platform_markers: Some("PLAT_F,PLAT_B".into()),
