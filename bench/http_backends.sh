@@ -32,19 +32,13 @@ trap cleanup EXIT
 "$swayid" simulate --preset prts-80 --cycles 6 --sample-rate 100 --m 75 --h 0.83 --J 66 \
     --noise-torque 1.0 --seed 1 --format json > "$workdir/rec.json"
 
+source bench/start_server.sh
+
 # Starts `swayid serve` with the given --db flags; sets `url` to its base URL.
 serve() {
-    local n=${#pids[@]}
-    RUST_LOG=warn "$swayid" serve --addr 127.0.0.1:0 "$@" > "$workdir/serve$n.out" 2> "$workdir/serve$n.err" &
-    pids+=($!)
-    for _ in $(seq 200); do
-        grep -q '^listening on ' "$workdir/serve$n.out" 2>/dev/null && break
-        sleep 0.05
-    done
-    local addr
-    addr="$(sed -n 's/^listening on //p' "$workdir/serve$n.out")"
-    [[ -n "$addr" ]] || { echo "server did not start:" >&2; cat "$workdir/serve$n.err" >&2; exit 1; }
-    url="http://$addr"
+    start_server "$swayid" "$workdir/serve${#pids[@]}" "$@"
+    pids+=("$started_pid")
+    url="http://$started_addr"
 }
 
 stop_all() {

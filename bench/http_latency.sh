@@ -25,15 +25,10 @@ cleanup() {
 }
 trap cleanup EXIT
 
-RUST_LOG="${RUST_LOG:-warn}" "${SWAYID_BIN:-$target_dir/release/swayid}" serve --addr 127.0.0.1:0 --db "$workdir/bench.db" \
-    > "$workdir/serve.out" 2> "$workdir/serve.err" &
-server_pid=$!
-for _ in $(seq 100); do
-    grep -q '^listening on ' "$workdir/serve.out" 2>/dev/null && break
-    sleep 0.05
-done
-addr="$(sed -n 's/^listening on //p' "$workdir/serve.out")"
-[[ -n "$addr" ]] || { echo "server did not start:" >&2; cat "$workdir/serve.err" >&2; exit 1; }
+source bench/start_server.sh
+start_server "${SWAYID_BIN:-$target_dir/release/swayid}" "$workdir/serve" --db "$workdir/bench.db"
+server_pid=$started_pid
+addr=$started_addr
 
 "$target_dir/release/http_latency" --addr "$addr" --iterations "$iterations" \
     --pid "$server_pid" --db "$workdir/bench.db"

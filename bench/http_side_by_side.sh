@@ -36,19 +36,14 @@ trap cleanup EXIT
 "$target_dir/release/swayid" simulate --mass 75 --height 1.8 --noise-torque 3 \
     --noise-sensor 0.03 --seed 1 --format json > "$workdir/rec100.json"
 
-# Starts BINARY on a free loopback port with a fresh database; sets
-# server_pid and addr.
+source bench/start_server.sh
+
+# Starts BINARY on a fresh database; sets server_pid and addr.
 start() {
-    rm -f "$workdir"/bench.db* "$workdir/serve.out"
-    RUST_LOG=warn "$1" serve --addr 127.0.0.1:0 --db "$workdir/bench.db" \
-        > "$workdir/serve.out" 2> "$workdir/serve.err" &
-    server_pid=$!
-    for _ in $(seq 100); do
-        grep -q '^listening on ' "$workdir/serve.out" 2>/dev/null && break
-        sleep 0.05
-    done
-    addr="$(sed -n 's/^listening on //p' "$workdir/serve.out")"
-    [[ -n "$addr" ]] || { echo "$1 did not start:" >&2; cat "$workdir/serve.err" >&2; exit 1; }
+    rm -f "$workdir"/bench.db*
+    start_server "$1" "$workdir/serve" --db "$workdir/bench.db"
+    server_pid=$started_pid
+    addr=$started_addr
 }
 
 stop() {

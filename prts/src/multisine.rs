@@ -16,7 +16,8 @@
 //! same design gives the same samples.
 
 use crate::stimulus::{
-    check_total, crest_factor, in_range, peak_abs, positive, Periodic, Stimulus, StimulusError,
+    check_total, crest_factor, crest_of, in_range, peak_abs, positive, Periodic, Stimulus,
+    StimulusError,
 };
 use rand_chacha::rand_core::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -720,7 +721,11 @@ impl Grid {
             p.trailing_zeros(),
             1.0 / scale,
         );
-        best.offer_measured(pass.crest_factor(self.n), phases, &self.signal);
+        best.offer_measured(
+            crest_of(pass.peak, pass.sum_squares, self.n),
+            phases,
+            &self.signal,
+        );
         // ∂/∂φ_k ln(S)/p = (1/S) Σ w_n ∂(x_n/s)/∂φ_k with
         // ∂x_n/∂φ_k = −a_k sin(2πkn/N + φ_k) = −a_k Im(e^{j(2πkn/N + φ_k)}):
         // the sum over n is the conjugate of the forward DFT of w at bin k.
@@ -747,17 +752,6 @@ struct LpPass {
     sum_power: f64,
     peak: f64,
     sum_squares: f64,
-}
-
-impl LpPass {
-    fn crest_factor(&self, n: usize) -> f64 {
-        let rms = (self.sum_squares / n.max(1) as f64).sqrt();
-        if rms > 0.0 {
-            self.peak / rms
-        } else {
-            0.0
-        }
-    }
 }
 
 /// Lanes of [`lp_pass`]'s sums: independent running sums the compiler keeps

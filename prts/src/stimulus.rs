@@ -141,8 +141,13 @@ impl Stimulus {
 
 /// Peak magnitude over RMS; 0 for a silent signal.
 pub fn crest_factor(values: &[f64]) -> f64 {
-    let peak = peak_abs(values);
-    let rms = (values.iter().map(|v| v * v).sum::<f64>() / values.len().max(1) as f64).sqrt();
+    let sum_squares = values.iter().map(|v| v * v).sum::<f64>();
+    crest_of(peak_abs(values), sum_squares, values.len())
+}
+
+/// [`crest_factor`] of `n` values from their peak magnitude and Σ x².
+pub(crate) fn crest_of(peak: f64, sum_squares: f64, n: usize) -> f64 {
+    let rms = (sum_squares / n.max(1) as f64).sqrt();
     if rms > 0.0 {
         peak / rms
     } else {

@@ -26,7 +26,7 @@
 
 use super::fit_model::{join_report, split_report, stored_report};
 use super::migrations::{self, split_document, MIGRATIONS};
-use super::sqlite_checkpoint::{checkpoint_passive, Checkpointer};
+use super::sqlite_checkpoint::{checkpoint, CheckpointMode, Checkpointer};
 pub use super::sqlite_writer::WriteLimits;
 use super::sqlite_writer::{Answered, BatchDone, Writer};
 use super::{
@@ -199,7 +199,7 @@ impl SqliteStore {
                 if batch.committed {
                     checkpointer.stored(batch.bytes as u64);
                     if checkpointer.pass_finished() {
-                        checkpoint_passive(conn);
+                        checkpoint(conn, CheckpointMode::Passive);
                     }
                     bound_wal(conn, &wal, wal_limit_bytes);
                 }
@@ -319,27 +319,7 @@ fn bound_wal(conn: &Connection, wal: &Path, wal_limit_bytes: u64) {
     if size <= wal_limit_bytes {
         return;
     }
-    let checkpoint = conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |r| {
-        Ok((
-            r.get::<_, i64>(0)?,
-            r.get::<_, i64>(1)?,
-            r.get::<_, i64>(2)?,
-        ))
-    });
-    match checkpoint {
-        Ok((0, _, _)) => {}
-        Ok((busy, log, done)) => {
-            tracing::warn!(
-                busy,
-                log,
-                done,
-                "WAL checkpoint could not finish; retrying after the next write"
-            )
-        }
-        Err(e) => {
-            tracing::warn!(error = %e, "WAL checkpoint failed; retrying after the next write")
-        }
-    }
+    checkpoint(conn, CheckpointMode::Truncate);
 }
 
 impl Inner {
@@ -915,7 +895,8 @@ impl Store for SqliteStore {
     }
 
     fn insert_fit(&self, new: NewFit) -> StoreFuture<'_, StoredFit> {
-        self.write(new.request.len() + new.report.len(), move |conn| {
+        let model_bytes = new.frf_model.as_ref().map_or(0, |values| 8 * values.len());
+        self.write(new.request.len() + new.report.len() + model_bytes, move |conn| {
             let id = new_id();
             if !target_exists(conn, &new.target)? {
                 return Err(target_not_found(new.target));

@@ -100,7 +100,7 @@ impl Checkpointer {
     }
 
     /// Whether a pass has ended since the last call: the writer then
-    /// checkpoints what was committed during it ([`checkpoint_passive`] on
+    /// checkpoints what was committed during it (a passive [`checkpoint`] on
     /// its own connection, between batches), so that the WAL can restart.
     pub(super) fn pass_finished(&self) -> bool {
         self.shared.finished.swap(false, Ordering::AcqRel)
@@ -124,24 +124,51 @@ impl Drop for Checkpointer {
 
 fn checkpoint_loop(shared: &Shared, conn: Connection) {
     while shared.wait_until_due() {
-        checkpoint_passive(&conn);
+        checkpoint(&conn, CheckpointMode::Passive);
         shared.checkpoints.fetch_add(1, Ordering::Relaxed);
         shared.finished.store(true, Ordering::Release);
     }
 }
 
-/// Copies what the WAL holds beyond the oldest open snapshot into the
-/// database file. Best effort: what it cannot copy now (frames a reader
-/// still needs) waits for the next one.
-pub(super) fn checkpoint_passive(conn: &Connection) {
-    let result = conn.query_row("PRAGMA wal_checkpoint(PASSIVE)", [], |r| {
-        Ok((r.get::<_, i64>(1)?, r.get::<_, i64>(2)?))
+/// How far a checkpoint goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum CheckpointMode {
+    /// Copy what no open snapshot still needs, taking no lock a writer or
+    /// a reader needs; copying part of the log is routine.
+    Passive,
+    /// Copy everything and truncate the WAL file to zero bytes, waiting (up
+    /// to the busy timeout) for the locks that takes; not finishing is
+    /// worth a warning.
+    Truncate,
+}
+
+/// A checkpoint of `mode` on `conn`. Best effort: what it cannot copy now
+/// waits for the next one.
+pub(super) fn checkpoint(conn: &Connection, mode: CheckpointMode) {
+    let sql = match mode {
+        CheckpointMode::Passive => "PRAGMA wal_checkpoint(PASSIVE)",
+        CheckpointMode::Truncate => "PRAGMA wal_checkpoint(TRUNCATE)",
+    };
+    let result = conn.query_row(sql, [], |r| {
+        Ok((
+            r.get::<_, i64>(0)?,
+            r.get::<_, i64>(1)?,
+            r.get::<_, i64>(2)?,
+        ))
     });
-    match result {
-        Ok((log, copied)) if copied < log => {
-            tracing::debug!(log, copied, "WAL checkpoint copied part of the log")
+    match (result, mode) {
+        (Ok((0, log, copied)), _) if copied >= log => {}
+        (Ok((busy, log, copied)), CheckpointMode::Passive) => {
+            tracing::debug!(busy, log, copied, "WAL checkpoint copied part of the log")
         }
-        Ok(_) => {}
-        Err(e) => tracing::warn!(error = %e, "WAL checkpoint failed; retrying later"),
+        (Ok((busy, log, copied)), CheckpointMode::Truncate) => tracing::warn!(
+            busy,
+            log,
+            copied,
+            "WAL checkpoint could not finish; retrying after the next write"
+        ),
+        (Err(e), _) => {
+            tracing::warn!(error = %e, "WAL checkpoint failed; retrying after the next write")
+        }
     }
 }

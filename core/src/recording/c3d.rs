@@ -70,7 +70,7 @@ fn check_header(bytes: &[u8]) -> Result<(), RecordingError> {
         ));
     }
     let fits = |word: fn([u8; 2]) -> u16| {
-        let w = |i: usize| u64::from(word([bytes[2 * i - 2], bytes[2 * i - 1]]));
+        let w = |i: usize| header_word(bytes, i, word);
         let (points, analog, first, last, data_block) = (w(2), w(3), w(4), w(5), w(9));
         let frames = (last + 1).saturating_sub(first);
         let needed = data_block.saturating_sub(1) * 512 + frames * (points * 4 + analog) * 2;
@@ -117,8 +117,7 @@ fn check_analog_size(bytes: &[u8]) -> Result<(), RecordingError> {
     let Some(used) = analog_used(parameters, word) else {
         return refuse("its parameter section cannot be read to its end");
     };
-    let header_word = |i: usize| u64::from(word([bytes[2 * i - 2], bytes[2 * i - 1]]));
-    let (per_frame, per_channel) = (header_word(3), header_word(10));
+    let (per_frame, per_channel) = (header_word(bytes, 3, word), header_word(bytes, 10, word));
     if u64::from(used) * per_channel > per_frame {
         return refuse(&format!(
             "the parameter ANALOG:USED ({used} channels) times the header's {per_channel} samples per channel is more than the {per_frame} analog samples per frame the header announces"
@@ -182,6 +181,12 @@ fn analog_used(section: &[u8], word: impl Fn([u8; 2]) -> u16) -> Option<u16> {
             .max()
             .unwrap_or(0),
     )
+}
+
+/// The header's 16-bit word `i` (numbered from 1, as the C3D standard
+/// numbers them) read with `word`'s byte order; the header is 512 bytes.
+fn header_word(bytes: &[u8], i: usize, word: impl Fn([u8; 2]) -> u16) -> u64 {
+    u64::from(word([bytes[2 * i - 2], bytes[2 * i - 1]]))
 }
 
 fn position(labels: &[String], wanted: &str) -> Option<usize> {
