@@ -8,7 +8,7 @@
 //! error or from a panic.
 
 use super::error::{ApiError, INTERNAL_ERROR, PROBLEM_JSON};
-use axum::body::Body;
+use axum::body::{Body, Bytes};
 use axum::extract::{Request, State};
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::middleware::Next;
@@ -90,26 +90,15 @@ pub async fn buffer_body(
         .into_response();
     };
     let (parts, body) = request.into_parts();
-    let limited = http_body_util::Limited::new(body, limits.limit_bytes);
-    let bytes = match tokio::time::timeout_at(deadline, limited.collect()).await {
+    let bytes = match tokio::time::timeout_at(deadline, read_body(body, limits.limit_bytes)).await {
         Err(_) => {
             return ApiError::request_timeout(format!(
                 "the request body did not arrive within {seconds} s (--body-timeout-s)"
             ))
             .into_response()
         }
-        Ok(Err(e)) if e.is::<http_body_util::LengthLimitError>() => {
-            return ApiError::payload_too_large(format!(
-                "request body is larger than this server accepts ({} bytes, --body-limit-mib)",
-                limits.limit_bytes
-            ))
-            .into_response()
-        }
-        Ok(Err(e)) => {
-            return ApiError::malformed(format!("the request body could not be read: {e}"))
-                .into_response()
-        }
-        Ok(Ok(collected)) => collected.to_bytes(),
+        Ok(Err(e)) => return e.into_response(),
+        Ok(Ok(bytes)) => bytes,
     };
     // Once read, a body is the handler's: a heavy one is admitted to the
     // heavy-work queue or refused at once, so bodies held after reading are
@@ -191,6 +180,36 @@ pub fn panic_response(panic: Box<dyn std::any::Any + Send + 'static>) -> Respons
         .or_else(|| panic.downcast_ref::<&str>().copied())
         .unwrap_or("(no message)");
     ApiError::internal(format!("handler panicked: {message}")).into_response()
+}
+
+/// A request body read into one buffer of at most `limit_bytes`: sized
+/// once by its `Content-Length` (a larger one is refused before a byte is
+/// read), each chunk copied in and dropped as it arrives, so that a body is
+/// held once plus a chunk, not once as chunks and again gathered (which
+/// made the peak of a large upload up to twice its size). A body without a
+/// length grows the buffer as it comes, within the same limit.
+async fn read_body(mut body: Body, limit_bytes: usize) -> Result<Bytes, ApiError> {
+    let too_large = || {
+        ApiError::payload_too_large(format!(
+            "request body is larger than this server accepts ({limit_bytes} bytes, --body-limit-mib)"
+        ))
+    };
+    let declared = axum::body::HttpBody::size_hint(&body).lower();
+    if declared > limit_bytes as u64 {
+        return Err(too_large());
+    }
+    let mut buffer = Vec::with_capacity(declared as usize);
+    while let Some(frame) = body.frame().await {
+        let frame = frame
+            .map_err(|e| ApiError::malformed(format!("the request body could not be read: {e}")))?;
+        if let Some(data) = frame.data_ref() {
+            if data.len() > limit_bytes - buffer.len() {
+                return Err(too_large());
+            }
+            buffer.extend_from_slice(data);
+        }
+    }
+    Ok(Bytes::from(buffer))
 }
 
 #[cfg(test)]

@@ -1,8 +1,12 @@
 //! The canonical JSON recording read quickly: nearly all of a recording's
 //! text is its two number arrays, and serde_json's exact float parser
-//! (`float_roundtrip`) is slower on them than the standard library's
-//! `str::parse::<f64>`, which is also correctly rounded (Eisel–Lemire with
-//! an exact fallback), so both give every number the same bits.
+//! (`float_roundtrip`) is slower on them than `fast_float2`, which is also
+//! correctly rounded (Eisel–Lemire with an exact big-decimal fallback), so
+//! both give every number the same bits. `fast_float2` reads a number and
+//! says where it ends in one pass (2.4× the standard library's
+//! `str::parse` after a separate scan, on a recording's numbers); its
+//! grammar is wider than JSON's, so what it read is checked against
+//! JSON's ([`is_json_number`]).
 //!
 //! The document's top level is walked here, once: the keys by their text,
 //! the values of every other member skipped by serde's own lexer, and the
@@ -140,14 +144,12 @@ fn numbers(text: &str, at: usize) -> Option<(Vec<f64>, usize)> {
         return Some((values, at + 1));
     }
     loop {
-        let end = number_end(bytes, at)?;
-        // The slice is ASCII digits, signs, '.', 'e': valid UTF-8.
-        let value: f64 = text[at..end].parse().ok()?;
-        if !value.is_finite() {
+        let (value, len): (f64, usize) = fast_float2::parse_partial(&bytes[at..]).ok()?;
+        if !value.is_finite() || !is_json_number(&bytes[at..at + len]) {
             return None;
         }
         values.push(value);
-        at = skip_space(bytes, end);
+        at = skip_space(bytes, at + len);
         match bytes.get(at) {
             Some(b',') => at = skip_space(bytes, at + 1),
             Some(b']') => break,
@@ -165,42 +167,22 @@ fn skip_space(bytes: &[u8], mut at: usize) -> usize {
     at
 }
 
-/// Where the JSON number starting at `at` ends, if one starts there.
-fn number_end(bytes: &[u8], mut at: usize) -> Option<usize> {
-    let digits = |bytes: &[u8], from: usize| {
-        let mut end = from;
-        while bytes.get(end).is_some_and(u8::is_ascii_digit) {
-            end += 1;
-        }
-        end
-    };
-    if bytes.get(at) == Some(&b'-') {
-        at += 1;
+/// Whether `token`, a number as `fast_float2` reads one (`[+-]? digits*
+/// (. digits*)? ([eE] [+-]? digits+)?`, or `inf`, `nan`), is one by JSON's
+/// grammar too: `-? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?`.
+/// What it leaves out are a leading `+`, `inf` and `nan`, no digit before
+/// the point, leading zeros, and no digit after the point.
+fn is_json_number(token: &[u8]) -> bool {
+    let digits = token.strip_prefix(b"-").unwrap_or(token);
+    match digits {
+        [b'0', next, ..] if next.is_ascii_digit() => return false,
+        [first, ..] if first.is_ascii_digit() => {}
+        _ => return false,
     }
-    match bytes.get(at) {
-        Some(b'0') => at += 1,
-        Some(b'1'..=b'9') => at = digits(bytes, at),
-        _ => return None,
+    match digits.iter().position(|&c| c == b'.') {
+        Some(point) => digits.get(point + 1).is_some_and(u8::is_ascii_digit),
+        None => true,
     }
-    if bytes.get(at) == Some(&b'.') {
-        let end = digits(bytes, at + 1);
-        if end == at + 1 {
-            return None;
-        }
-        at = end;
-    }
-    if matches!(bytes.get(at), Some(b'e' | b'E')) {
-        at += 1;
-        if matches!(bytes.get(at), Some(b'+' | b'-')) {
-            at += 1;
-        }
-        let end = digits(bytes, at);
-        if end == at {
-            return None;
-        }
-        at = end;
-    }
-    Some(at)
 }
 
 #[cfg(test)]
@@ -254,6 +236,33 @@ mod tests {
         assert_eq!(fast, slow);
     }
 
+    /// Random finite doubles (every exponent, subnormals included) written
+    /// three ways, shortest round-trip, 17 significant digits and 25 (past
+    /// what fits a u64 mantissa, so the exact fallback runs), read back to
+    /// the bits the standard library's correctly rounded parser gives.
+    #[test]
+    fn random_numbers_get_the_bits_the_standard_parser_gives() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut tokens = Vec::new();
+        while tokens.len() < 30_000 {
+            let x = f64::from_bits(rng.random::<u64>());
+            if x.is_finite() {
+                tokens.push(ryu::Buffer::new().format_finite(x).to_string());
+                tokens.push(format!("{x:.16e}"));
+                tokens.push(format!("{x:.24e}"));
+            }
+        }
+        let text = format!("[{}]", tokens.join(","));
+        let (values, end) = numbers(&text, 0).expect("all are JSON numbers");
+        assert_eq!(end, text.len());
+        assert_eq!(values.len(), tokens.len());
+        for (token, value) in tokens.iter().zip(&values) {
+            let expected: f64 = token.parse().unwrap();
+            assert_eq!(value.to_bits(), expected.to_bits(), "{token}");
+        }
+    }
+
     #[test]
     fn what_serde_would_refuse_is_left_to_it() {
         let ok = r#"{"sample_rate_hz": 1, "response": [1, 2]}"#;
@@ -266,6 +275,15 @@ mod tests {
             r#"{"sample_rate_hz": 1, "response": [+1]}"#,
             r#"{"sample_rate_hz": 1, "response": [1e]}"#,
             r#"{"sample_rate_hz": 1, "response": [NaN]}"#,
+            r#"{"sample_rate_hz": 1, "response": [-.5]}"#,
+            r#"{"sample_rate_hz": 1, "response": [1.e5]}"#,
+            r#"{"sample_rate_hz": 1, "response": [-01]}"#,
+            r#"{"sample_rate_hz": 1, "response": [00.5]}"#,
+            r#"{"sample_rate_hz": 1, "response": [inf]}"#,
+            r#"{"sample_rate_hz": 1, "response": [-infinity]}"#,
+            r#"{"sample_rate_hz": 1, "response": [nan]}"#,
+            r#"{"sample_rate_hz": 1, "response": [1.5e+]}"#,
+            r#"{"sample_rate_hz": 1, "response": [--1]}"#,
             r#"{"sample_rate_hz": 1, "response": [1e999]}"#,
             r#"{"sample_rate_hz": 1, "response": ["1"]}"#,
             r#"{"sample_rate_hz": 1, "response": [null]}"#,

@@ -655,11 +655,38 @@ pub(crate) fn sample_rate(field: &'static str, value: f64) -> Result<f64, Record
     Ok(limits::check_sample_rate(field, value)?)
 }
 
+/// The first sample that is not finite or is larger in magnitude than the
+/// finite `max`.
+fn first_outside(values: &[f64], max: f64) -> Option<usize> {
+    // NaN and ±∞ are not within the finite bound either: one comparison
+    // per sample (NaN compares as unordered, hence `partial_cmp`).
+    first_where(values, |v| {
+        !matches!(
+            v.abs().partial_cmp(&max),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        )
+    })
+}
+
+/// The index of the first value for which `bad` holds. A series is checked
+/// a block at a time without a branch per sample, which the compiler turns
+/// into vector code, and only a block that holds a bad value is searched
+/// sample by sample: the checks of every upload (finite, within bounds,
+/// gaps) cost a fraction of a sample-by-sample `position`.
+pub(crate) fn first_where(values: &[f64], bad: impl Fn(f64) -> bool) -> Option<usize> {
+    const BLOCK: usize = 64;
+    values
+        .chunks(BLOCK)
+        .enumerate()
+        .find(|(_, block)| block.iter().fold(false, |any, &v| any | bad(v)))
+        .and_then(|(b, block)| Some(b * BLOCK + block.iter().position(|&v| bad(v))?))
+}
+
 /// Every sample finite and no larger in magnitude than
 /// [`limits::MAX_ABS_ANGLE_DEG`] (in `unit`).
 fn angles(series: &'static str, values: &[f64], unit: AngleUnit) -> Result<(), RecordingError> {
     let max = limits::max_abs_angle(unit);
-    match values.iter().position(|v| !v.is_finite() || v.abs() > max) {
+    match first_outside(values, max) {
         Some(index) if !values[index].is_finite() => Err(RecordingError::NotFinite {
             series,
             index,
@@ -680,7 +707,7 @@ fn angles(series: &'static str, values: &[f64], unit: AngleUnit) -> Result<(), R
 /// [`limits::MAX_ABS_TORQUE_NM`] (N·m).
 fn torques(values: &[f64]) -> Result<(), RecordingError> {
     let max = limits::MAX_ABS_TORQUE_NM;
-    match values.iter().position(|v| !v.is_finite() || v.abs() > max) {
+    match first_outside(values, max) {
         Some(index) if !values[index].is_finite() => Err(RecordingError::NotFinite {
             series: "stimulus",
             index,

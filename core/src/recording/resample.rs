@@ -19,12 +19,9 @@ pub enum GapProblem {
 pub fn fill_gaps(values: &mut [f64], max_len: usize) -> Result<usize, GapProblem> {
     let mut filled = 0;
     let mut i = 0;
-    while i < values.len() {
-        if !values[i].is_nan() {
-            i += 1;
-            continue;
-        }
-        let start = i;
+    while let Some(next_gap) = super::first_where(&values[i..], f64::is_nan) {
+        let start = i + next_gap;
+        i = start;
         while i < values.len() && values[i].is_nan() {
             i += 1;
         }

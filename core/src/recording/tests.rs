@@ -1030,3 +1030,42 @@ fn csv_visual_stimulus_column_and_designs_as_options() {
     assert_eq!(e.field(), "stimulus_design");
     assert!(e.to_string().contains("unknown variant"), "{e}");
 }
+
+/// The block-wise search finds what a sample-by-sample search finds, at the
+/// first and last sample of a block, across blocks, at the end, and not at
+/// all; and the range check refuses NaN, ±∞ and a value just past the bound.
+#[test]
+fn the_first_bad_sample_is_found_wherever_it_is() {
+    for len in [0, 1, 63, 64, 65, 200] {
+        for bad_at in [None, Some(0), Some(63), Some(64), Some(129), Some(199)] {
+            let mut values = vec![0.5; len];
+            if let Some(i) = bad_at.filter(|&i| i < len) {
+                values[i] = f64::NAN;
+                if i + 1 < len {
+                    values[i + 1] = f64::NAN;
+                }
+            }
+            let expected = values.iter().position(|v| v.is_nan());
+            assert_eq!(
+                super::first_where(&values, f64::is_nan),
+                expected,
+                "{len} {bad_at:?}"
+            );
+        }
+    }
+    let max = 10.0;
+    for (value, bad) in [
+        (f64::NAN, true),
+        (f64::INFINITY, true),
+        (f64::NEG_INFINITY, true),
+        (10.000000000000002, true),
+        (-10.000000000000002, true),
+        (10.0, false),
+        (-10.0, false),
+    ] {
+        let mut values = vec![1.0; 100];
+        values[70] = value;
+        let found = super::first_outside(&values, max);
+        assert_eq!(found, bad.then_some(70), "{value}");
+    }
+}
