@@ -7,6 +7,12 @@ mod cli;
 use clap::Parser;
 use std::process::ExitCode;
 
+/// jemalloc rather than the system's allocator: it keeps freed pages for
+/// reuse instead of returning and faulting them in on every request
+/// (Cargo.toml gives the measurements).
+#[global_allocator]
+static ALLOCATOR: tikv_jemallocator::Jemalloc = tikv_jemallocator::Jemalloc;
+
 fn main() -> ExitCode {
     let args = cli::Cli::parse();
     match cli::run(args) {
