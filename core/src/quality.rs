@@ -294,18 +294,31 @@ pub fn trend_slope_per_sample(response: &[f64], cycles: &Cycles) -> Option<f64> 
 /// of `slope` per sample accounts for, over the analysed samples.
 fn trend_share_pct(response: &[f64], cycles: &Cycles, slope: f64) -> Option<f64> {
     let n = cycles.cycle_samples;
-    let samples = || {
+    let windows = || {
         cycles
             .response_starts
             .iter()
-            .flat_map(move |&s| (s..s + n).map(move |i| (i as f64, response[i])))
+            .map(move |&s| (s, &response[s..s + n]))
     };
     let count = (cycles.response_starts.len() * n) as f64;
-    let (t_mean, y_mean) = samples().fold((0.0, 0.0), |(t, y), (ti, yi)| (t + ti, y + yi));
-    let (t_mean, y_mean) = (t_mean / count, y_mean / count);
-    let (t_var, y_var) = samples().fold((0.0, 0.0), |(t, y), (ti, yi)| {
-        (t + (ti - t_mean).powi(2), y + (yi - y_mean).powi(2))
-    });
+    // Window by window over slices rather than one chained iterator: the
+    // same sums in the same order (the same bits), without an iterator
+    // step per sample.
+    let (mut t_sum, mut y_sum) = (0.0, 0.0);
+    for (start, window) in windows() {
+        for (i, &y) in window.iter().enumerate() {
+            t_sum += (start + i) as f64;
+            y_sum += y;
+        }
+    }
+    let (t_mean, y_mean) = (t_sum / count, y_sum / count);
+    let (mut t_var, mut y_var) = (0.0, 0.0);
+    for (start, window) in windows() {
+        for (i, &y) in window.iter().enumerate() {
+            t_var += ((start + i) as f64 - t_mean).powi(2);
+            y_var += (y - y_mean).powi(2);
+        }
+    }
     (y_var > 0.0).then(|| 100.0 * slope * slope * t_var / y_var)
 }
 
@@ -473,6 +486,12 @@ mod tests {
         };
         let slope = trend_slope_per_sample(&response, &cycles).unwrap();
         assert!((slope - 0.5).abs() < 1e-15, "{slope}");
+        // By hand: t over 0…11 has Σ(t − 5.5)² = 143; the response about
+        // its mean 2.75 has Σp² = 30, the line 0.25·143 = 35.75 and the
+        // cross term 2·0.5·Σ p·(t − 5.5) = −9: 56.75 in all.
+        let share = trend_share_pct(&response, &cycles, 0.5).unwrap();
+        let by_hand = 100.0 * 0.25 * 143.0 / 56.75;
+        assert!((share - by_hand).abs() < 1e-12, "{share} {by_hand}");
     }
 
     #[test]
