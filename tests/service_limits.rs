@@ -327,9 +327,14 @@ async fn two_hundred_heavy_requests_are_shed_while_light_ones_are_answered() {
     assert!(peak_rss_mib() < 2048.0, "peak RSS {} MiB", peak_rss_mib());
 }
 
-/// The status code of a raw HTTP/1.1 response.
-fn status_of(response: &[u8]) -> Option<u16> {
-    std::str::from_utf8(response.get(9..12)?).ok()?.parse().ok()
+/// Sends `request` on a new connection and returns what the server answered
+/// before closing it (the server may answer and close before all of
+/// `request` is written).
+async fn exchange(addr: SocketAddr, request: &[u8]) -> String {
+    let mut stream = TcpStream::connect(addr).await.unwrap();
+    let _ = stream.write_all(request).await;
+    let answer = until_closed(&mut stream).await.expect("answered");
+    String::from_utf8_lossy(&answer).into_owned()
 }
 
 /// A body is read within the body limit however it is framed: one that
@@ -340,36 +345,21 @@ fn status_of(response: &[u8]) -> Option<u16> {
 #[tokio::test]
 async fn bodies_are_bounded_with_a_length_and_without_one() {
     let dir = tempfile::tempdir().unwrap();
-    let server = TestServer::start_with(
-        &dir.path().join("s.db"),
-        ServiceConfig {
-            body_limit_bytes: 64 * 1024,
-            ..ServiceConfig::default()
-        },
-    )
-    .await;
+    let server = TestServer::start_with_body_limit(&dir.path().join("s.db"), 64 * 1024).await;
     let head = |framing: &str| {
         format!(
             "POST /v1/recordings HTTP/1.1\r\nhost: {}\r\ncontent-type: application/json\r\nconnection: close\r\n{framing}\r\n\r\n",
             server.addr
         )
     };
+    let status = |answer: &str| answer.get(9..12).and_then(|code| code.parse::<u16>().ok());
     // Only the headers: the answer must come without the body.
-    let mut declared = TcpStream::connect(server.addr).await.unwrap();
-    declared
-        .write_all(head(&format!("content-length: {}", 70 * 1024)).as_bytes())
-        .await
-        .unwrap();
-    let answer = until_closed(&mut declared).await.expect("answered");
-    assert_eq!(
-        status_of(&answer),
-        Some(413),
-        "{}",
-        String::from_utf8_lossy(&answer)
-    );
-    assert!(String::from_utf8_lossy(&answer).contains("65536 bytes, --body-limit-mib"));
+    let declared = head(&format!("content-length: {}", 70 * 1024));
+    let answer = exchange(server.addr, declared.as_bytes()).await;
+    assert_eq!(status(&answer), Some(413), "{answer}");
+    assert!(answer.contains("65536 bytes, --body-limit-mib"), "{answer}");
 
-    // 70 chunks of 1 KiB, no length.
+    // 1 KiB chunks, no length.
     let chunked = |body: &[u8]| {
         let mut request = head("transfer-encoding: chunked").into_bytes();
         for chunk in body.chunks(1024) {
@@ -380,31 +370,16 @@ async fn bodies_are_bounded_with_a_length_and_without_one() {
         request.extend_from_slice(b"0\r\n\r\n");
         request
     };
-    let mut too_long = TcpStream::connect(server.addr).await.unwrap();
-    // The server may answer and close before every chunk is written.
-    let _ = too_long.write_all(&chunked(&vec![b' '; 70 * 1024])).await;
-    let answer = until_closed(&mut too_long).await.expect("answered");
-    assert_eq!(
-        status_of(&answer),
-        Some(413),
-        "{}",
-        String::from_utf8_lossy(&answer)
-    );
+    let answer = exchange(server.addr, &chunked(&vec![b' '; 70 * 1024])).await;
+    assert_eq!(status(&answer), Some(413), "{answer}");
 
     let recording = serde_json::to_vec(&delayed_recording(20.0, 2, 1.0, 1)).unwrap();
     assert!(recording.len() > 4 * 1024 && recording.len() < 64 * 1024);
-    let mut within = TcpStream::connect(server.addr).await.unwrap();
-    within.write_all(&chunked(&recording)).await.unwrap();
-    let answer = until_closed(&mut within).await.expect("answered");
-    assert_eq!(
-        status_of(&answer),
-        Some(201),
-        "{}",
-        String::from_utf8_lossy(&answer)
-    );
+    let answer = exchange(server.addr, &chunked(&recording)).await;
+    assert_eq!(status(&answer), Some(201), "{answer}");
 
-    let (status, _, listed) = crate::common::http::get(&server, "/v1/recordings").await;
-    assert_eq!(status, 200);
+    let (code, _, listed) = crate::common::http::get(&server, "/v1/recordings").await;
+    assert_eq!(code, 200);
     assert_eq!(listed["total"], json!(1), "{listed}");
     server.stop().await;
 }

@@ -6,7 +6,6 @@ use crate::common::fixtures::{delayed_recording, rigid_sway_markers_csv};
 use crate::common::http::{client, get, json_response, post, TestServer};
 use crate::common::spec::Spec;
 use serde_json::{json, Value};
-use swayid::service::ServiceConfig;
 
 async fn post_json(server: &TestServer, body: &Value) -> (u16, String, Value, Option<String>) {
     post(server, "/v1/recordings", body).await
@@ -275,15 +274,7 @@ async fn lists_filter_and_paginate_and_delete_removes() {
 #[tokio::test]
 async fn every_kind_of_bad_input_is_a_problem_and_stores_nothing() {
     let dir = tempfile::tempdir().unwrap();
-    // A small limit so that 413 needs no large body.
-    let server = TestServer::start_with(
-        &dir.path().join("s.db"),
-        ServiceConfig {
-            body_limit_bytes: 64 * 1024,
-            ..ServiceConfig::default()
-        },
-    )
-    .await;
+    let server = TestServer::start_with_body_limit(&dir.path().join("s.db"), 64 * 1024).await;
     let spec = Spec::load();
     let good = delayed_recording(20.0, 2, 1.0, 1);
     let url = server.url("/v1/recordings");

@@ -28,6 +28,15 @@ impl TestServer {
         Self::start_secured(db, config, Security::default()).await
     }
 
+    /// With a body limit of `limit_bytes` (so that 413 needs no large body).
+    pub async fn start_with_body_limit(db: &Path, limit_bytes: usize) -> TestServer {
+        let config = ServiceConfig {
+            body_limit_bytes: limit_bytes,
+            ..ServiceConfig::default()
+        };
+        Self::start_with(db, config).await
+    }
+
     /// With access settings (tokens, allowed hosts, CORS origins).
     pub async fn start_secured(db: &Path, config: ServiceConfig, security: Security) -> TestServer {
         let path = db.to_path_buf();
