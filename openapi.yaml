@@ -1851,7 +1851,7 @@ components:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
     PayloadTooLarge:
-      description: Request body larger than the server's limit (`swayid serve --body-limit-mib`, default 64 MiB).
+      description: Request body larger than the server's limit (`swayid serve --body-limit-mib`, default 64 MiB). A body whose `Content-Length` exceeds it is refused before any of it is read; a chunked body, as soon as it passes the limit.
       content:
         application/problem+json:
           schema: { $ref: "#/components/schemas/Problem" }
