@@ -293,33 +293,31 @@ pub fn trend_slope_per_sample(response: &[f64], cycles: &Cycles) -> Option<f64> 
 /// Share in % of the analysed response's power (about its mean) that a line
 /// of `slope` per sample accounts for, over the analysed samples.
 fn trend_share_pct(response: &[f64], cycles: &Cycles, slope: f64) -> Option<f64> {
-    let n = cycles.cycle_samples;
-    let windows = || {
-        cycles
-            .response_starts
-            .iter()
-            .map(move |&s| (s, &response[s..s + n]))
-    };
-    let count = (cycles.response_starts.len() * n) as f64;
-    // Window by window over slices rather than one chained iterator: the
-    // same sums in the same order (the same bits), without an iterator
-    // step per sample.
+    let count = (cycles.response_starts.len() * cycles.cycle_samples) as f64;
     let (mut t_sum, mut y_sum) = (0.0, 0.0);
-    for (start, window) in windows() {
-        for (i, &y) in window.iter().enumerate() {
-            t_sum += (start + i) as f64;
-            y_sum += y;
-        }
-    }
+    for_each_analysed(response, cycles, |t, y| {
+        t_sum += t;
+        y_sum += y;
+    });
     let (t_mean, y_mean) = (t_sum / count, y_sum / count);
     let (mut t_var, mut y_var) = (0.0, 0.0);
-    for (start, window) in windows() {
-        for (i, &y) in window.iter().enumerate() {
-            t_var += ((start + i) as f64 - t_mean).powi(2);
-            y_var += (y - y_mean).powi(2);
+    for_each_analysed(response, cycles, |t, y| {
+        t_var += (t - t_mean).powi(2);
+        y_var += (y - y_mean).powi(2);
+    });
+    (y_var > 0.0).then(|| 100.0 * slope * slope * t_var / y_var)
+}
+
+/// Calls `visit(t, y)` for every analysed sample in order, `t` its index in
+/// the recording: window by window over slices rather than one chained
+/// iterator, so the sums above take no iterator step per sample.
+fn for_each_analysed(response: &[f64], cycles: &Cycles, mut visit: impl FnMut(f64, f64)) {
+    let n = cycles.cycle_samples;
+    for &start in &cycles.response_starts {
+        for (i, &y) in response[start..start + n].iter().enumerate() {
+            visit((start + i) as f64, y);
         }
     }
-    (y_var > 0.0).then(|| 100.0 * slope * slope * t_var / y_var)
 }
 
 /// The trend of the response before any detrending; `removed_slope` is the

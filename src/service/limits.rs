@@ -76,8 +76,13 @@ pub async fn buffer_body(
     request: Request,
     next: Next,
 ) -> Response {
-    if axum::body::HttpBody::size_hint(request.body()).upper() == Some(0) {
+    let declared = axum::body::HttpBody::size_hint(request.body());
+    if declared.upper() == Some(0) {
         return next.run(request).await;
+    }
+    // A larger declared length is refused before waiting for a buffer.
+    if declared.lower() > limits.limit_bytes as u64 {
+        return too_large(limits.limit_bytes).into_response();
     }
     let deadline = tokio::time::Instant::now() + limits.timeout;
     let seconds = limits.timeout.as_secs_f64();
@@ -182,29 +187,28 @@ pub fn panic_response(panic: Box<dyn std::any::Any + Send + 'static>) -> Respons
     ApiError::internal(format!("handler panicked: {message}")).into_response()
 }
 
+/// 413 for a body beyond the limit.
+fn too_large(limit_bytes: usize) -> ApiError {
+    ApiError::payload_too_large(format!(
+        "request body is larger than this server accepts ({limit_bytes} bytes, --body-limit-mib)"
+    ))
+}
+
 /// A request body read into one buffer of at most `limit_bytes`: sized
-/// once by its `Content-Length` (a larger one is refused before a byte is
-/// read), each chunk copied in and dropped as it arrives, so that a body is
-/// held once plus a chunk, not once as chunks and again gathered (which
-/// made the peak of a large upload up to twice its size). A body without a
+/// once by its `Content-Length` ([`buffer_body`] has refused a larger one),
+/// each chunk copied in and dropped as it arrives, so that a body is held
+/// once plus a chunk, not once as chunks and again gathered (which made
+/// the peak of a large upload up to twice its size). A body without a
 /// length grows the buffer as it comes, within the same limit.
 async fn read_body(mut body: Body, limit_bytes: usize) -> Result<Bytes, ApiError> {
-    let too_large = || {
-        ApiError::payload_too_large(format!(
-            "request body is larger than this server accepts ({limit_bytes} bytes, --body-limit-mib)"
-        ))
-    };
     let declared = axum::body::HttpBody::size_hint(&body).lower();
-    if declared > limit_bytes as u64 {
-        return Err(too_large());
-    }
-    let mut buffer = Vec::with_capacity(declared as usize);
+    let mut buffer = Vec::with_capacity(declared.min(limit_bytes as u64) as usize);
     while let Some(frame) = body.frame().await {
         let frame = frame
             .map_err(|e| ApiError::malformed(format!("the request body could not be read: {e}")))?;
         if let Some(data) = frame.data_ref() {
             if data.len() > limit_bytes - buffer.len() {
-                return Err(too_large());
+                return Err(too_large(limit_bytes));
             }
             buffer.extend_from_slice(data);
         }

@@ -1065,7 +1065,21 @@ fn the_first_bad_sample_is_found_wherever_it_is() {
     ] {
         let mut values = vec![1.0; 100];
         values[70] = value;
-        let found = super::first_outside(&values, max);
-        assert_eq!(found, bad.then_some(70), "{value}");
+        let found = super::within("x", &values, max, |index, value| {
+            RecordingError::TorqueOutOfRange { index, value, max }
+        });
+        let index = match found {
+            Ok(()) => None,
+            Err(RecordingError::NotFinite { index, .. }) => {
+                assert!(!value.is_finite(), "{value}");
+                Some(index)
+            }
+            Err(RecordingError::TorqueOutOfRange { index, .. }) => {
+                assert!(value.is_finite(), "{value}");
+                Some(index)
+            }
+            Err(other) => panic!("{other}"),
+        };
+        assert_eq!(index, bad.then_some(70), "{value}");
     }
 }
