@@ -23,6 +23,7 @@ pub mod frf_points;
 pub mod frf_stats;
 pub mod group;
 pub mod limits;
+mod memo;
 pub mod model;
 #[cfg(feature = "plot")]
 pub mod plot;

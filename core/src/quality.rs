@@ -12,6 +12,7 @@
 
 use crate::fit::FitReport;
 use crate::recording::{Cycles, Recording};
+use crate::spectral::ideal_prts::ideal_prts;
 use crate::spectral::Frf;
 use serde::{Deserialize, Serialize};
 
@@ -355,18 +356,21 @@ fn drift(recording: &Recording, cycles: &Cycles, removed_slope: Option<f64>) -> 
 fn stimulus_not_ideal(recording: &Recording, measured: &[f64]) -> Option<Warning> {
     recording.stimulus.as_ref()?;
     let spec = recording.prts_spec()?;
-    let options = prts::SignalOptions::new(recording.sample_rate_hz, 1.0, 1);
-    let ideal = spec.signal(&options).ok()?.position;
+    let ideal = ideal_prts(spec, recording.sample_rate_hz).ok()?;
+    let ideal = &ideal.position;
     if ideal.len() != measured.len() {
         return None;
     }
-    let centred = |v: &[f64]| {
-        let mean = v.iter().sum::<f64>() / v.len() as f64;
-        v.iter().map(|x| x - mean).collect::<Vec<f64>>()
-    };
-    let (a, b) = (centred(measured), centred(&ideal));
-    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
-    let (ab, aa, bb) = (dot(&a, &b), dot(&a, &a), dot(&b, &b));
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mean_a, mean_b) = (mean(measured), mean(ideal));
+    // The sums of products of the centred signals, each in sample order.
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for (x, y) in measured.iter().zip(ideal) {
+        let (a, b) = (x - mean_a, y - mean_b);
+        ab += a * b;
+        aa += a * a;
+        bb += b * b;
+    }
     if aa == 0.0 || bb == 0.0 {
         return None;
     }

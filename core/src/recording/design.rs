@@ -120,7 +120,15 @@ impl NamedDesign<'_> {
     /// Whether the design is a PRTS, whose analysis keeps the seed method's
     /// odd-harmonic rule exactly (paper 001: FRF on the odd harmonics).
     pub fn is_prts(&self) -> bool {
-        matches!(self.design, DesignRef::Prts(_))
+        self.prts().is_some()
+    }
+
+    /// The PRTS spec, when the design is one.
+    pub fn prts(&self) -> Option<&PrtsSpec> {
+        match self.design {
+            DesignRef::Prts(spec) => Some(spec),
+            _ => None,
+        }
     }
 
     /// The harmonic numbers that carry the design's power, increasing,

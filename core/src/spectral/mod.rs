@@ -22,6 +22,7 @@ pub mod binning;
 pub mod cycle_spectra;
 mod error;
 pub mod fft_plans;
+pub(crate) mod ideal_prts;
 
 pub use binning::{Binning, DEFAULT_POINTS_PER_DECADE, PETERKA_GROUPS_80};
 pub use cycle_spectra::CycleSpectra;
@@ -30,9 +31,11 @@ pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 use crate::recording::design::{line_mask, NamedDesign};
 use crate::recording::{Cycles, Recording, RecordingError, ValidRecording};
 use crate::units::StimulusKind;
+use ideal_prts::{ideal_prts, IdealPrts};
 use num_complex::Complex64;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
+use std::sync::Arc;
 
 /// Largest share of stimulus power on even harmonics, in %, that still counts
 /// as an odd-harmonic (PRTS-like) perturbation.
@@ -424,9 +427,10 @@ pub fn frequency_response_valid(
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Excited {
     /// The seed method's rule for a PRTS or an undeclared stimulus: the odd
-    /// harmonics with measured stimulus power; `ideal` is the PRTS's own
-    /// mask (which odd ones its ideal signal excites), when known.
-    Odd { ideal: Option<Vec<bool>> },
+    /// harmonics with measured stimulus power; `ideal` is the PRTS's ideal
+    /// period (whose mask says which odd ones it excites), when known and
+    /// one cycle long.
+    Odd { ideal: Option<Arc<IdealPrts>> },
     /// A designed stimulus' lines, as a mask over harmonics 0 … N/2.
     Lines(Vec<bool>),
 }
@@ -455,9 +459,9 @@ pub(crate) fn excitation(recording: &Recording, n: usize) -> Result<Excitation, 
             Some(design) if !design.is_prts() => Excited::Lines(line_mask(&design.lines(fs)?, n)),
             Some(design) => Excited::Odd {
                 ideal: design
-                    .period(fs, 1.0)
-                    .ok()
-                    .and_then(|period| ideal_excited(period, n)),
+                    .prts()
+                    .and_then(|spec| ideal_prts(spec, fs).ok())
+                    .filter(|ideal| ideal.position.len() == n),
             },
             None => Excited::Odd { ideal: None },
         })
@@ -582,8 +586,12 @@ fn analyse(
     let k_check = odd_check_top(k_top, f0, options.f_max_hz);
     let (candidates, stimulus_even_pct) = match excited {
         Excited::Odd { ideal } => {
-            let pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, ideal.as_deref())
-                .ok_or(SpectralError::StimulusWithoutPower)?;
+            let pct = stimulus_even_share_pct(
+                &spectra.stimulus_psd,
+                k_check,
+                ideal.as_deref().map(|ideal| &ideal.excited[..]),
+            )
+            .ok_or(SpectralError::StimulusWithoutPower)?;
             if pct > MAX_STIMULUS_EVEN_POWER_PCT {
                 return Err(SpectralError::NotOddHarmonic {
                     even_power_pct: pct,
@@ -710,26 +718,6 @@ fn odd_check_top(k_top: usize, f0: f64, f_max_hz: Option<f64>) -> usize {
     let k = (top_hz / f0 * (1.0 + 1e-12)).floor() as usize;
     // At least harmonic 2, so that a short cycle is still checked at all.
     k.max(2).min(k_top)
-}
-
-/// For each harmonic of a cycle of `n` samples, whether the ideal signal
-/// `period` (one period of a PRTS) has power there (beyond rounding); `None`
-/// when its period is not `n` samples.
-fn ideal_excited(mut period: Vec<f64>, n: usize) -> Option<Vec<bool>> {
-    if period.len() != n {
-        return None;
-    }
-    let fft = crate::spectral::fft_plans::forward(n);
-    let mut spectrum = fft.make_output_vec();
-    fft.process(&mut period, &mut spectrum).ok()?;
-    let power: Vec<f64> = spectrum.iter().map(|c| c.norm_sqr()).collect();
-    let strongest = power.iter().skip(1).cloned().fold(0.0, f64::max);
-    Some(
-        power
-            .iter()
-            .map(|&p| p > ROUNDING_POWER_FRACTION * strongest)
-            .collect(),
-    )
 }
 
 /// The odd-harmonic check: share in % of the stimulus power on harmonics

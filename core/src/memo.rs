@@ -1,0 +1,150 @@
+//! Values the science core derives again and again from few distinct
+//! inputs (an FFT plan per transform length, a PRTS's ideal period per spec
+//! and sample rate), kept per input for the process, most recently used
+//! last.
+//!
+//! A derived value is a pure function of its key, so a kept one gives the
+//! same numbers to the bit as a fresh one. A lab or a service sees few
+//! distinct keys; the bounds, on entries and on bytes, keep one that sees
+//! many (or one very long cycle) from holding memory without limit. A value
+//! larger than the byte bound is handed out but not kept.
+
+use std::sync::{Arc, Mutex, PoisonError};
+
+/// Values by key, at most `max_entries` of them and `max_bytes` in all.
+pub(crate) struct Memo<K, V: ?Sized> {
+    entries: Mutex<Vec<Entry<K, V>>>,
+    max_entries: usize,
+    max_bytes: usize,
+    /// The heap bytes a value holds, for the byte bound.
+    weigh: fn(&V) -> usize,
+}
+
+struct Entry<K, V: ?Sized> {
+    key: K,
+    value: Arc<V>,
+    bytes: usize,
+}
+
+impl<K: PartialEq + Clone, V: ?Sized> Memo<K, V> {
+    pub(crate) const fn new(max_entries: usize, max_bytes: usize, weigh: fn(&V) -> usize) -> Self {
+        Memo {
+            entries: Mutex::new(Vec::new()),
+            max_entries,
+            max_bytes,
+            weigh,
+        }
+    }
+
+    /// The value kept for `key`, or else the one `derive` makes (kept when
+    /// it fits the bounds, dropping the least recently used ones). A
+    /// failure is handed back and not kept.
+    pub(crate) fn get<E>(
+        &self,
+        key: &K,
+        derive: impl FnOnce() -> Result<Arc<V>, E>,
+    ) -> Result<Arc<V>, E> {
+        // Every change to the list is a single push or remove, so a panic
+        // elsewhere while the lock was held cannot leave it inconsistent: a
+        // poisoned lock is still usable.
+        let lock = || self.entries.lock().unwrap_or_else(PoisonError::into_inner);
+        {
+            let mut entries = lock();
+            if let Some(i) = entries.iter().position(|e| e.key == *key) {
+                let entry = entries.remove(i);
+                let found = Arc::clone(&entry.value);
+                entries.push(entry);
+                return Ok(found);
+            }
+        }
+        // Derived without the lock, so other keys are not held up meanwhile.
+        let value = derive()?;
+        let bytes = (self.weigh)(&value);
+        if bytes > self.max_bytes {
+            return Ok(value);
+        }
+        let mut entries = lock();
+        if !entries.iter().any(|e| e.key == *key) {
+            let mut held: usize = entries.iter().map(|e| e.bytes).sum();
+            while !entries.is_empty()
+                && (entries.len() == self.max_entries || held + bytes > self.max_bytes)
+            {
+                held -= entries.remove(0).bytes;
+            }
+            entries.push(Entry {
+                key: key.clone(),
+                value: Arc::clone(&value),
+                bytes,
+            });
+        }
+        Ok(value)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::convert::Infallible;
+
+    /// A memo of `n ↦ vec![0; n]` with 3 entries and 10 bytes at most,
+    /// counting how often a value was derived.
+    fn get(memo: &Memo<usize, Vec<u8>>, derived: &std::cell::Cell<usize>, n: usize) -> usize {
+        let Ok(value) = memo.get(&n, || {
+            derived.set(derived.get() + 1);
+            Ok::<_, Infallible>(Arc::new(vec![0; n]))
+        });
+        value.len()
+    }
+
+    #[test]
+    fn a_key_is_derived_once_and_the_least_recently_used_goes_first() {
+        let memo = Memo::new(3, 10, |v: &Vec<u8>| v.len());
+        let derived = std::cell::Cell::new(0);
+        assert_eq!(get(&memo, &derived, 1), 1);
+        assert_eq!(get(&memo, &derived, 1), 1);
+        assert_eq!(derived.get(), 1);
+        get(&memo, &derived, 2);
+        get(&memo, &derived, 3);
+        // 1 is used again, so 2 is the least recently used when a fourth
+        // entry comes.
+        get(&memo, &derived, 1);
+        get(&memo, &derived, 4);
+        assert_eq!(derived.get(), 4);
+        get(&memo, &derived, 1);
+        get(&memo, &derived, 4);
+        assert_eq!(derived.get(), 4, "1 and 4 are kept");
+        get(&memo, &derived, 2);
+        assert_eq!(derived.get(), 5, "2 was dropped for 4");
+    }
+
+    #[test]
+    fn the_byte_bound_drops_old_entries_and_never_keeps_a_value_larger_than_it() {
+        let memo = Memo::new(8, 10, |v: &Vec<u8>| v.len());
+        let derived = std::cell::Cell::new(0);
+        get(&memo, &derived, 4);
+        get(&memo, &derived, 5);
+        // 4 + 5 + 6 > 10: 4 goes, then 5 (5 + 6 is still over).
+        get(&memo, &derived, 6);
+        assert_eq!(derived.get(), 3);
+        get(&memo, &derived, 6);
+        assert_eq!(derived.get(), 3, "6 is kept");
+        get(&memo, &derived, 5);
+        assert_eq!(derived.get(), 4, "5 was dropped");
+        // Larger than the whole bound: handed out every time, never kept,
+        // and what is kept stays.
+        assert_eq!(get(&memo, &derived, 11), 11);
+        assert_eq!(get(&memo, &derived, 11), 11);
+        assert_eq!(derived.get(), 6);
+        get(&memo, &derived, 5);
+        assert_eq!(derived.get(), 6, "5 is still kept");
+    }
+
+    #[test]
+    fn a_failure_is_not_kept() {
+        let memo: Memo<usize, Vec<u8>> = Memo::new(8, 10, |v| v.len());
+        assert_eq!(memo.get(&1, || Err("no")).err(), Some("no"));
+        let derived = std::cell::Cell::new(0);
+        assert_eq!(get(&memo, &derived, 1), 1);
+        assert_eq!(derived.get(), 1);
+    }
+}
