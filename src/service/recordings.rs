@@ -22,8 +22,9 @@ use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::export::write_frf_table;
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat, Samples, ValidRecording};
-use swayid_core::spectral::{frequency_response_valid, Binning, Detrend, Frf, FrfOptions};
+use swayid_core::spectral::{frequency_response_checked, Binning, Detrend, FrfChecks, FrfOptions};
 use swayid_core::units::AngleUnit;
+use tokio::sync::oneshot;
 
 fn utf8(bytes: &[u8]) -> Result<&str, ApiError> {
     std::str::from_utf8(bytes)
@@ -49,20 +50,21 @@ pub struct RecordingSummary {
 }
 
 impl RecordingSummary {
-    fn new(recording: &Recording, frf: &Frf) -> Self {
+    fn new(recording: &Recording, checks: &FrfChecks<'_>) -> Self {
+        let cycles = checks.cycles;
         RecordingSummary {
-            samples: frf.cycles.samples,
+            samples: cycles.samples,
             sample_rate_hz: recording.sample_rate_hz,
-            duration_s: frf.cycles.duration_s,
+            duration_s: cycles.duration_s,
             unit: recording.unit,
-            cycle_samples: frf.cycles.cycle_samples,
-            cycles_found: frf.cycles.cycles_found,
-            cycles_skipped: frf.cycles.cycles_skipped,
-            cycles_analysed: frf.cycles.cycles_analysed,
-            ignored_trailing_samples: frf.cycles.ignored_trailing_samples,
-            fundamental_hz: frf.fundamental_hz,
-            stimulus_even_harmonic_power_pct: frf.stimulus_even_harmonic_power_pct,
-            even_harmonic_power_pct: frf.even_harmonic_power_pct,
+            cycle_samples: cycles.cycle_samples,
+            cycles_found: cycles.cycles_found,
+            cycles_skipped: cycles.cycles_skipped,
+            cycles_analysed: cycles.cycles_analysed,
+            ignored_trailing_samples: cycles.ignored_trailing_samples,
+            fundamental_hz: checks.fundamental_hz,
+            stimulus_even_harmonic_power_pct: checks.stimulus_even_harmonic_power_pct,
+            even_harmonic_power_pct: checks.even_harmonic_power_pct,
         }
     }
 }
@@ -249,15 +251,18 @@ pub const OCTET_STREAM: &str = "application/octet-stream";
 /// A NumPy `.npy` array as a request body (`columns=…`).
 pub const NPY: &str = "application/x-npy";
 
-/// Reads, validates and analyses a posted recording; what the store keeps,
-/// and the recording validated with its default FRF, for the cache. The
-/// body is dropped as soon as it is read, so that it and the stored form
-/// are not held at once.
+/// Reads, validates and analyses a posted recording: sends what the store
+/// keeps to `stored` as soon as the FRF's checks have passed, then makes the
+/// rest of the FRF (its points, cycle averages and warnings, which cannot
+/// refuse the recording) while the store writes, and returns the recording
+/// validated with its default FRF, for the cache. The body is dropped as
+/// soon as it is read, so that it and the stored form are not held at once.
 fn prepare(
     media_type: &str,
     query: Option<&str>,
     bytes: Bytes,
-) -> Result<(NewRecording, CachedRecording), ApiError> {
+    stored: oneshot::Sender<NewRecording>,
+) -> Result<CachedRecording, ApiError> {
     let file_format = match media_type {
         CSV => Some(RecordingFormat::Csv),
         MAT => Some(RecordingFormat::Mat),
@@ -296,20 +301,26 @@ fn prepare(
     recording.response = recording.response.into_shared();
     recording.stimulus = recording.stimulus.map(Samples::into_shared);
     let valid = ValidRecording::new(recording)?;
-    let (new, frf) = new_recording(&valid)?;
-    Ok((new, CachedRecording::new(valid, Some(frf))))
+    let options = FrfOptions::default();
+    let checked = frequency_response_checked(&valid, &options)?;
+    // The caller may have gone away; then nothing is stored.
+    let _ = stored.send(new_recording(&valid, &checked.checks())?);
+    let frf = checked.finish();
+    Ok(CachedRecording::new(valid, Some(frf)))
 }
 
 /// What the store keeps of a recording: its signal arrays, the canonical
-/// document without them, and its summary; and the FRF with default options
-/// the summary comes from. The FRF is the complete check (cycles, odd
+/// document without them, and its summary from the `checks` of its FRF with
+/// default options. The FRF's checks are the complete check (cycles, odd
 /// harmonics, power), so a recording that cannot be analysed is refused
 /// before anything is stored. The posted text itself is not kept:
 /// [`stored_recording`] puts the same values back.
-pub(super) fn new_recording(valid: &ValidRecording) -> Result<(NewRecording, Frf), ApiError> {
+pub(super) fn new_recording(
+    valid: &ValidRecording,
+    checks: &FrfChecks<'_>,
+) -> Result<NewRecording, ApiError> {
     let recording = valid.recording();
-    let frf = frequency_response_valid(valid, &FrfOptions::default())?;
-    let summary = RecordingSummary::new(recording, &frf);
+    let summary = RecordingSummary::new(recording, checks);
     // A clone of shared series ([`prepare`]) shares them.
     let mut rest = recording.clone();
     let signals = Signals {
@@ -326,7 +337,7 @@ pub(super) fn new_recording(valid: &ValidRecording) -> Result<(NewRecording, Frf
         signals,
         created_by_token: None,
     };
-    Ok((new, frf))
+    Ok(new)
 }
 
 pub async fn post_recording(
@@ -337,14 +348,41 @@ pub async fn post_recording(
     RawBody(bytes): RawBody,
 ) -> Result<Response, ApiError> {
     let media_type = content_type(&headers, &[JSON, CSV, MAT, C3D, NPY, OCTET_STREAM])?;
-    let (mut new, recording) = state
-        .heavy(move |_| prepare(media_type, query.as_deref(), bytes))
-        .await?;
+    let (stored, mut to_store) = oneshot::channel();
+    let analysis = state.heavy(move |_| prepare(media_type, query.as_deref(), bytes, stored));
+    tokio::pin!(analysis);
+    // The write starts once the checks have passed, and the rest of the
+    // analysis runs meanwhile: the answer waits for both, and the commit
+    // is still the last step before it.
+    let (mut new, ended) = tokio::select! {
+        biased;
+        Ok(new) = &mut to_store => (new, None),
+        ended = &mut analysis => match to_store.try_recv() {
+            // The analysis may be seen to end before the channel is seen
+            // to hold what it sent (tokio's budget can defer a ready
+            // receiver).
+            Ok(new) => (new, Some(ended)),
+            Err(_) => {
+                return Err(ended.err().unwrap_or_else(|| {
+                    ApiError::internal("the analysis ended without a recording to store")
+                }))
+            }
+        },
+    };
     new.created_by_token = caller;
-    let meta = state.store.insert_recording(new).await?;
-    state
-        .recordings
-        .insert(meta.id.clone(), std::sync::Arc::new(recording));
+    let insert = state.store.insert_recording(new);
+    let (meta, recording) = match ended {
+        Some(ended) => (insert.await, ended),
+        None => tokio::join!(insert, analysis),
+    };
+    let meta = meta?;
+    // Stored: the cache is an optimisation, so an analysis that failed
+    // after its checks (it cannot, short of a bug) leaves it cold.
+    if let Ok(recording) = recording {
+        state
+            .recordings
+            .insert(meta.id.clone(), std::sync::Arc::new(recording));
+    }
     Ok(created_response(
         &format!("/v1/recordings/{}", meta.id),
         summary_json(&meta)?,

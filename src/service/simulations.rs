@@ -19,6 +19,7 @@ use serde_json::value::RawValue;
 use serde_json::Value;
 use swayid_core::app::simulation::SimulationRequest;
 use swayid_core::recording::ValidRecording;
+use swayid_core::spectral::{frequency_response_checked, FrfOptions};
 
 /// The query of `POST /v1/simulations`.
 #[derive(Debug, Default, Deserialize)]
@@ -87,7 +88,9 @@ pub async fn post_simulation(
                 .transpose()
                 .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
             let valid = ValidRecording::new(simulated.recording)?;
-            Ok((store, new_recording(&valid)?.0, document))
+            let options = FrfOptions::default();
+            let checked = frequency_response_checked(&valid, &options)?;
+            Ok((store, new_recording(&valid, &checked.checks())?, document))
         })
         .await?;
     let document = document.map(raw_json).transpose()?;

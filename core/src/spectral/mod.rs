@@ -396,7 +396,7 @@ pub fn frequency_response(
     let cycles = recording.cycles()?;
     let stimulus = recording.stimulus_series()?;
     let excitation = excitation(recording, cycles.cycle_samples)?;
-    analyse_all(recording, cycles, &stimulus, &excitation, options)
+    Ok(check_all(recording, cycles, &stimulus, &excitation, options)?.finish())
 }
 
 /// [`frequency_response`] of a recording validated once: its cycles and
@@ -406,6 +406,19 @@ pub fn frequency_response_valid(
     valid: &ValidRecording,
     options: &FrfOptions,
 ) -> Result<Frf, SpectralError> {
+    Ok(frequency_response_checked(valid, options)?.finish())
+}
+
+/// The first step of [`frequency_response_valid`]: the spectra and every
+/// check that can refuse the recording, with the figures they give
+/// ([`CheckedFrf::checks`]); [`CheckedFrf::finish`] then makes the points,
+/// cycle averages and warnings, and cannot fail. A caller that needs only
+/// the checks' verdict and figures can act on them before the rest is made
+/// (the service stores a recording meanwhile).
+pub fn frequency_response_checked<'a>(
+    valid: &'a ValidRecording,
+    options: &'a FrfOptions,
+) -> Result<CheckedFrf<'a>, SpectralError> {
     check_options(options)?;
     let recording = valid.recording();
     let cycles = valid.cycles();
@@ -414,13 +427,77 @@ pub fn frequency_response_valid(
         .get_or_init(|| excitation(recording, cycles.cycle_samples))
         .as_ref()
         .map_err(|e| SpectralError::Recording(e.clone()))?;
-    analyse_all(
+    check_all(
         recording,
         cycles.clone(),
         valid.stimulus(),
         excitation,
         options,
     )
+}
+
+/// An FRF whose checks have passed: the spectra and what its points, cycle
+/// averages and warnings are made from, for the support stimulus and, for a
+/// recording with a visual stimulus too, for that one.
+pub struct CheckedFrf<'a> {
+    support: Checked<'a>,
+    visual: Option<Checked<'a>>,
+}
+
+/// The figures an FRF's checks give, final before its points are made:
+/// what a stored recording's summary holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrfChecks<'a> {
+    pub cycles: &'a Cycles,
+    /// Hz.
+    pub fundamental_hz: f64,
+    /// %, of the stimulus power on the checked harmonics.
+    pub stimulus_even_harmonic_power_pct: f64,
+    /// %, of the response power below the band's top.
+    pub even_harmonic_power_pct: f64,
+}
+
+impl CheckedFrf<'_> {
+    /// The checks' figures (the support stimulus', as [`Frf`] reports them).
+    pub fn checks(&self) -> FrfChecks<'_> {
+        let support = &self.support;
+        FrfChecks {
+            cycles: &support.cycles,
+            fundamental_hz: support.spectra.fundamental_hz,
+            stimulus_even_harmonic_power_pct: support.stimulus_even_pct,
+            even_harmonic_power_pct: support.even_harmonic_power_pct,
+        }
+    }
+
+    /// The FRF: the support stimulus' and, with a visual stimulus, each
+    /// stimulus' own on its lines in `frfs`.
+    pub fn finish(self) -> Frf {
+        let Some(visual) = self.visual else {
+            return self.support.finish();
+        };
+        let support = self.support.finish();
+        let mut visual = visual.finish();
+        // That check compares the cycle-averaged stimulus with the support
+        // stimulus' ideal PRTS; the visual stimulus is another signal.
+        visual
+            .warnings
+            .retain(|w| w.code != crate::quality::Code::StimulusNotIdeal);
+        let mut frf = support.clone();
+        frf.frfs = Some(Box::new(StimulusFrfs { support, visual }));
+        frf
+    }
+}
+
+impl Frf {
+    /// The figures of its checks, the same as [`CheckedFrf::checks`] gave.
+    pub fn checks(&self) -> FrfChecks<'_> {
+        FrfChecks {
+            cycles: &self.cycles,
+            fundamental_hz: self.fundamental_hz,
+            stimulus_even_harmonic_power_pct: self.stimulus_even_harmonic_power_pct,
+            even_harmonic_power_pct: self.even_harmonic_power_pct,
+        }
+    }
 }
 
 /// Which harmonics of the cycle carry one stimulus' power.
@@ -433,6 +510,19 @@ pub(crate) enum Excited {
     Odd { ideal: Option<Arc<IdealPrts>> },
     /// A designed stimulus' lines, as a mask over harmonics 0 … N/2.
     Lines(Vec<bool>),
+}
+
+impl Excited {
+    /// Whether harmonic `k` carries stimulus power: one of the candidate
+    /// lines (odd ones, or the design's) with power beyond rounding beside
+    /// the `strongest` candidate's.
+    fn carries(&self, k: usize, stimulus_psd: &[f64], strongest: f64) -> bool {
+        let candidate = match self {
+            Excited::Odd { .. } => k % 2 == 1,
+            Excited::Lines(mask) => mask[k],
+        };
+        candidate && stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest
+    }
 }
 
 /// The excited lines of a recording's stimuli: the support stimulus', and
@@ -478,30 +568,34 @@ pub(crate) fn excitation(recording: &Recording, n: usize) -> Result<Excitation, 
     Ok(Excitation { support, visual })
 }
 
-/// The FRF of the support stimulus and, for a recording with a visual
-/// stimulus too, each stimulus' FRF on its own lines in `frfs`.
-fn analyse_all(
-    recording: &Recording,
+/// The checks of the support stimulus and, for a recording with a visual
+/// stimulus too, of that one, each on its own lines.
+fn check_all<'a>(
+    recording: &'a Recording,
     cycles: Cycles,
     stimulus: &[f64],
-    excitation: &Excitation,
-    options: &FrfOptions,
-) -> Result<Frf, SpectralError> {
+    excitation: &'a Excitation,
+    options: &'a FrfOptions,
+) -> Result<CheckedFrf<'a>, SpectralError> {
     let Some(visual) = &excitation.visual else {
-        return analyse(
+        let support = check(
             recording,
             cycles,
             stimulus,
             &excitation.support,
             None,
             options,
-        );
+        )?;
+        return Ok(CheckedFrf {
+            support,
+            visual: None,
+        });
     };
     let visual_series = recording
         .stimulus_visual
         .as_deref()
         .ok_or(RecordingError::VisualDesignWithoutSeries)?;
-    let support = analyse(
+    let support = check(
         recording,
         cycles.clone(),
         stimulus,
@@ -509,7 +603,7 @@ fn analyse_all(
         Some(&visual.visual_lines),
         options,
     )?;
-    let mut visual_frf = analyse(
+    let visual = check(
         recording,
         cycles,
         visual_series,
@@ -517,17 +611,10 @@ fn analyse_all(
         Some(&visual.support_lines),
         options,
     )?;
-    // That check compares the cycle-averaged stimulus with the support
-    // stimulus' ideal PRTS; the visual stimulus is another signal.
-    visual_frf
-        .warnings
-        .retain(|w| w.code != crate::quality::Code::StimulusNotIdeal);
-    let mut frf = support.clone();
-    frf.frfs = Some(Box::new(StimulusFrfs {
+    Ok(CheckedFrf {
         support,
-        visual: visual_frf,
-    }));
-    Ok(frf)
+        visual: Some(visual),
+    })
 }
 
 /// The FRF options' own checks, made before the recording's.
@@ -541,17 +628,17 @@ fn check_options(options: &FrfOptions) -> Result<(), SpectralError> {
     Ok(())
 }
 
-/// The analysis of a validated recording with its resolved `cycles` and
-/// one `stimulus` series with its `excited` lines; `other` marks the lines
-/// of a second stimulus, which are left out of the non-excited share.
-fn analyse(
-    recording: &Recording,
+/// The checks of a validated recording with its resolved `cycles` and one
+/// `stimulus` series with its `excited` lines; `other` marks the lines of a
+/// second stimulus, which are left out of the non-excited share.
+fn check<'a>(
+    recording: &'a Recording,
     cycles: Cycles,
     stimulus: &[f64],
-    excited: &Excited,
+    excited: &'a Excited,
     other: Option<&[bool]>,
-    options: &FrfOptions,
-) -> Result<Frf, SpectralError> {
+    options: &'a FrfOptions,
+) -> Result<Checked<'a>, SpectralError> {
     let fs = recording.sample_rate_hz;
     let n = cycles.cycle_samples;
     let (response, slope_per_sample) = analysed_response(recording, &cycles, options.detrend);
@@ -630,12 +717,7 @@ fn analyse(
         .iter()
         .map(|&k| spectra.stimulus_psd[k])
         .fold(0.0, f64::max);
-    let is_candidate = |k: usize| match excited {
-        Excited::Odd { .. } => k % 2 == 1,
-        Excited::Lines(mask) => mask[k],
-    };
-    let excited =
-        |k: usize| is_candidate(k) && spectra.stimulus_psd[k] > ROUNDING_POWER_FRACTION * strongest;
+    let is_excited = |k: usize| excited.carries(k, &spectra.stimulus_psd, strongest);
     // Power on the other stimulus' lines is that stimulus' response, not
     // distortion.
     let other_line = |k: usize| other.is_some_and(|mask| mask.get(k).copied().unwrap_or(false));
@@ -648,7 +730,7 @@ fn analyse(
             }
         })
         .collect();
-    let nonexcited_power_pct = share_pct(&own, |i| !excited(i + 1));
+    let nonexcited_power_pct = share_pct(&own, |i| !is_excited(i + 1));
     let groups = options.binning.groups(&candidates, f0);
     if groups.is_empty() {
         return Err(SpectralError::PeterkaEmpty {
@@ -656,56 +738,118 @@ fn analyse(
         });
     }
 
-    let mut quantiles = FQuantiles::default();
-    let mut frequencies = Vec::with_capacity(groups.len());
-    for mut members in groups {
-        members.retain(|&k| excited(k));
-        if members.is_empty() {
-            continue;
-        }
-        frequencies.push(point(&spectra, members, &mut quantiles));
-    }
-    unwrap_phase_deg(&mut frequencies);
-
-    let (cycle_average, periodic_power, remnant_power) =
-        cycle_average(recording, &response, sums, &cycles, options.detrend);
-
-    let mut frf = Frf {
-        frequencies,
-        cycles_analysed: cycles.cycles_analysed,
-        warnings: Vec::new(),
-        nonexcited_power_pct,
-        detrend: options.detrend,
-        detrend_slope_per_s: slope_per_sample.map(|b| b * fs),
-        even_harmonic_power_pct,
-        periodic_power,
-        remnant_power,
-        binning: options.binning.name(),
-        points_per_decade: match options.binning {
-            Binning::Log { points_per_decade } => Some(points_per_decade),
-            _ => None,
-        },
-        power_unit: match recording.stimulus_kind {
-            StimulusKind::Angle => format!("{}^2", recording.unit.symbol()),
-            StimulusKind::Torque => "rad^2".to_owned(),
-        },
-        stimulus_kind: recording.stimulus_kind,
-        unit: match recording.stimulus_kind {
-            StimulusKind::Angle => None,
-            StimulusKind::Torque => Some(StimulusKind::Torque.frf_unit()),
-        },
-        sample_rate_hz: fs,
-        cycle_samples: n,
-        fundamental_hz: f0,
-        f_max_hz: k_top as f64 * f0,
-        stimulus_even_harmonic_power_pct: stimulus_even_pct,
+    Ok(Checked {
+        recording,
+        options,
         cycles,
-        input: recording.input.clone(),
-        frfs: None,
-        cycle_average,
-    };
-    frf.warnings = crate::quality::frf_warnings(recording, &frf, options.f_max_hz);
-    Ok(frf)
+        response,
+        slope_per_sample,
+        spectra,
+        sums,
+        excited,
+        strongest,
+        groups,
+        k_top,
+        nonexcited_power_pct,
+        even_harmonic_power_pct,
+        stimulus_even_pct,
+    })
+}
+
+/// What [`check`] found, and what the rest of the FRF is made from.
+struct Checked<'a> {
+    recording: &'a Recording,
+    options: &'a FrfOptions,
+    cycles: Cycles,
+    response: std::borrow::Cow<'a, [f64]>,
+    slope_per_sample: Option<f64>,
+    spectra: Spectra,
+    sums: WindowSums,
+    excited: &'a Excited,
+    /// The strongest stimulus power on a candidate line.
+    strongest: f64,
+    /// The binning's groups of candidate harmonics.
+    groups: Vec<Vec<usize>>,
+    k_top: usize,
+    nonexcited_power_pct: f64,
+    even_harmonic_power_pct: f64,
+    stimulus_even_pct: f64,
+}
+
+impl Checked<'_> {
+    /// The points on the excited harmonics, the cycle averages and the
+    /// warnings.
+    fn finish(self) -> Frf {
+        let Checked {
+            recording,
+            options,
+            cycles,
+            response,
+            slope_per_sample,
+            spectra,
+            sums,
+            excited,
+            strongest,
+            groups,
+            k_top,
+            nonexcited_power_pct,
+            even_harmonic_power_pct,
+            stimulus_even_pct,
+        } = self;
+        let fs = recording.sample_rate_hz;
+        let n = cycles.cycle_samples;
+        let f0 = spectra.fundamental_hz;
+        let mut quantiles = FQuantiles::default();
+        let mut frequencies = Vec::with_capacity(groups.len());
+        for mut members in groups {
+            members.retain(|&k| excited.carries(k, &spectra.stimulus_psd, strongest));
+            if members.is_empty() {
+                continue;
+            }
+            frequencies.push(point(&spectra, members, &mut quantiles));
+        }
+        unwrap_phase_deg(&mut frequencies);
+
+        let (cycle_average, periodic_power, remnant_power) =
+            cycle_average(recording, &response, sums, &cycles, options.detrend);
+
+        let mut frf = Frf {
+            frequencies,
+            cycles_analysed: cycles.cycles_analysed,
+            warnings: Vec::new(),
+            nonexcited_power_pct,
+            detrend: options.detrend,
+            detrend_slope_per_s: slope_per_sample.map(|b| b * fs),
+            even_harmonic_power_pct,
+            periodic_power,
+            remnant_power,
+            binning: options.binning.name(),
+            points_per_decade: match options.binning {
+                Binning::Log { points_per_decade } => Some(points_per_decade),
+                _ => None,
+            },
+            power_unit: match recording.stimulus_kind {
+                StimulusKind::Angle => format!("{}^2", recording.unit.symbol()),
+                StimulusKind::Torque => "rad^2".to_owned(),
+            },
+            stimulus_kind: recording.stimulus_kind,
+            unit: match recording.stimulus_kind {
+                StimulusKind::Angle => None,
+                StimulusKind::Torque => Some(StimulusKind::Torque.frf_unit()),
+            },
+            sample_rate_hz: fs,
+            cycle_samples: n,
+            fundamental_hz: f0,
+            f_max_hz: k_top as f64 * f0,
+            stimulus_even_harmonic_power_pct: stimulus_even_pct,
+            cycles,
+            input: recording.input.clone(),
+            frfs: None,
+            cycle_average,
+        };
+        frf.warnings = crate::quality::frf_warnings(recording, &frf, options.f_max_hz);
+        frf
+    }
 }
 
 /// Highest harmonic the odd-harmonic check looks at: the analysis band's,
@@ -1011,6 +1155,51 @@ mod tests {
         assert_eq!(q.harmonics, vec![7]);
         assert!((q.re + 1.0).abs() < 1e-12 && (q.coherence - 1.0).abs() < 1e-12);
         assert!((q.f_hz - 0.35).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_checks_refuse_or_give_their_figures_before_the_points_are_made() {
+        // The recording worked by hand above: a 400-sample cycle at 20 Hz
+        // (f0 = 0.05 Hz), power only on harmonics 5 and 7, two cycles with
+        // the first skipped.
+        let n = 400;
+        let stimulus = cosines(n, 2, &[(5, 1.0), (7, 2.0)]);
+        let response = cosines(n, 2, &[(5, 2.0), (7, -2.0)]);
+        let mut recording = Recording::new(20.0, stimulus, response);
+        recording.cycle_samples = Some(n);
+        let valid = ValidRecording::new(recording.clone()).unwrap();
+        let options = FrfOptions::default();
+        let checked = frequency_response_checked(&valid, &options).unwrap();
+        let checks = checked.checks();
+        assert_eq!(checks.cycles.cycles_analysed, 1);
+        assert_eq!(checks.cycles.cycle_samples, n);
+        assert!((checks.fundamental_hz - 0.05).abs() < 1e-15);
+        // Odd harmonics only: the even shares are rounding.
+        assert!(checks.stimulus_even_harmonic_power_pct < 1e-20);
+        assert!(checks.even_harmonic_power_pct < 1e-20);
+        let cycles = checks.cycles.clone();
+        let figures = FrfChecks {
+            cycles: &cycles,
+            ..checks
+        };
+        // The FRF made from them reports the same figures: what a stored
+        // summary holds agrees with the FRF served later.
+        let frf = checked.finish();
+        assert_eq!(frf.checks(), figures);
+        assert_eq!(frf.frequencies.len(), 2, "harmonics 5 and 7, up to 2.05 Hz");
+
+        // A stimulus repeating every half cycle has its power on even
+        // harmonics: refused by the first step, nothing to finish.
+        let half: Vec<f64> = (0..2 * n)
+            .map(|i| ((i % (n / 2)) as f64 / (n / 2) as f64 * 2.0 * PI).sin())
+            .collect();
+        recording.stimulus = Some(half.into());
+        let valid = ValidRecording::new(recording).unwrap();
+        let refused = frequency_response_checked(&valid, &options).err();
+        assert!(
+            matches!(refused, Some(SpectralError::NotOddHarmonic { .. })),
+            "{refused:?}"
+        );
     }
 
     #[test]
