@@ -8,7 +8,8 @@
 //! starts. With `--pid` the server's peak resident memory before and after
 //! the first binary upload; with `--db` the database's growth per stored
 //! recording (the SQLite file and its WAL), both against the decoded size
-//! (2 × 8 bytes per sample).
+//! (2 × 8 bytes per sample), and SQLite's own time to commit the same
+//! signals on the same disk (`SQLite floor`, [`sqlite_floor`]).
 //!
 //!   http_latency --addr 127.0.0.1:8080 [--iterations 50] [--warmup 3] [--pid PID] [--db FILE]
 
@@ -279,4 +280,53 @@ async fn main() {
     } else {
         report("POST binary", binary);
     }
+    if let Some(db) = db.as_deref() {
+        let floor = sqlite_floor(db, &stimulus, &recording.response, iterations);
+        report("SQLite floor", floor);
+    }
+}
+
+/// SQLite alone committing what a binary upload stores (its two signals as
+/// float64 BLOBs and a row of text), in a fresh file beside the server's
+/// `db` on the same disk, with the store's durability (WAL,
+/// `synchronous=FULL`, the WAL checkpointed apart from the commits): the
+/// floor under the upload on this machine at this moment, which moves with
+/// the disk's speed and says how much of the upload is the server's own.
+fn sqlite_floor(db: &str, stimulus: &[f64], response: &[f64], commits: usize) -> Vec<Duration> {
+    let path = format!("{db}.floor");
+    let remove = || {
+        for suffix in ["", "-wal", "-shm"] {
+            let _ = std::fs::remove_file(format!("{path}{suffix}"));
+        }
+    };
+    remove();
+    let blob = |v: &[f64]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    let (stimulus, response) = (blob(stimulus), blob(response));
+    let conn = rusqlite::Connection::open(&path).expect("floor database");
+    conn.execute_batch(
+        "PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL; PRAGMA wal_autocheckpoint = 0;
+         CREATE TABLE r (seq INTEGER PRIMARY KEY, id TEXT, summary TEXT, document TEXT,
+                         stimulus BLOB, response BLOB);",
+    )
+    .expect("floor schema");
+    let text = "x".repeat(600);
+    let mut times = Vec::with_capacity(commits);
+    for i in 0..commits {
+        let t = Instant::now();
+        conn.execute_batch("BEGIN IMMEDIATE").expect("BEGIN");
+        conn.execute(
+            "INSERT INTO r (id, summary, document, stimulus, response) VALUES (?1, ?2, ?3, ?4, ?5)",
+            rusqlite::params![i.to_string(), text, text, stimulus, response],
+        )
+        .expect("INSERT");
+        conn.execute_batch("COMMIT").expect("COMMIT");
+        times.push(t.elapsed());
+        if i % 8 == 7 {
+            conn.query_row("PRAGMA wal_checkpoint(TRUNCATE)", [], |_| Ok(()))
+                .expect("checkpoint");
+        }
+    }
+    drop(conn);
+    remove();
+    times
 }
