@@ -9,6 +9,7 @@
 //! many (or one very long cycle) from holding memory without limit. A value
 //! larger than the byte bound is handed out but not kept.
 
+use std::convert::Infallible;
 use std::sync::{Arc, Mutex, PoisonError};
 
 /// Values by key, at most `max_entries` of them and `max_bytes` in all.
@@ -16,7 +17,8 @@ pub(crate) struct Memo<K, V: ?Sized> {
     entries: Mutex<Vec<Entry<K, V>>>,
     max_entries: usize,
     max_bytes: usize,
-    /// The heap bytes a value holds, for the byte bound.
+    /// About the heap bytes a value holds, for the byte bound (an estimate
+    /// where the value's own layout is not known, as for an FFT plan).
     weigh: fn(&V) -> usize,
 }
 
@@ -63,13 +65,21 @@ impl<K: PartialEq + Clone, V: ?Sized> Memo<K, V> {
         if bytes > self.max_bytes {
             return Ok(value);
         }
+        if self.max_entries == 0 {
+            return Ok(value);
+        }
+        // Dropped once the lock is released: freeing a large value need not
+        // hold up the other keys.
+        let mut dropped = Vec::new();
         let mut entries = lock();
         if !entries.iter().any(|e| e.key == *key) {
             let mut held: usize = entries.iter().map(|e| e.bytes).sum();
             while !entries.is_empty()
-                && (entries.len() == self.max_entries || held + bytes > self.max_bytes)
+                && (entries.len() >= self.max_entries || held + bytes > self.max_bytes)
             {
-                held -= entries.remove(0).bytes;
+                let oldest = entries.remove(0);
+                held -= oldest.bytes;
+                dropped.push(oldest);
             }
             entries.push(Entry {
                 key: key.clone(),
@@ -77,23 +87,30 @@ impl<K: PartialEq + Clone, V: ?Sized> Memo<K, V> {
                 bytes,
             });
         }
+        drop(entries);
+        drop(dropped);
         Ok(value)
+    }
+
+    /// [`Memo::get`] for a value whose derivation cannot fail.
+    pub(crate) fn get_infallible(&self, key: &K, derive: impl FnOnce() -> Arc<V>) -> Arc<V> {
+        let Ok(value) = self.get(key, || Ok::<_, Infallible>(derive()));
+        value
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::convert::Infallible;
 
     /// A memo of `n ↦ vec![0; n]` with 3 entries and 10 bytes at most,
     /// counting how often a value was derived.
     fn get(memo: &Memo<usize, Vec<u8>>, derived: &std::cell::Cell<usize>, n: usize) -> usize {
-        let Ok(value) = memo.get(&n, || {
+        memo.get_infallible(&n, || {
             derived.set(derived.get() + 1);
-            Ok::<_, Infallible>(Arc::new(vec![0; n]))
-        });
-        value.len()
+            Arc::new(vec![0; n])
+        })
+        .len()
     }
 
     #[test]
@@ -137,6 +154,15 @@ mod tests {
         assert_eq!(derived.get(), 6);
         get(&memo, &derived, 5);
         assert_eq!(derived.get(), 6, "5 is still kept");
+    }
+
+    #[test]
+    fn a_memo_of_no_entries_keeps_nothing() {
+        let memo = Memo::new(0, 10, |v: &Vec<u8>| v.len());
+        let derived = std::cell::Cell::new(0);
+        get(&memo, &derived, 1);
+        get(&memo, &derived, 1);
+        assert_eq!(derived.get(), 2);
     }
 
     #[test]

@@ -356,11 +356,8 @@ fn drift(recording: &Recording, cycles: &Cycles, removed_slope: Option<f64>) -> 
 fn stimulus_not_ideal(recording: &Recording, measured: &[f64]) -> Option<Warning> {
     recording.stimulus.as_ref()?;
     let spec = recording.prts_spec()?;
-    let ideal = ideal_prts(spec, recording.sample_rate_hz).ok()?;
+    let ideal = ideal_prts(spec, recording.sample_rate_hz, measured.len())?;
     let ideal = &ideal.position;
-    if ideal.len() != measured.len() {
-        return None;
-    }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let (mean_a, mean_b) = (mean(measured), mean(ideal));
     // The sums of products of the centred signals, each in sample order.

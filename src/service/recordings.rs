@@ -22,7 +22,9 @@ use serde_json::value::RawValue;
 use swayid_core::anthropometrics::{Body, BodySize, Subject};
 use swayid_core::export::write_frf_table;
 use swayid_core::recording::{InputOptions, Recording, RecordingFormat, Samples, ValidRecording};
-use swayid_core::spectral::{frequency_response_checked, Binning, Detrend, FrfChecks, FrfOptions};
+use swayid_core::spectral::{
+    frequency_response_checked, Binning, CheckFigures, CheckedFrf, Detrend, FrfOptions,
+};
 use swayid_core::units::AngleUnit;
 use tokio::sync::oneshot;
 
@@ -50,8 +52,8 @@ pub struct RecordingSummary {
 }
 
 impl RecordingSummary {
-    fn new(recording: &Recording, checks: &FrfChecks<'_>) -> Self {
-        let cycles = checks.cycles;
+    fn new(recording: &Recording, figures: &CheckFigures<'_>) -> Self {
+        let cycles = figures.cycles;
         RecordingSummary {
             samples: cycles.samples,
             sample_rate_hz: recording.sample_rate_hz,
@@ -62,9 +64,9 @@ impl RecordingSummary {
             cycles_skipped: cycles.cycles_skipped,
             cycles_analysed: cycles.cycles_analysed,
             ignored_trailing_samples: cycles.ignored_trailing_samples,
-            fundamental_hz: checks.fundamental_hz,
-            stimulus_even_harmonic_power_pct: checks.stimulus_even_harmonic_power_pct,
-            even_harmonic_power_pct: checks.even_harmonic_power_pct,
+            fundamental_hz: figures.fundamental_hz,
+            stimulus_even_harmonic_power_pct: figures.stimulus_even_harmonic_power_pct,
+            even_harmonic_power_pct: figures.even_harmonic_power_pct,
         }
     }
 }
@@ -301,26 +303,31 @@ fn prepare(
     recording.response = recording.response.into_shared();
     recording.stimulus = recording.stimulus.map(Samples::into_shared);
     let valid = ValidRecording::new(recording)?;
-    let options = FrfOptions::default();
-    let checked = frequency_response_checked(&valid, &options)?;
-    // The caller may have gone away; then nothing is stored.
-    let _ = stored.send(new_recording(&valid, &checked.checks())?);
+    let checked = frequency_response_checked(&valid, &FrfOptions::default())?;
+    if stored.send(new_recording(&valid, &checked)?).is_err() {
+        // The request ended (its time budget, or the client went away):
+        // nothing is stored, and the rest of the FRF is not needed.
+        return Err(ApiError::internal(
+            "the request ended before its recording was stored",
+        ));
+    }
     let frf = checked.finish();
     Ok(CachedRecording::new(valid, Some(frf)))
 }
 
 /// What the store keeps of a recording: its signal arrays, the canonical
-/// document without them, and its summary from the `checks` of its FRF with
-/// default options. The FRF's checks are the complete check (cycles, odd
-/// harmonics, power), so a recording that cannot be analysed is refused
-/// before anything is stored. The posted text itself is not kept:
-/// [`stored_recording`] puts the same values back.
+/// document without them, and its summary from its FRF with default
+/// options, `checked`. Only a recording whose FRF checks passed (cycles,
+/// odd harmonics, power: the complete check) has a [`CheckedFrf`], so one
+/// that cannot be analysed is refused before anything is stored. The
+/// posted text itself is not kept: [`stored_recording`] puts the same
+/// values back.
 pub(super) fn new_recording(
     valid: &ValidRecording,
-    checks: &FrfChecks<'_>,
+    checked: &CheckedFrf<'_>,
 ) -> Result<NewRecording, ApiError> {
     let recording = valid.recording();
-    let summary = RecordingSummary::new(recording, checks);
+    let summary = RecordingSummary::new(recording, &checked.figures());
     // A clone of shared series ([`prepare`]) shares them.
     let mut rest = recording.clone();
     let signals = Signals {
@@ -376,8 +383,9 @@ pub async fn post_recording(
         None => tokio::join!(insert, analysis),
     };
     let meta = meta?;
-    // Stored: the cache is an optimisation, so an analysis that failed
-    // after its checks (it cannot, short of a bug) leaves it cold.
+    // Stored: the cache is an optimisation, so a job that ended without
+    // its FRF after the checks passed (its time budget ran out, or a bug)
+    // leaves it cold.
     if let Ok(recording) = recording {
         state
             .recordings

@@ -88,9 +88,8 @@ pub async fn post_simulation(
                 .transpose()
                 .map_err(|e| ApiError::internal(format!("writing JSON: {e}")))?;
             let valid = ValidRecording::new(simulated.recording)?;
-            let options = FrfOptions::default();
-            let checked = frequency_response_checked(&valid, &options)?;
-            Ok((store, new_recording(&valid, &checked.checks())?, document))
+            let checked = frequency_response_checked(&valid, &FrfOptions::default())?;
+            Ok((store, new_recording(&valid, &checked)?, document))
         })
         .await?;
     let document = document.map(raw_json).transpose()?;

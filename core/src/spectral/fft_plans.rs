@@ -11,17 +11,18 @@
 
 use crate::memo::Memo;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
-use std::convert::Infallible;
 use std::sync::Arc;
 
 /// Plans kept for this many lengths, per direction.
 const CACHED_LENGTHS: usize = 8;
 
 /// Bytes of plans kept at most, per direction: a length of about 4 M points
-/// (a plan holds about 16 bytes per point: the real transform's twiddle
-/// factors and the inner complex transform's).
+/// by [`plan_bytes`].
 const CACHED_BYTES: usize = 64 << 20;
 
+/// About the bytes a plan holds: 16 per point, the real transform's twiddle
+/// factors and the inner complex transform's. An estimate: a length with a
+/// large prime factor (Bluestein's algorithm) holds several times more.
 fn plan_bytes(len: usize) -> usize {
     16 * len
 }
@@ -33,16 +34,10 @@ static INVERSE: Memo<usize, dyn ComplexToReal<f64>> =
 
 /// The real-to-complex plan of length `n`.
 pub fn forward(n: usize) -> Arc<dyn RealToComplex<f64>> {
-    let Ok(plan) = FORWARD.get(&n, || {
-        Ok::<_, Infallible>(RealFftPlanner::<f64>::new().plan_fft_forward(n))
-    });
-    plan
+    FORWARD.get_infallible(&n, || RealFftPlanner::<f64>::new().plan_fft_forward(n))
 }
 
 /// The complex-to-real plan of length `n`.
 pub fn inverse(n: usize) -> Arc<dyn ComplexToReal<f64>> {
-    let Ok(plan) = INVERSE.get(&n, || {
-        Ok::<_, Infallible>(RealFftPlanner::<f64>::new().plan_fft_inverse(n))
-    });
-    plan
+    INVERSE.get_infallible(&n, || RealFftPlanner::<f64>::new().plan_fft_inverse(n))
 }

@@ -31,7 +31,7 @@ pub use error::{SpectralError, NOT_ODD_HARMONIC_MESSAGE};
 use crate::recording::design::{line_mask, NamedDesign};
 use crate::recording::{Cycles, Recording, RecordingError, ValidRecording};
 use crate::units::StimulusKind;
-use ideal_prts::{ideal_prts, IdealPrts};
+use ideal_prts::ideal_prts;
 use num_complex::Complex64;
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, FisherSnedecor};
@@ -411,13 +411,13 @@ pub fn frequency_response_valid(
 
 /// The first step of [`frequency_response_valid`]: the spectra and every
 /// check that can refuse the recording, with the figures they give
-/// ([`CheckedFrf::checks`]); [`CheckedFrf::finish`] then makes the points,
+/// ([`CheckedFrf::figures`]); [`CheckedFrf::finish`] then makes the points,
 /// cycle averages and warnings, and cannot fail. A caller that needs only
 /// the checks' verdict and figures can act on them before the rest is made
 /// (the service stores a recording meanwhile).
 pub fn frequency_response_checked<'a>(
     valid: &'a ValidRecording,
-    options: &'a FrfOptions,
+    options: &FrfOptions,
 ) -> Result<CheckedFrf<'a>, SpectralError> {
     check_options(options)?;
     let recording = valid.recording();
@@ -440,14 +440,14 @@ pub fn frequency_response_checked<'a>(
 /// averages and warnings are made from, for the support stimulus and, for a
 /// recording with a visual stimulus too, for that one.
 pub struct CheckedFrf<'a> {
-    support: Checked<'a>,
-    visual: Option<Checked<'a>>,
+    support: CheckedStimulus<'a>,
+    visual: Option<CheckedStimulus<'a>>,
 }
 
 /// The figures an FRF's checks give, final before its points are made:
 /// what a stored recording's summary holds.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrfChecks<'a> {
+pub struct CheckFigures<'a> {
     pub cycles: &'a Cycles,
     /// Hz.
     pub fundamental_hz: f64,
@@ -459,9 +459,9 @@ pub struct FrfChecks<'a> {
 
 impl CheckedFrf<'_> {
     /// The checks' figures (the support stimulus', as [`Frf`] reports them).
-    pub fn checks(&self) -> FrfChecks<'_> {
+    pub fn figures(&self) -> CheckFigures<'_> {
         let support = &self.support;
-        FrfChecks {
+        CheckFigures {
             cycles: &support.cycles,
             fundamental_hz: support.spectra.fundamental_hz,
             stimulus_even_harmonic_power_pct: support.stimulus_even_pct,
@@ -489,9 +489,9 @@ impl CheckedFrf<'_> {
 }
 
 impl Frf {
-    /// The figures of its checks, the same as [`CheckedFrf::checks`] gave.
-    pub fn checks(&self) -> FrfChecks<'_> {
-        FrfChecks {
+    /// The figures of its checks, the same as [`CheckedFrf::figures`] gave.
+    pub fn check_figures(&self) -> CheckFigures<'_> {
+        CheckFigures {
             cycles: &self.cycles,
             fundamental_hz: self.fundamental_hz,
             stimulus_even_harmonic_power_pct: self.stimulus_even_harmonic_power_pct,
@@ -504,10 +504,9 @@ impl Frf {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Excited {
     /// The seed method's rule for a PRTS or an undeclared stimulus: the odd
-    /// harmonics with measured stimulus power; `ideal` is the PRTS's ideal
-    /// period (whose mask says which odd ones it excites), when known and
-    /// one cycle long.
-    Odd { ideal: Option<Arc<IdealPrts>> },
+    /// harmonics with measured stimulus power; `ideal` is the PRTS's own
+    /// mask (which odd ones its ideal signal excites), when known.
+    Odd { ideal: Option<Arc<[bool]>> },
     /// A designed stimulus' lines, as a mask over harmonics 0 … N/2.
     Lines(Vec<bool>),
 }
@@ -550,8 +549,8 @@ pub(crate) fn excitation(recording: &Recording, n: usize) -> Result<Excitation, 
             Some(design) => Excited::Odd {
                 ideal: design
                     .prts()
-                    .and_then(|spec| ideal_prts(spec, fs).ok())
-                    .filter(|ideal| ideal.position.len() == n),
+                    .and_then(|spec| ideal_prts(spec, fs, n))
+                    .map(|ideal| Arc::clone(&ideal.excited)),
             },
             None => Excited::Odd { ideal: None },
         })
@@ -575,7 +574,7 @@ fn check_all<'a>(
     cycles: Cycles,
     stimulus: &[f64],
     excitation: &'a Excitation,
-    options: &'a FrfOptions,
+    options: &FrfOptions,
 ) -> Result<CheckedFrf<'a>, SpectralError> {
     let Some(visual) = &excitation.visual else {
         let support = check(
@@ -637,8 +636,8 @@ fn check<'a>(
     stimulus: &[f64],
     excited: &'a Excited,
     other: Option<&[bool]>,
-    options: &'a FrfOptions,
-) -> Result<Checked<'a>, SpectralError> {
+    options: &FrfOptions,
+) -> Result<CheckedStimulus<'a>, SpectralError> {
     let fs = recording.sample_rate_hz;
     let n = cycles.cycle_samples;
     let (response, slope_per_sample) = analysed_response(recording, &cycles, options.detrend);
@@ -673,12 +672,8 @@ fn check<'a>(
     let k_check = odd_check_top(k_top, f0, options.f_max_hz);
     let (candidates, stimulus_even_pct) = match excited {
         Excited::Odd { ideal } => {
-            let pct = stimulus_even_share_pct(
-                &spectra.stimulus_psd,
-                k_check,
-                ideal.as_deref().map(|ideal| &ideal.excited[..]),
-            )
-            .ok_or(SpectralError::StimulusWithoutPower)?;
+            let pct = stimulus_even_share_pct(&spectra.stimulus_psd, k_check, ideal.as_deref())
+                .ok_or(SpectralError::StimulusWithoutPower)?;
             if pct > MAX_STIMULUS_EVEN_POWER_PCT {
                 return Err(SpectralError::NotOddHarmonic {
                     even_power_pct: pct,
@@ -738,9 +733,9 @@ fn check<'a>(
         });
     }
 
-    Ok(Checked {
+    Ok(CheckedStimulus {
         recording,
-        options,
+        options: *options,
         cycles,
         response,
         slope_per_sample,
@@ -757,9 +752,9 @@ fn check<'a>(
 }
 
 /// What [`check`] found, and what the rest of the FRF is made from.
-struct Checked<'a> {
+struct CheckedStimulus<'a> {
     recording: &'a Recording,
-    options: &'a FrfOptions,
+    options: FrfOptions,
     cycles: Cycles,
     response: std::borrow::Cow<'a, [f64]>,
     slope_per_sample: Option<f64>,
@@ -776,11 +771,11 @@ struct Checked<'a> {
     stimulus_even_pct: f64,
 }
 
-impl Checked<'_> {
+impl CheckedStimulus<'_> {
     /// The points on the excited harmonics, the cycle averages and the
     /// warnings.
     fn finish(self) -> Frf {
-        let Checked {
+        let CheckedStimulus {
             recording,
             options,
             cycles,
@@ -1170,7 +1165,7 @@ mod tests {
         let valid = ValidRecording::new(recording.clone()).unwrap();
         let options = FrfOptions::default();
         let checked = frequency_response_checked(&valid, &options).unwrap();
-        let checks = checked.checks();
+        let checks = checked.figures();
         assert_eq!(checks.cycles.cycles_analysed, 1);
         assert_eq!(checks.cycles.cycle_samples, n);
         assert!((checks.fundamental_hz - 0.05).abs() < 1e-15);
@@ -1178,14 +1173,14 @@ mod tests {
         assert!(checks.stimulus_even_harmonic_power_pct < 1e-20);
         assert!(checks.even_harmonic_power_pct < 1e-20);
         let cycles = checks.cycles.clone();
-        let figures = FrfChecks {
+        let figures = CheckFigures {
             cycles: &cycles,
             ..checks
         };
         // The FRF made from them reports the same figures: what a stored
         // summary holds agrees with the FRF served later.
         let frf = checked.finish();
-        assert_eq!(frf.checks(), figures);
+        assert_eq!(frf.check_figures(), figures);
         assert_eq!(frf.frequencies.len(), 2, "harmonics 5 and 7, up to 2.05 Hz");
 
         // A stimulus repeating every half cycle has its power on even
