@@ -774,48 +774,26 @@ struct CheckedStimulus<'a> {
 impl CheckedStimulus<'_> {
     /// The points on the excited harmonics, the cycle averages and the
     /// warnings.
-    fn finish(self) -> Frf {
-        let CheckedStimulus {
-            recording,
-            options,
-            cycles,
-            response,
-            slope_per_sample,
-            spectra,
-            sums,
-            excited,
-            strongest,
-            groups,
-            k_top,
-            nonexcited_power_pct,
-            even_harmonic_power_pct,
-            stimulus_even_pct,
-        } = self;
+    fn finish(mut self) -> Frf {
+        let frequencies = self.points();
+        let (recording, options) = (self.recording, self.options);
         let fs = recording.sample_rate_hz;
-        let n = cycles.cycle_samples;
-        let f0 = spectra.fundamental_hz;
-        let mut quantiles = FQuantiles::default();
-        let mut frequencies = Vec::with_capacity(groups.len());
-        for mut members in groups {
-            members.retain(|&k| excited.carries(k, &spectra.stimulus_psd, strongest));
-            if members.is_empty() {
-                continue;
-            }
-            frequencies.push(point(&spectra, members, &mut quantiles));
-        }
-        unwrap_phase_deg(&mut frequencies);
-
-        let (cycle_average, periodic_power, remnant_power) =
-            cycle_average(recording, &response, sums, &cycles, options.detrend);
-
+        let f0 = self.spectra.fundamental_hz;
+        let (cycle_average, periodic_power, remnant_power) = cycle_average(
+            recording,
+            &self.response,
+            self.sums,
+            &self.cycles,
+            options.detrend,
+        );
         let mut frf = Frf {
             frequencies,
-            cycles_analysed: cycles.cycles_analysed,
+            cycles_analysed: self.cycles.cycles_analysed,
             warnings: Vec::new(),
-            nonexcited_power_pct,
+            nonexcited_power_pct: self.nonexcited_power_pct,
             detrend: options.detrend,
-            detrend_slope_per_s: slope_per_sample.map(|b| b * fs),
-            even_harmonic_power_pct,
+            detrend_slope_per_s: self.slope_per_sample.map(|b| b * fs),
+            even_harmonic_power_pct: self.even_harmonic_power_pct,
             periodic_power,
             remnant_power,
             binning: options.binning.name(),
@@ -833,17 +811,37 @@ impl CheckedStimulus<'_> {
                 StimulusKind::Torque => Some(StimulusKind::Torque.frf_unit()),
             },
             sample_rate_hz: fs,
-            cycle_samples: n,
+            cycle_samples: self.cycles.cycle_samples,
             fundamental_hz: f0,
-            f_max_hz: k_top as f64 * f0,
-            stimulus_even_harmonic_power_pct: stimulus_even_pct,
-            cycles,
+            f_max_hz: self.k_top as f64 * f0,
+            stimulus_even_harmonic_power_pct: self.stimulus_even_pct,
+            cycles: self.cycles,
             input: recording.input.clone(),
             frfs: None,
             cycle_average,
         };
         frf.warnings = crate::quality::frf_warnings(recording, &frf, options.f_max_hz);
         frf
+    }
+
+    /// One point per binning group, on its excited harmonics (a group with
+    /// none is left out), the phase unwrapped from the lowest up.
+    fn points(&mut self) -> Vec<FrfPoint> {
+        let groups = std::mem::take(&mut self.groups);
+        let mut quantiles = FQuantiles::default();
+        let mut frequencies = Vec::with_capacity(groups.len());
+        for mut members in groups {
+            members.retain(|&k| {
+                self.excited
+                    .carries(k, &self.spectra.stimulus_psd, self.strongest)
+            });
+            if members.is_empty() {
+                continue;
+            }
+            frequencies.push(point(&self.spectra, members, &mut quantiles));
+        }
+        unwrap_phase_deg(&mut frequencies);
+        frequencies
     }
 }
 
