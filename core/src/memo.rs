@@ -102,75 +102,92 @@ impl<K: PartialEq + Clone, V: ?Sized> Memo<K, V> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::cell::Cell;
 
-    /// A memo of `n ↦ vec![0; n]` with 3 entries and 10 bytes at most,
-    /// counting how often a value was derived.
-    fn get(memo: &Memo<usize, Vec<u8>>, derived: &std::cell::Cell<usize>, n: usize) -> usize {
-        memo.get_infallible(&n, || {
-            derived.set(derived.get() + 1);
-            Arc::new(vec![0; n])
-        })
-        .len()
+    /// A memo of `n ↦ vec![0; n]` weighed by its length, counting how
+    /// often a value was derived.
+    struct Counting {
+        memo: Memo<usize, Vec<u8>>,
+        derived: Cell<usize>,
+    }
+
+    impl Counting {
+        fn new(max_entries: usize, max_bytes: usize) -> Self {
+            Counting {
+                memo: Memo::new(max_entries, max_bytes, |v| v.len()),
+                derived: Cell::new(0),
+            }
+        }
+
+        /// The value's length, as handed out.
+        fn get(&self, n: usize) -> usize {
+            self.memo
+                .get_infallible(&n, || {
+                    self.derived.set(self.derived.get() + 1);
+                    Arc::new(vec![0; n])
+                })
+                .len()
+        }
+
+        fn derived(&self) -> usize {
+            self.derived.get()
+        }
     }
 
     #[test]
     fn a_key_is_derived_once_and_the_least_recently_used_goes_first() {
-        let memo = Memo::new(3, 10, |v: &Vec<u8>| v.len());
-        let derived = std::cell::Cell::new(0);
-        assert_eq!(get(&memo, &derived, 1), 1);
-        assert_eq!(get(&memo, &derived, 1), 1);
-        assert_eq!(derived.get(), 1);
-        get(&memo, &derived, 2);
-        get(&memo, &derived, 3);
+        let memo = Counting::new(3, 10);
+        assert_eq!(memo.get(1), 1);
+        assert_eq!(memo.get(1), 1);
+        assert_eq!(memo.derived(), 1);
+        memo.get(2);
+        memo.get(3);
         // 1 is used again, so 2 is the least recently used when a fourth
         // entry comes.
-        get(&memo, &derived, 1);
-        get(&memo, &derived, 4);
-        assert_eq!(derived.get(), 4);
-        get(&memo, &derived, 1);
-        get(&memo, &derived, 4);
-        assert_eq!(derived.get(), 4, "1 and 4 are kept");
-        get(&memo, &derived, 2);
-        assert_eq!(derived.get(), 5, "2 was dropped for 4");
+        memo.get(1);
+        memo.get(4);
+        assert_eq!(memo.derived(), 4);
+        memo.get(1);
+        memo.get(4);
+        assert_eq!(memo.derived(), 4, "1 and 4 are kept");
+        memo.get(2);
+        assert_eq!(memo.derived(), 5, "2 was dropped for 4");
     }
 
     #[test]
     fn the_byte_bound_drops_old_entries_and_never_keeps_a_value_larger_than_it() {
-        let memo = Memo::new(8, 10, |v: &Vec<u8>| v.len());
-        let derived = std::cell::Cell::new(0);
-        get(&memo, &derived, 4);
-        get(&memo, &derived, 5);
+        let memo = Counting::new(8, 10);
+        memo.get(4);
+        memo.get(5);
         // 4 + 5 + 6 > 10: 4 goes, then 5 (5 + 6 is still over).
-        get(&memo, &derived, 6);
-        assert_eq!(derived.get(), 3);
-        get(&memo, &derived, 6);
-        assert_eq!(derived.get(), 3, "6 is kept");
-        get(&memo, &derived, 5);
-        assert_eq!(derived.get(), 4, "5 was dropped");
+        memo.get(6);
+        assert_eq!(memo.derived(), 3);
+        memo.get(6);
+        assert_eq!(memo.derived(), 3, "6 is kept");
+        memo.get(5);
+        assert_eq!(memo.derived(), 4, "5 was dropped");
         // Larger than the whole bound: handed out every time, never kept,
         // and what is kept stays.
-        assert_eq!(get(&memo, &derived, 11), 11);
-        assert_eq!(get(&memo, &derived, 11), 11);
-        assert_eq!(derived.get(), 6);
-        get(&memo, &derived, 5);
-        assert_eq!(derived.get(), 6, "5 is still kept");
+        assert_eq!(memo.get(11), 11);
+        assert_eq!(memo.get(11), 11);
+        assert_eq!(memo.derived(), 6);
+        memo.get(5);
+        assert_eq!(memo.derived(), 6, "5 is still kept");
     }
 
     #[test]
     fn a_memo_of_no_entries_keeps_nothing() {
-        let memo = Memo::new(0, 10, |v: &Vec<u8>| v.len());
-        let derived = std::cell::Cell::new(0);
-        get(&memo, &derived, 1);
-        get(&memo, &derived, 1);
-        assert_eq!(derived.get(), 2);
+        let memo = Counting::new(0, 10);
+        memo.get(1);
+        memo.get(1);
+        assert_eq!(memo.derived(), 2);
     }
 
     #[test]
     fn a_failure_is_not_kept() {
-        let memo: Memo<usize, Vec<u8>> = Memo::new(8, 10, |v| v.len());
-        assert_eq!(memo.get(&1, || Err("no")).err(), Some("no"));
-        let derived = std::cell::Cell::new(0);
-        assert_eq!(get(&memo, &derived, 1), 1);
-        assert_eq!(derived.get(), 1);
+        let memo = Counting::new(8, 10);
+        assert_eq!(memo.memo.get(&1, || Err("no")).err(), Some("no"));
+        assert_eq!(memo.get(1), 1);
+        assert_eq!(memo.derived(), 1);
     }
 }

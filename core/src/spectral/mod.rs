@@ -1111,16 +1111,24 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn peterka_averages_spectra_before_dividing_as_worked_by_hand() {
-        // 20 s cycle at 20 Hz (f0 = 0.05 Hz). Stimulus power only on k = 5
-        // and 7 (positions 3 and 4) with amplitudes 1 and 2; the response is
-        // 2× the k = 5 part and −1× the k = 7 part.
-        let n = 400;
+    /// 20 s cycle at 20 Hz (f0 = 0.05 Hz), two cycles (the first skipped).
+    /// Stimulus power only on k = 5 and 7 (Peterka's groups 3 and 4) with
+    /// amplitudes 1 and 2; the response is 2× the k = 5 part and −1× the
+    /// k = 7 part.
+    const WORKED_CYCLE: usize = 400;
+
+    fn worked_recording() -> Recording {
+        let n = WORKED_CYCLE;
         let stimulus = cosines(n, 2, &[(5, 1.0), (7, 2.0)]);
         let response = cosines(n, 2, &[(5, 2.0), (7, -2.0)]);
         let mut recording = Recording::new(20.0, stimulus, response);
         recording.cycle_samples = Some(n);
+        recording
+    }
+
+    #[test]
+    fn peterka_averages_spectra_before_dividing_as_worked_by_hand() {
+        let recording = worked_recording();
         let options = FrfOptions {
             binning: Binning::Peterka,
             f_max_hz: None,
@@ -1152,14 +1160,9 @@ mod tests {
 
     #[test]
     fn the_checks_refuse_or_give_their_figures_before_the_points_are_made() {
-        // The recording worked by hand above: a 400-sample cycle at 20 Hz
-        // (f0 = 0.05 Hz), power only on harmonics 5 and 7, two cycles with
-        // the first skipped.
-        let n = 400;
-        let stimulus = cosines(n, 2, &[(5, 1.0), (7, 2.0)]);
-        let response = cosines(n, 2, &[(5, 2.0), (7, -2.0)]);
-        let mut recording = Recording::new(20.0, stimulus, response);
-        recording.cycle_samples = Some(n);
+        // The recording worked by hand above.
+        let n = WORKED_CYCLE;
+        let mut recording = worked_recording();
         let valid = ValidRecording::new(recording.clone()).unwrap();
         let options = FrfOptions::default();
         let checked = frequency_response_checked(&valid, &options).unwrap();
