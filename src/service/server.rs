@@ -141,9 +141,11 @@ impl AsyncRead for Tracked {
     ) -> Poll<std::io::Result<()>> {
         loop {
             std::task::ready!(self.stream.poll_read_ready(cx))?;
-            match self.stream.try_read(buf.initialize_unfilled()) {
+            // Into the unfilled part as it is: hyper hands over its read
+            // buffer's spare capacity, often hundreds of kB, and zeroing it
+            // first on every read cost more than the bytes read.
+            match self.stream.try_read_buf(buf) {
                 Ok(n) => {
-                    buf.advance(n);
                     if n > 0 {
                         self.activity.bytes_read();
                     }
