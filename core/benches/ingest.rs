@@ -1,7 +1,8 @@
 //! Benchmarks of reading a 2-minute 1 kHz trial (120 000 samples of a
 //! stimulus and a response) in each input format: CSV (the reference path),
 //! canonical JSON, a MATLAB level-5 struct of the COMTEST export's shape
-//! (`data` matrix plus `columnlabels`), and C3D. The inputs are built in
+//! (`data` matrix plus `columnlabels`), C3D, and raw little-endian float64
+//! rows (the service's binary upload). The inputs are built in
 //! memory; the C3D trial is the committed fixture (written by the
 //! independent `c3d` package) with its frames repeated to the trial length,
 //! which the format allows because frames are fixed-size records after the
@@ -172,6 +173,12 @@ fn parse_formats(c: &mut Criterion) {
     let mat = mat_bytes(&stimulus, &response);
     // Two analog samples per frame: 60 000 frames hold 120 000 samples.
     let c3d = c3d_bytes((SAMPLES / 2) as u16);
+    let f64le: Vec<u8> = stimulus
+        .iter()
+        .zip(&response)
+        .flat_map(|(s, r)| [*s, *r])
+        .flat_map(f64::to_le_bytes)
+        .collect();
     let columns = |stimulus: &str, response: &str| InputOptions {
         stimulus_column: Some(stimulus.into()),
         response_column: Some(response.into()),
@@ -204,6 +211,16 @@ fn parse_formats(c: &mut Criterion) {
             &c3d[..],
             RecordingFormat::C3d,
             columns("platform", "sway"),
+        ),
+        (
+            "f64le",
+            &f64le[..],
+            RecordingFormat::F64le,
+            InputOptions {
+                columns: Some("stimulus,response".into()),
+                sample_rate_hz: Some(RATE_HZ),
+                ..InputOptions::default()
+            },
         ),
     ];
     let mut group = c.benchmark_group("read 2 min at 1 kHz");
