@@ -343,9 +343,12 @@ paths:
     post:
       summary: Store a recording
       description: |
-        The recording is parsed, validated and analysed (cycles, odd-harmonic
-        check, FRF with default options) before anything is stored; a refused
-        recording stores nothing. The stored document is the canonical JSON
+        The recording is parsed, validated and checked (cycles, odd-harmonic
+        check, power: every check of the FRF with default options) before
+        anything is stored; a refused recording stores nothing. The rest of
+        that FRF (its points, cycle averages and warnings, which cannot refuse
+        the recording) is made while the recording is written, and the answer
+        comes after the commit. The stored document is the canonical JSON
         recording, every number exactly as posted: the `stimulus` and
         `response` arrays are kept as float64 values (not as text) and read
         back with the shortest text that gives the same bits, so the posted
